@@ -1,0 +1,1 @@
+"""Numeric reference dynamics and the cross-checks run by ``eomgen check``."""

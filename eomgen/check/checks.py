@@ -1,0 +1,146 @@
+"""The cross-checks behind ``eomgen check``: every path against the independent numeric reference.
+
+Paths compared at random states: the generated NumPy module of the Newton–Euler derivation, the explicit
+Lagrange derivation (up to ``lagrange_max_dof`` DOF) and :class:`ReferenceDynamics`. Physical properties:
+M symmetric positive definite, Ṁ − 2C skew-symmetric (Ṁ by central differences), and the power balance
+d/dt(T + V) = q̇ᵀτ along a trajectory through the state (by central differences of the energy).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..emit.base import Options, TARGETS, prepare
+from ..emit.numpy_target import load_module
+from ..ir import lower_all
+from ..robot.model import RobotModel
+from ..symbolic import QUANTITIES, derive
+from .reference import ReferenceDynamics
+
+TOL = 1e-9  # relative, exact paths
+FD_TOL = 1e-6  # relative, finite-difference properties
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    name: str
+    error: float
+    tolerance: float
+
+    @property
+    def passed(self) -> bool:
+        return bool(np.isfinite(self.error) and self.error <= self.tolerance)
+
+
+def rel_error(a, b) -> float:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
+
+
+def random_states(n, samples, seed):
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-np.pi, np.pi, (samples, n))
+    qd, qdd, tau = (rng.normal(size=(samples, n)) for _ in range(3))
+    return q, qd, qdd, tau
+
+
+def reference_values(ref: ReferenceDynamics, q, qd, qdd, tau):
+    """Every quantity at one state, from the numeric reference."""
+    return {
+        "mass_matrix": ref.mass_matrix(q),
+        "coriolis_matrix": ref.coriolis_matrix(q, qd),
+        "gravity": ref.gravity_torque(q),
+        "inverse_dynamics": ref.rnea(q, qd, qdd),
+        "forward_dynamics": ref.forward_dynamics(q, qd, tau),
+        "ee_pose": ref.ee_pose(q),
+        "ee_jacobian": ref.ee_jacobian(q),
+    }
+
+
+def call(module, name, q, qd, qdd, tau, p=()):
+    """Call a generated function by quantity name with the inputs its signature names."""
+    args = {"q": q, "qd": qd, "qdd": qdd, "tau": tau}
+    inputs = [k for k in QUANTITIES[name].inputs]
+    extra = (p,) if len(p) else ()
+    return getattr(module, name)(*(args[k] for k in inputs), *extra)
+
+
+def numpy_module(model: RobotModel, method="newton_euler", progress=None):
+    """The generated NumPy module (as a module object) for ``model`` by ``method``."""
+    if method == "newton_euler":
+        model_used, routines = prepare(model, numeric=False, progress=progress)
+    else:
+        model_used = model
+        routines = lower_all(derive(model, method, progress=progress))
+    (text,) = TARGETS["numpy"].files(model_used, routines, Options()).values()
+    return load_module(text, f"{model.name}_{method}")
+
+
+def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progress=None) -> list[CheckResult]:
+    n = model.dof
+    p = np.array([float(par.default) for par in model.parameters])
+    ref = ReferenceDynamics(model)
+    q, qd, qdd, tau = random_states(n, samples, seed)
+    paths = {"newton_euler": numpy_module(model, "newton_euler", progress)}
+    if n <= lagrange_max_dof:
+        paths["lagrange"] = numpy_module(model, "lagrange", progress)
+    if progress:
+        progress("compare")
+    results = []
+    refs = [reference_values(ref, q[s], qd[s], qdd[s], tau[s]) for s in range(samples)]
+    for method, mod in paths.items():
+        for name in QUANTITIES:
+            batch = call(mod, name, q, qd, qdd, tau, p)
+            err = max(rel_error(batch[s], refs[s][name]) for s in range(samples))
+            results.append(CheckResult(f"{name}: {method} vs reference", err, TOL))
+    gen = paths["newton_euler"]
+    if "lagrange" in paths:
+        err = max(
+            rel_error(call(gen, k, q, qd, qdd, tau, p), call(paths["lagrange"], k, q, qd, qdd, tau, p)) for k in QUANTITIES
+        )
+        results.append(CheckResult("all quantities: newton_euler vs lagrange", err, TOL))
+    # batch == one state at a time
+    err = max(
+        rel_error(call(gen, k, q, qd, qdd, tau, p)[s], call(gen, k, q[s], qd[s], qdd[s], tau[s], p))
+        for k in QUANTITIES
+        for s in range(samples)
+    )
+    results.append(CheckResult("batched calls equal single calls", err, 1e-12))
+
+    M = call(gen, "mass_matrix", q, qd, qdd, tau, p)
+    results.append(CheckResult("M symmetric", max(rel_error(m, m.T) for m in M), 1e-12))
+    min_eig = min(np.linalg.eigvalsh(m).min() / max(1.0, np.abs(m).max()) for m in M)
+    results.append(CheckResult("M positive definite (-min relative eigenvalue)", -min_eig, -1e-14))
+
+    h = 1e-6
+    skew_err, power_err = 0.0, 0.0
+    for s in range(samples):
+        Md = (call(gen, "mass_matrix", q[s] + h * qd[s], 0, 0, 0, p) - call(gen, "mass_matrix", q[s] - h * qd[s], 0, 0, 0, p)) / (2 * h)
+        C = call(gen, "coriolis_matrix", q[s], qd[s], 0, 0, p)
+        S = Md - 2 * C
+        skew_err = max(skew_err, rel_error(S, -S.T))
+        t = call(gen, "inverse_dynamics", q[s], qd[s], qdd[s], 0, p)
+
+        def energy(dt):
+            qt = q[s] + qd[s] * dt + 0.5 * qdd[s] * dt * dt
+            qdt = qd[s] + qdd[s] * dt
+            Mt = call(gen, "mass_matrix", qt, 0, 0, 0, p)
+            return 0.5 * qdt @ Mt @ qdt + ref.potential_energy(qt)
+
+        dE = (energy(h) - energy(-h)) / (2 * h)
+        power_err = max(power_err, abs(dE - qd[s] @ t) / max(1.0, abs(qd[s] @ t)))
+    results.append(CheckResult("Mdot - 2C skew-symmetric (finite differences)", skew_err, FD_TOL))
+    results.append(CheckResult("power balance d/dt(T+V) = qd.tau (finite differences)", power_err, FD_TOL))
+    return results
+
+
+def format_table(results) -> str:
+    width = max(len(r.name) for r in results)
+    lines = [f"{'check':<{width}}  {'error':>10}  {'tolerance':>10}  result", "-" * (width + 34)]
+    for r in results:
+        lines.append(f"{r.name:<{width}}  {r.error:10.2e}  {r.tolerance:10.1e}  {'ok' if r.passed else 'FAIL'}")
+    failed = sum(not r.passed for r in results)
+    lines.append(f"{len(results) - failed} checks ok, {failed} failed")
+    return "\n".join(lines)

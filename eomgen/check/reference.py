@@ -1,0 +1,248 @@
+"""Independent numeric reference dynamics in plain NumPy (never evaluated from the symbolic expressions).
+
+Recursive Newton–Euler (inverse dynamics, gravity), the composite-rigid-body algorithm (mass matrix),
+forward kinematics and the geometric Jacobian, all on the numeric robot model. The Christoffel Coriolis
+matrix is built from its definition with ∂M/∂q_k obtained by complex-step differentiation of the CRBA,
+which is exact to rounding (no subtractive cancellation), so it is a true reference for C.
+All routines accept complex joint positions so the complex step can pass through them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from ..robot.model import PRISMATIC, RobotModel
+
+
+def _skew(v):
+    return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]], dtype=np.result_type(v, float))
+
+
+def _num(expr, values):
+    return complex(sp.sympify(expr).xreplace(values).evalf(30)).real
+
+
+def _arr(m, values):
+    return np.array([[_num(e, values) for e in row] for row in m.tolist()], dtype=float)
+
+
+@dataclass
+class _Body:
+    parent: int
+    prismatic: bool
+    R0: np.ndarray
+    p0: np.ndarray
+    axis: np.ndarray
+    mass: float
+    com: np.ndarray
+    inertia_com: np.ndarray
+    frame: np.ndarray  # 4x4 body -> link frame
+    offset: float
+
+    @property
+    def first_moment(self):
+        return self.mass * self.com
+
+    @property
+    def inertia_origin(self):
+        c = self.com
+        return self.inertia_com + self.mass * (c @ c * np.eye(3) - np.outer(c, c))
+
+
+class ReferenceDynamics:
+    """Numeric rigid-body algorithms for one robot at fixed parameter values."""
+
+    def __init__(self, model: RobotModel, p=None):
+        values = model.defaults()
+        if p is not None:
+            p = np.asarray(p, dtype=float).reshape(-1)
+            if p.size != len(model.parameters):
+                raise ValueError(f"expected {len(model.parameters)} parameter values, got {p.size}")
+            values = {par.symbol: sp.Float(float(v), 30) for par, v in zip(model.parameters, p)}
+        self.model = model
+        self.n = model.dof
+        self.gravity = np.array([_num(g, values) for g in model.gravity], dtype=float)
+        self.tool = _arr(model.tool.matrix(), values)
+        self.bodies = []
+        for b in model.bodies:
+            axis = np.array([_num(a, values) for a in b.joint.axis], dtype=float)
+            self.bodies.append(
+                _Body(
+                    parent=b.parent,
+                    prismatic=b.joint.type == PRISMATIC,
+                    R0=_arr(b.joint.origin.R, values),
+                    p0=_arr(b.joint.origin.p, values).reshape(3),
+                    axis=axis / np.linalg.norm(axis),
+                    mass=_num(b.inertial.mass, values),
+                    com=_arr(b.inertial.com, values).reshape(3),
+                    inertia_com=_arr(b.inertial.inertia, values),
+                    frame=_arr(b.frame.matrix(), values),
+                    offset=_num(b.joint.offset, values),
+                )
+            )
+
+    # ---------------------------------------------------------------- kinematics
+    def joint_transform(self, i, qi):
+        """(R, p): body i's frame in its parent's frame at joint value qi."""
+        b = self.bodies[i]
+        qi = qi + b.offset
+        if b.prismatic:
+            return b.R0.astype(np.result_type(qi, float)), b.p0 + b.R0 @ (b.axis * qi)
+        k = _skew(b.axis)
+        rot = np.eye(3) + np.sin(qi) * k + (1 - np.cos(qi)) * (k @ k)
+        return b.R0 @ rot, b.p0.astype(np.result_type(qi, float))
+
+    def body_poses(self, q):
+        """World (R, p) of every body frame."""
+        poses = []
+        for i, b in enumerate(self.bodies):
+            R, p = self.joint_transform(i, q[i])
+            if b.parent >= 0:
+                Rp, pp = poses[b.parent]
+                R, p = Rp @ R, Rp @ p + pp
+            poses.append((R, p))
+        return poses
+
+    def ee_pose(self, q):
+        q = np.asarray(q)
+        R, p = self.body_poses(q)[-1]
+        T = np.eye(4, dtype=np.result_type(q, float))
+        T[:3, :3], T[:3, 3] = R, p
+        return T @ self.tool
+
+    def ee_jacobian(self, q):
+        """Geometric Jacobian of the end-effector frame origin, base coordinates, rows [linear; angular]."""
+        q = np.asarray(q)
+        poses = self.body_poses(q)
+        pe = self.ee_pose(q)[:3, 3]
+        J = np.zeros((6, self.n), dtype=np.result_type(q, float))
+        chain = self.model.chain(self.n - 1)
+        for j in chain:
+            R, p = poses[j]
+            z = R @ self.bodies[j].axis
+            if self.bodies[j].prismatic:
+                J[:3, j] = z
+            else:
+                J[:3, j] = np.cross(z, pe - p)
+                J[3:, j] = z
+        return J
+
+    # ---------------------------------------------------------------- dynamics
+    def rnea(self, q, qd, qdd, gravity=True):
+        """Inverse dynamics τ(q, q̇, q̈) by recursive Newton–Euler in body coordinates."""
+        q, qd, qdd = (np.asarray(x) for x in (q, qd, qdd))
+        dt = np.result_type(q, qd, qdd, float)
+        n = self.n
+        w, wd, a = [None] * n, [None] * n, [None] * n
+        f, t = [None] * n, [None] * n
+        a_base = -self.gravity if gravity else np.zeros(3)
+        rots = []
+        for i, b in enumerate(self.bodies):
+            R, p = self.joint_transform(i, q[i])
+            rots.append((R, p))
+            if b.parent >= 0:
+                wp, wdp, ap = w[b.parent], wd[b.parent], a[b.parent]
+            else:
+                wp, wdp, ap = np.zeros(3, dt), np.zeros(3, dt), a_base.astype(dt)
+            z = b.axis
+            wi = R.T @ wp
+            wdi = R.T @ wdp
+            ai = R.T @ (ap + np.cross(wdp, p) + np.cross(wp, np.cross(wp, p)))
+            if b.prismatic:
+                ai = ai + 2 * np.cross(wi, z * qd[i]) + z * qdd[i]
+            else:
+                wdi = wdi + z * qdd[i] + np.cross(wi, z * qd[i])
+                wi = wi + z * qd[i]
+            w[i], wd[i], a[i] = wi, wdi, ai
+            h, Io, m = b.first_moment, b.inertia_origin, b.mass
+            f[i] = m * ai + np.cross(wdi, h) + np.cross(wi, np.cross(wi, h))
+            t[i] = Io @ wdi + np.cross(wi, Io @ wi) + np.cross(h, ai)
+        tau = np.zeros(n, dt)
+        for i in reversed(range(n)):
+            b = self.bodies[i]
+            tau[i] = (f[i] if b.prismatic else t[i]) @ b.axis
+            if b.parent >= 0:
+                R, p = rots[i]
+                fp = R @ f[i]
+                f[b.parent] = f[b.parent] + fp
+                t[b.parent] = t[b.parent] + R @ t[i] + np.cross(p, fp)
+        return tau
+
+    def gravity_torque(self, q):
+        z = np.zeros(self.n)
+        return self.rnea(q, z, z)
+
+    def mass_matrix(self, q):
+        """M(q) by the composite-rigid-body algorithm."""
+        q = np.asarray(q)
+        dt = np.result_type(q, float)
+        n = self.n
+        mc = [b.mass for b in self.bodies]
+        hc = [b.first_moment.astype(dt) for b in self.bodies]
+        Ic = [b.inertia_origin.astype(dt) for b in self.bodies]
+        rots = [self.joint_transform(i, q[i]) for i in range(n)]
+        for i in reversed(range(n)):
+            par = self.bodies[i].parent
+            if par >= 0:
+                R, p = rots[i]
+                h = R @ hc[i]
+                Sp, Sh = _skew(p), _skew(h)
+                mc[par] = mc[par] + mc[i]
+                hc[par] = hc[par] + h + mc[i] * p
+                Ic[par] = Ic[par] + R @ Ic[i] @ R.T - mc[i] * Sp @ Sp - Sp @ Sh - Sh @ Sp
+        M = np.zeros((n, n), dt)
+        for i in range(n):
+            z = self.bodies[i].axis
+            if self.bodies[i].prismatic:  # unit linear acceleration along z
+                f, t = mc[i] * z, np.cross(hc[i], z)
+            else:  # unit angular acceleration about z
+                f, t = np.cross(z, hc[i]), Ic[i] @ z
+            j = i
+            while j >= 0:
+                zj = self.bodies[j].axis
+                M[j, i] = M[i, j] = (f if self.bodies[j].prismatic else t) @ zj
+                par = self.bodies[j].parent
+                if par >= 0:
+                    R, p = rots[j]
+                    f = R @ f
+                    t = R @ t + np.cross(p, f)
+                j = par
+        return M
+
+    def mass_matrix_derivatives(self, q, step=1e-30):
+        """∂M/∂q_k for every k (shape n×n×n, last index k) by complex-step differentiation of the CRBA."""
+        q = np.asarray(q, dtype=float)
+        out = np.empty((self.n, self.n, self.n))
+        for k in range(self.n):
+            qc = q.astype(complex)
+            qc[k] += 1j * step
+            out[:, :, k] = self.mass_matrix(qc).imag / step
+        return out
+
+    def coriolis_matrix(self, q, qd):
+        """Christoffel C: C_ij = Σ_k ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k."""
+        dM = self.mass_matrix_derivatives(q)
+        qd = np.asarray(qd, dtype=float)
+        term1 = dM @ qd  # [i, j] = Σ_k ∂M_ij/∂q_k q̇_k
+        term2 = np.einsum("ikj,k->ij", dM, qd)  # ∂M_ik/∂q_j q̇_k
+        term3 = np.einsum("jki,k->ij", dM, qd)  # ∂M_jk/∂q_i q̇_k
+        return 0.5 * (term1 + term2 - term3)
+
+    def forward_dynamics(self, q, qd, tau):
+        M = self.mass_matrix(q)
+        h = self.rnea(q, qd, np.zeros(self.n))
+        return np.linalg.solve(M, np.asarray(tau, dtype=float) - h)
+
+    # ---------------------------------------------------------------- energy
+    def kinetic_energy(self, q, qd):
+        qd = np.asarray(qd)
+        return 0.5 * qd @ self.mass_matrix(q) @ qd
+
+    def potential_energy(self, q):
+        V = 0.0
+        for (R, p), b in zip(self.body_poses(np.asarray(q)), self.bodies):
+            V = V - b.mass * self.gravity @ (R @ b.com + p)
+        return V

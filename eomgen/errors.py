@@ -1,0 +1,24 @@
+"""Error types that reach the user: each names the file, the element and what was expected."""
+
+
+class EomgenError(Exception):
+    """Base class of every error eomgen reports to the user (the CLI prints it without a traceback)."""
+
+
+class RobotFileError(EomgenError):
+    """A robot description is malformed: the message names the file, the link and the field."""
+
+    def __init__(self, path, message, link=None, field=None):
+        self.path = str(path)
+        self.link = link
+        self.field = field
+        where = [self.path]
+        if link is not None:
+            where.append(link)
+        if field is not None:
+            where.append(f"field '{field}'")
+        super().__init__(f"{': '.join(where)}: {message}")
+
+
+class ExpressionError(EomgenError):
+    """An expression string in a robot file is not in the allowed grammar."""

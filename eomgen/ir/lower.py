@@ -1,0 +1,137 @@
+"""Lowering: from a derivation's program to a :class:`Routine`.
+
+Steps, all deterministic: dead-code elimination from the outputs, an optional final common-subexpression
+pass over what is left (catches products repeated across entries), then renaming of every temporary to
+``t0, t1, ...`` in order of use.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from ..symbolic.derive import QUANTITIES, Derivation
+from ..symbolic.program import is_trivial
+from .routine import Argument, Output, Routine
+
+INPUT_DOCS = {
+    "q": "joint positions [rad | m]",
+    "qd": "joint velocities [rad/s | m/s]",
+    "qdd": "joint accelerations [rad/s^2 | m/s^2]",
+    "tau": "joint torques/forces [N m | N]",
+    "p": "robot parameters, in the order of PARAMETERS",
+}
+OUTPUT_NAMES = {
+    "mass_matrix": "M",
+    "coriolis_matrix": "C",
+    "gravity": "g",
+    "inverse_dynamics": "tau",
+    "forward_dynamics": "qdd",
+    "ee_pose": "T",
+    "ee_jacobian": "J",
+}
+
+
+VECTOR_QUANTITIES = ("gravity", "inverse_dynamics", "forward_dynamics")
+
+
+def eliminate_dead(assignments, outputs):
+    needed = set()
+    for e in outputs:
+        needed |= sp.sympify(e).free_symbols
+    kept = []
+    for sym, rhs in reversed(assignments):
+        if sym in needed:
+            kept.append((sym, rhs))
+            needed |= rhs.free_symbols
+    return kept[::-1]
+
+
+def final_cse(assignments, outputs):
+    """One more CSE pass over the (already small) right-hand sides."""
+    exprs = [rhs for _, rhs in assignments] + list(outputs)
+    gen = sp.numbered_symbols("_c", real=True)
+    repl, reduced = sp.cse(exprs, symbols=gen, optimizations=None, order="none")
+    if not repl:
+        return assignments, outputs
+    # Interleave: each new subexpression is placed right before its first user.
+    new, placed = [], set()
+    repl_map = dict(repl)
+    deps = {s: e.free_symbols for s, e in repl}
+
+    def place(sym):
+        if sym in placed:
+            return
+        for d in sorted(deps[sym] & repl_map.keys(), key=str):
+            place(d)
+        new.append((sym, repl_map[sym]))
+        placed.add(sym)
+
+    k = len(assignments)
+    for (sym, _), rhs in zip(assignments, reduced[:k]):
+        for s in sorted(rhs.free_symbols & repl_map.keys(), key=lambda x: int(str(x)[2:])):
+            place(s)
+        new.append((sym, rhs))
+    outs = reduced[k:]
+    for e in outs:
+        for s in sorted(sp.sympify(e).free_symbols & repl_map.keys(), key=lambda x: int(str(x)[2:])):
+            place(s)
+    return new, outs
+
+
+def fold_constants(assignments, outputs):
+    """Evaluate every constant subexpression that is not a plain rational (cos(0.7), sqrt(2)/2, ...)."""
+
+    def fold(e):
+        e = sp.sympify(e)
+        if e.is_Atom:
+            return e
+        if not e.free_symbols:
+            value = e.evalf(20)
+            return sp.Float(value, 17) if value.is_Float else value
+        return e.replace(
+            lambda x: not x.is_Atom and not x.free_symbols and not x.is_Rational,
+            lambda x: sp.Float(x.evalf(20), 17),
+        )
+
+    return [(s, fold(r)) for s, r in assignments], [fold(e) for e in outputs]
+
+
+def rename(assignments, outputs, prefix="t"):
+    """Rename temporaries to t0, t1, ... in order; trivial ones (numbers, a number times a symbol) are inlined."""
+    mapping = {}
+    new = []
+    for sym, rhs in assignments:
+        rhs = rhs.xreplace(mapping)
+        if is_trivial(rhs):
+            mapping[sym] = rhs
+            continue
+        t = sp.Symbol(f"{prefix}{len(new)}", real=True)
+        new.append((t, rhs))
+        mapping[sym] = t
+    return new, [sp.sympify(e).xreplace(mapping) for e in outputs]
+
+
+def lower(derivation: Derivation, name: str, cse: bool = True) -> Routine:
+    """The routine of quantity ``name`` of ``derivation``."""
+    quantity = QUANTITIES[name]
+    assignments, out = derivation.program(name)
+    flat = list(out)
+    assignments = eliminate_dead(assignments, flat)
+    assignments, flat = fold_constants(assignments, flat)
+    if cse:
+        assignments, flat = final_cse(assignments, flat)
+        assignments = eliminate_dead(assignments, flat)
+    assignments, flat = rename(assignments, flat)
+    model = derivation.model
+    inputs = [Argument(k, (model.dof,), tuple(derivation.inputs[k]), INPUT_DOCS[k]) for k in quantity.inputs]
+    if model.parameters:
+        inputs.append(Argument("p", (len(model.parameters),), model.parameter_symbols, INPUT_DOCS["p"]))
+    shape = (out.shape[0],) if name in VECTOR_QUANTITIES else tuple(out.shape)
+    output = Output(OUTPUT_NAMES[name], shape, tuple(flat), quantity.doc)
+    routine = Routine(name, quantity.doc, tuple(inputs), (output,), tuple(assignments))
+    routine.validate()
+    return routine
+
+
+def lower_all(derivation: Derivation, names=None, cse: bool = True) -> list[Routine]:
+    return [lower(derivation, n, cse=cse) for n in (names or QUANTITIES)]

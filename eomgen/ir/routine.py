@@ -1,0 +1,124 @@
+"""The language-neutral intermediate form every emitter consumes.
+
+A :class:`Routine` has named inputs (flat symbol vectors with a shape), named outputs (flat expression
+vectors with a shape, row-major) and a straight-line list of assignments to temporaries. Emitters only
+print it; they never see a robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+
+@dataclass(frozen=True)
+class Argument:
+    name: str
+    shape: tuple[int, ...]
+    symbols: tuple[sp.Symbol, ...]
+    doc: str = ""
+
+    @property
+    def size(self) -> int:
+        return len(self.symbols)
+
+
+@dataclass(frozen=True)
+class Output:
+    name: str
+    shape: tuple[int, ...]
+    exprs: tuple[sp.Expr, ...]
+    doc: str = ""
+
+    @property
+    def size(self) -> int:
+        return len(self.exprs)
+
+
+@dataclass(frozen=True)
+class OpCount:
+    add: int = 0
+    mul: int = 0
+    div: int = 0
+    trig: int = 0
+    sqrt: int = 0
+
+    def __add__(self, o: "OpCount") -> "OpCount":
+        return OpCount(self.add + o.add, self.mul + o.mul, self.div + o.div, self.trig + o.trig, self.sqrt + o.sqrt)
+
+    @property
+    def total(self) -> int:
+        return self.add + self.mul + self.div + self.trig + self.sqrt
+
+    def __str__(self) -> str:
+        return f"{self.mul} mul, {self.add} add, {self.div} div, {self.trig} trig, {self.sqrt} sqrt"
+
+
+@dataclass(frozen=True)
+class Routine:
+    name: str
+    doc: str
+    inputs: tuple[Argument, ...]
+    outputs: tuple[Output, ...]
+    assignments: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    meta: dict = field(default_factory=dict, compare=False)
+
+    def op_count(self) -> OpCount:
+        total = OpCount()
+        for _, rhs in self.assignments:
+            total = total + count_ops(rhs)
+        for out in self.outputs:
+            for e in out.exprs:
+                total = total + count_ops(e)
+        return total
+
+    def validate(self) -> None:
+        """Every symbol used is an input or an earlier temporary; temporaries are assigned once."""
+        known = {s for a in self.inputs for s in a.symbols}
+        for sym, rhs in self.assignments:
+            missing = rhs.free_symbols - known
+            if missing:
+                raise ValueError(f"{self.name}: {sym} uses undefined {sorted(map(str, missing))}")
+            if sym in known:
+                raise ValueError(f"{self.name}: {sym} assigned twice or shadows an input")
+            known.add(sym)
+        for out in self.outputs:
+            for e in out.exprs:
+                missing = sp.sympify(e).free_symbols - known
+                if missing:
+                    raise ValueError(f"{self.name}: output {out.name} uses undefined {sorted(map(str, missing))}")
+
+
+def count_ops(e) -> OpCount:
+    """Operation count of one expression as straight-line code would evaluate it."""
+    e = sp.sympify(e)
+    if e.is_Atom:
+        return OpCount()
+    own = OpCount()
+    args = e.args
+    if e.is_Add:
+        own = OpCount(add=len(args) - 1)
+    elif e.is_Mul:
+        factors = [a for a in args if a not in (sp.S.NegativeOne,)]
+        divs = sum(1 for a in factors if a.is_Pow and a.exp.is_Number and a.exp < 0)
+        own = OpCount(mul=max(len(factors) - 1 - divs, 0), div=divs)
+    elif e.is_Pow:
+        base, ex = e.args
+        if ex == sp.S.Half:
+            return count_ops(base) + OpCount(sqrt=1)
+        if ex == -sp.S.Half:
+            return count_ops(base) + OpCount(sqrt=1, div=1)
+        if ex.is_Integer:
+            k = abs(int(ex))
+            own = OpCount(mul=max(k - 1, 0), div=1 if ex < 0 and k >= 1 else 0)
+            return count_ops(base) + own
+        own = OpCount(mul=1)
+    elif isinstance(e, (sp.sin, sp.cos, sp.tan)):
+        own = OpCount(trig=1)
+    for a in args:
+        if e.is_Mul and a.is_Pow and a.exp == -1:
+            own = own + count_ops(a.base)
+            continue
+        own = own + count_ops(a)
+    return own

@@ -1,0 +1,6 @@
+"""Robot descriptions (DH YAML, URDF) and the general internal robot model."""
+
+from .loader import load_robot
+from .model import Body, Inertial, Joint, Parameter, RobotModel, Transform
+
+__all__ = ["load_robot", "Body", "Inertial", "Joint", "Parameter", "RobotModel", "Transform"]

@@ -1,0 +1,144 @@
+"""Derivation front door: every emitted quantity of a robot as a straight-line program.
+
+``derive(model, method)`` returns a :class:`Derivation`; ``program(name)`` gives the assignments and the
+output matrix of one quantity (cached), ``closed_form(name)`` its simplified closed form.
+Methods: ``newton_euler`` (recursive: RNEA for τ and g, CRBA for M, the Jacobian-based Christoffel
+algorithm for C, LDLᵀ for forward dynamics) and ``lagrange`` (explicit, the independent cross-check).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from ..robot.model import RobotModel
+from . import linalg as la
+from .coriolis import coriolis_matrix
+from .kinematics import Kinematics
+from .lagrange import lagrange_kinematics, lagrange_terms
+from .ldlt import ldlt_solve
+from .newton_euler import crba, origin_inertials, rnea
+from .program import Program
+from .simplify import closed_form
+
+METHODS = ("newton_euler", "lagrange")
+
+
+@dataclass(frozen=True)
+class Quantity:
+    name: str
+    inputs: tuple[str, ...]
+    doc: str
+
+
+QUANTITIES = {
+    q.name: q
+    for q in (
+        Quantity("mass_matrix", ("q",), "Joint-space mass matrix M(q), n x n, symmetric positive definite."),
+        Quantity("coriolis_matrix", ("q", "qd"), "Christoffel Coriolis matrix C(q, qd), n x n; Mdot - 2C is skew."),
+        Quantity("gravity", ("q",), "Gravity torques g(q), n."),
+        Quantity("inverse_dynamics", ("q", "qd", "qdd"), "Joint torques tau = M qdd + C qd + g, n."),
+        Quantity("forward_dynamics", ("q", "qd", "tau"), "Joint accelerations qdd = M^-1 (tau - C qd - g), n."),
+        Quantity("ee_pose", ("q",), "End-effector pose in base coordinates, 4 x 4 homogeneous."),
+        Quantity("ee_jacobian", ("q",), "Geometric end-effector Jacobian in base coordinates, 6 x n, rows [linear; angular]."),
+    )
+}
+
+
+class Derivation:
+    """Symbolic equations of motion of one robot."""
+
+    def __init__(self, model: RobotModel, method: str = "newton_euler", progress=None):
+        if method not in METHODS:
+            raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+        self.model, self.method = model, method
+        n = model.dof
+        self.q = tuple(sp.Symbol(f"q{i + 1}", real=True) for i in range(n))
+        self.qd = tuple(sp.Symbol(f"qd{i + 1}", real=True) for i in range(n))
+        self.qdd = tuple(sp.Symbol(f"qdd{i + 1}", real=True) for i in range(n))
+        self.tau = tuple(sp.Symbol(f"tau{i + 1}", real=True) for i in range(n))
+        self.params = {p.name: p.symbol for p in model.parameters}
+        self._programs: dict[str, tuple[list, sp.Matrix]] = {}
+        self._closed: dict[str, sp.Matrix] = {}
+        self._lagrange_cache = None
+        self._progress = progress or (lambda stage: None)
+
+    @property
+    def inputs(self):
+        return {"q": self.q, "qd": self.qd, "qdd": self.qdd, "tau": self.tau}
+
+    def program(self, name: str):
+        """(assignments, outputs) of quantity ``name``; outputs is a sympy Matrix over the temporaries."""
+        if name not in QUANTITIES:
+            raise KeyError(f"unknown quantity {name!r}; expected one of {', '.join(QUANTITIES)}")
+        if name not in self._programs:
+            self._progress(f"derive {name} ({self.method})")
+            P = Program()
+            out = getattr(self, f"_{self.method}")(P, name)
+            self._programs[name] = (P.assignments, sp.Matrix(out))
+        return self._programs[name]
+
+    def closed_form(self, name: str, simplify: bool = True) -> sp.Matrix:
+        """The quantity with every temporary substituted back, simplified (meant for small robots)."""
+        key = (name, simplify)
+        if key not in self._closed:
+            assignments, out = self.program(name)
+            self._progress(f"simplify {name}")
+            self._closed[key] = closed_form(assignments, out, simplify=simplify)
+        return self._closed[key]
+
+    # ------------------------------------------------------------------ recursive path
+    def _newton_euler(self, P: Program, name: str):
+        model, n = self.model, self.model.dof
+        kin = Kinematics(P, model, self.q)
+        zeros = [sp.S.Zero] * n
+        if name == "ee_pose":
+            R, p = kin.ee_pose()
+            return [R[0] + [p[0]], R[1] + [p[1]], R[2] + [p[2]], [0, 0, 0, 1]]
+        if name == "ee_jacobian":
+            return kin.ee_jacobian()
+        if name == "coriolis_matrix":
+            return coriolis_matrix(P, model, kin, self.qd)
+        inertials = origin_inertials(P, model)
+        if name == "mass_matrix":
+            return crba(P, model, kin, inertials)
+        if name == "gravity":
+            return [[t] for t in rnea(P, model, kin, zeros, zeros, True, inertials)]
+        if name == "inverse_dynamics":
+            return [[t] for t in rnea(P, model, kin, self.qd, self.qdd, True, inertials)]
+        if name == "forward_dynamics":
+            h = rnea(P, model, kin, self.qd, zeros, True, inertials)
+            M = crba(P, model, kin, inertials)
+            return [[x] for x in ldlt_solve(P, M, la.sub(self.tau, h))]
+        raise AssertionError(name)
+
+    # ------------------------------------------------------------------ explicit path
+    def _lagrange_terms(self):
+        if self._lagrange_cache is None:
+            self._lagrange_cache = lagrange_terms(self.model, self.q, self.qd)
+        return self._lagrange_cache
+
+    def _lagrange(self, P: Program, name: str):
+        if name in ("ee_pose", "ee_jacobian"):
+            T, J = lagrange_kinematics(self.model, self.q)
+            return T if name == "ee_pose" else J
+        M, C, g = self._lagrange_terms()
+        if name == "mass_matrix":
+            return M
+        if name == "coriolis_matrix":
+            return C
+        if name == "gravity":
+            return g
+        if name == "inverse_dynamics":
+            return M * sp.Matrix(self.qdd) + C * sp.Matrix(self.qd) + g
+        if name == "forward_dynamics":
+            h = C * sp.Matrix(self.qd) + g
+            Ml = [[P.let(M[r, c]) for c in range(M.shape[1])] for r in range(M.shape[0])]
+            return [[x] for x in ldlt_solve(P, Ml, [t - h[k] for k, t in enumerate(self.tau)])]
+        raise AssertionError(name)
+
+
+def derive(model: RobotModel, method: str = "newton_euler", progress=None) -> Derivation:
+    """Symbolic equations of motion of ``model`` by ``method`` (``newton_euler`` or ``lagrange``)."""
+    return Derivation(model, method, progress)

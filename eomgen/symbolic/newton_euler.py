@@ -1,0 +1,109 @@
+"""Symbolic recursive Newton–Euler inverse dynamics and the composite-rigid-body mass matrix.
+
+Both recursions run in body coordinates with the inertial parameters taken about each body origin
+(mass m, first moment h = m c, inertia I_o), which keeps every step linear in the inertial parameters.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from ..robot.model import RobotModel
+from . import linalg as la
+from .kinematics import Kinematics
+from .program import Program
+
+
+def origin_inertials(P: Program, model: RobotModel):
+    """Per body: (m, h, I_o) with h = m c and I_o = I_c + m(|c|² 1 − c cᵀ), as temporaries."""
+    out = []
+    for b in model.bodies:
+        m = P.let(b.inertial.mass)
+        c = la.tolist(b.inertial.com)
+        Ic = la.tolist(b.inertial.inertia)
+        h = P.vec(la.scale(m, c))
+        cc = la.dot(c, c)
+        Io = [[P.let(Ic[r][k] + m * ((cc if r == k else 0) - c[r] * c[k])) for k in range(3)] for r in range(3)]
+        out.append((m, h, Io))
+    return out
+
+
+def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None):
+    """τ(q, q̇, q̈) as a list of expressions in ``P``'s temporaries."""
+    n = model.dof
+    inertials = inertials or origin_inertials(P, model)
+    zero = [sp.S.Zero] * 3
+    a_base = [-g for g in model.gravity] if gravity else zero
+    w, wd, a, f, t = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
+    for i, b in enumerate(model.bodies):
+        R, p = kin.rel[i]
+        wp, wdp, ap = (w[b.parent], wd[b.parent], a[b.parent]) if b.parent >= 0 else (zero, zero, a_base)
+        z = kin.axis(i)
+        wi = P.vec(la.matTvec(R, wp))
+        wdi = la.matTvec(R, wdp)
+        acc = P.vec(la.add(ap, la.cross(wdp, p), la.cross(wp, P.vec(la.cross(wp, p)))))
+        ai = la.matTvec(R, acc)
+        if kin.is_prismatic(i):
+            ai = la.add(ai, la.scale(2, la.cross(wi, la.scale(qd[i], z))), la.scale(qdd[i], z))
+        else:
+            wdi = la.add(wdi, la.scale(qdd[i], z), la.cross(wi, la.scale(qd[i], z)))
+            wi = P.vec(la.add(wi, la.scale(qd[i], z)))
+        wdi, ai = P.vec(wdi), P.vec(ai)
+        w[i], wd[i], a[i] = wi, wdi, ai
+        m, h, Io = inertials[i]
+        f[i] = P.vec(la.add(la.scale(m, ai), la.cross(wdi, h), la.cross(wi, P.vec(la.cross(wi, h)))))
+        t[i] = P.vec(la.add(la.matvec(Io, wdi), la.cross(wi, P.vec(la.matvec(Io, wi))), la.cross(h, ai)))
+    tau = [None] * n
+    for i in reversed(range(n)):
+        b = model.bodies[i]
+        z = kin.axis(i)
+        tau[i] = P.let(la.dot(f[i] if kin.is_prismatic(i) else t[i], z))
+        if b.parent >= 0:
+            R, p = kin.rel[i]
+            fp = P.vec(la.matvec(R, f[i]))
+            f[b.parent] = P.vec(la.add(f[b.parent], fp))
+            t[b.parent] = P.vec(la.add(t[b.parent], la.matvec(R, t[i]), la.cross(p, fp)))
+    return tau
+
+
+def crba(P: Program, model: RobotModel, kin: Kinematics, inertials=None):
+    """M(q) (complete and symmetric, n x n nested lists) by the composite-rigid-body algorithm."""
+    n = model.dof
+    inertials = inertials or origin_inertials(P, model)
+    mc = [m for m, _, _ in inertials]
+    hc = [list(h) for _, h, _ in inertials]
+    Ic = [[list(r) for r in Io] for _, _, Io in inertials]
+    for i in reversed(range(n)):
+        par = model.bodies[i].parent
+        if par < 0:
+            continue
+        R, p = kin.rel[i]
+        h = P.vec(la.matvec(R, hc[i]))
+        RI = P.mat(la.matmul(R, Ic[i]))
+        Sp, Sh = la.skew(p), la.skew(h)
+        SpSp, SpSh = la.matmul(Sp, Sp), la.matmul(Sp, Sh)
+        new_I = [[None] * 3 for _ in range(3)]
+        for r in range(3):
+            for k in range(r, 3):
+                val = Ic[par][r][k] + la.dot(RI[r], R[k]) - mc[i] * SpSp[r][k] - SpSh[r][k] - SpSh[k][r]
+                new_I[r][k] = new_I[k][r] = P.let(val)
+        mc[par] = P.let(mc[par] + mc[i])
+        hc[par] = P.vec(la.add(hc[par], h, la.scale(mc[i], p)))
+        Ic[par] = new_I
+    M = [[sp.S.Zero] * n for _ in range(n)]
+    for i in range(n):
+        z = kin.axis(i)
+        if kin.is_prismatic(i):
+            f, t = P.vec(la.scale(mc[i], z)), P.vec(la.cross(hc[i], z))
+        else:
+            f, t = P.vec(la.cross(z, hc[i])), P.vec(la.matvec(Ic[i], z))
+        j = i
+        while j >= 0:
+            M[j][i] = M[i][j] = P.let(la.dot(f if kin.is_prismatic(j) else t, kin.axis(j)))
+            par = model.bodies[j].parent
+            if par >= 0:
+                R, p = kin.rel[j]
+                f = P.vec(la.matvec(R, f))
+                t = P.vec(la.add(la.matvec(R, t), la.cross(p, f)))
+            j = par
+    return M
