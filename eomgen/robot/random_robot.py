@@ -1,0 +1,57 @@
+"""Random but physical DH robots, for property tests and scaling benchmarks.
+
+``random_dh_data`` returns the same mapping a robot YAML file holds, so the result goes through the
+ordinary validation path (``build_dh_model``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .dh import _Context, build_dh_model
+from .model import RobotModel
+
+
+def _round(x, digits=3):
+    return float(np.round(x, digits))
+
+
+def random_inertia(rng, mass):
+    """A physical inertia about the COM: a random box rotated by a random rotation."""
+    dims = rng.uniform(0.02, 0.3, 3)
+    principal = mass / 12 * np.array([dims[1] ** 2 + dims[2] ** 2, dims[0] ** 2 + dims[2] ** 2, dims[0] ** 2 + dims[1] ** 2])
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    I = Q @ np.diag(principal) @ Q.T
+    return {k: float(v) for k, v in zip(("ixx", "iyy", "izz", "ixy", "ixz", "iyz"), (I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))}
+
+
+def random_dh_data(seed: int, dof: int, convention: str = "standard", prismatic: float = 0.25) -> dict:
+    rng = np.random.default_rng(seed)
+    links = []
+    for i in range(dof):
+        mass = _round(rng.uniform(0.2, 3.0))
+        links.append(
+            {
+                "joint": "prismatic" if rng.random() < prismatic else "revolute",
+                "a": _round(rng.uniform(-0.5, 0.5)),
+                "alpha": str(rng.choice(["0", "pi/2", "-pi/2", "pi"])) if rng.random() < 0.5 else _round(rng.uniform(-3, 3)),
+                "d": _round(rng.uniform(-0.4, 0.4)),
+                "theta": _round(rng.uniform(-1, 1)) if rng.random() < 0.5 else 0,
+                "mass": mass,
+                "com": [_round(x) for x in rng.uniform(-0.2, 0.2, 3)],
+                "inertia": random_inertia(rng, mass),
+            }
+        )
+    g = rng.normal(size=3)
+    return {
+        "name": f"random{dof}_{convention}_{seed}",
+        "convention": convention,
+        "gravity": [_round(x) for x in 9.81 * g / np.linalg.norm(g)],
+        "links": links,
+        "tool": {"xyz": [_round(x) for x in rng.uniform(-0.1, 0.1, 3)], "rpy": [_round(x) for x in rng.uniform(-1, 1, 3)]},
+    }
+
+
+def random_dh_robot(seed: int, dof: int, convention: str = "standard", prismatic: float = 0.25) -> RobotModel:
+    data = random_dh_data(seed, dof, convention, prismatic)
+    return build_dh_model(data, _Context(f"<random robot {data['name']}>"))
