@@ -1,0 +1,69 @@
+"""The command line as a user runs it: generate, check, info, --quiet, exit codes."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+
+from conftest import ROOT
+from eomgen.check.reference import ReferenceDynamics
+from eomgen.cli import main
+from eomgen.emit.numpy_target import load_module
+from eomgen import load_robot
+
+ROBOT = ROOT / "robots" / "saha_planar3r.yaml"
+
+
+def test_generate_numpy_writes_an_importable_module(tmp_path, capsys):
+    assert main(["generate", str(ROBOT), "--target", "numpy", "--out", str(tmp_path), "--numeric"]) == 0
+    err = capsys.readouterr().err
+    assert "derive mass_matrix" in err and "wrote" in err  # progress lines on stderr
+    mod = load_module((tmp_path / "saha_planar3r.py").read_text(), "cli_test")
+    ref = ReferenceDynamics(load_robot(ROBOT))
+    q = np.array([0.3, -0.4, 1.1])
+    np.testing.assert_allclose(mod.mass_matrix(q), ref.mass_matrix(q), rtol=1e-12)
+
+
+def test_quiet_is_quiet(tmp_path, capsys):
+    assert main(["generate", str(ROBOT), "--target", "numpy", "--out", str(tmp_path), "--quiet"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == "" and captured.out == ""
+
+
+def test_check_prints_a_table_and_passes(capsys):
+    assert main(["check", str(ROOT / "robots" / "khatib_rr.yaml"), "--quiet", "--samples", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "newton_euler vs lagrange" in out and "Mdot - 2C skew-symmetric" in out and "power balance" in out
+    assert out.strip().splitlines()[-1].endswith("0 failed")
+
+
+def test_check_fails_on_a_wrong_derivation(monkeypatch, capsys):
+    """The check must be able to fail: corrupt the symbolic gravity and it exits 1."""
+    import importlib
+
+    derive_mod = importlib.import_module("eomgen.symbolic.derive")
+
+    original = derive_mod.rnea
+
+    def wrong(P, model, kin, qd, qdd, gravity=True, inertials=None):
+        tau = original(P, model, kin, qd, qdd, gravity, inertials)
+        return [tau[0] * 1.001] + tau[1:]
+
+    monkeypatch.setattr(derive_mod, "rnea", wrong)
+    assert main(["check", str(ROOT / "robots" / "khatib_rr.yaml"), "--quiet", "--samples", "2"]) == 1
+    assert "FAIL" in capsys.readouterr().out
+
+
+def test_info_reports_counts(capsys):
+    assert main(["info", str(ROBOT), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "DOF         3" in out and "a1=" in out
+    rows = {line.split()[0]: line.split()[1:] for line in out.splitlines() if line.startswith(("mass_matrix", "gravity"))}
+    assert int(rows["mass_matrix"][0]) > 0 and int(rows["gravity"][0]) > 0
+
+
+def test_console_script_and_module_entry_point():
+    out = subprocess.run([sys.executable, "-m", "eomgen", "--version"], capture_output=True, text=True, check=True)
+    assert out.stdout.startswith("eomgen ")
