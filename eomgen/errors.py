@@ -22,3 +22,11 @@ class RobotFileError(EomgenError):
 
 class ExpressionError(EomgenError):
     """An expression string in a robot file is not in the allowed grammar."""
+
+
+class EomgenWarning(UserWarning):
+    """Something the user should know but that does not stop the run (the CLI prints it as one line)."""
+
+
+class ConversionError(EomgenError):
+    """A robot cannot be written in the requested description format; the message names the joint."""

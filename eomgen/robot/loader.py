@@ -22,8 +22,14 @@ def reader(*suffixes):
 
 
 def load_robot(path, **options) -> RobotModel:
-    """Load a robot description (DH YAML; other formats register a reader) into a :class:`RobotModel`."""
+    """Load a robot description (DH YAML, URDF) into a :class:`RobotModel`.
+
+    Options (``None`` means default): ``base``/``tip`` link names (URDF only), ``gravity`` (3 numbers or
+    "x,y,z"; overrides the file's gravity).
+    """
     from . import dh  # noqa: F401  (registers its reader)
+
+    options = {k: v for k, v in options.items() if v is not None}
 
     path = Path(path)
     suffix = path.suffix.lower()
@@ -39,6 +45,19 @@ def load_robot(path, **options) -> RobotModel:
 def _read_dh(path, **options):
     from .dh import load_dh_yaml
 
+    from dataclasses import replace
+
+    from .urdf import parse_gravity
+
+    gravity = options.pop("gravity", None)
     if options:
         raise RobotFileError(path, f"options {', '.join(sorted(options))} apply to URDF files only")
-    return load_dh_yaml(path)
+    model = load_dh_yaml(path)
+    return model if gravity is None else replace(model, gravity=parse_gravity(gravity, path))
+
+
+@reader(".urdf")
+def _read_urdf(path, base=None, tip=None, gravity=None):
+    from .urdf import load_urdf
+
+    return load_urdf(path, base=base, tip=tip, gravity=gravity)
