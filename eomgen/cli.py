@@ -92,6 +92,10 @@ def cmd_info(args) -> int:
     for r in routines:
         c = r.op_count()
         print(f"{r.name:<18} {c.mul:>6} {c.add:>6} {c.div:>5} {c.trig:>5} {c.sqrt:>5} {len(r.assignments):>6}")
+    if not args.no_sizes:
+        from .emit.c_build import text_size_report
+
+        print(text_size_report(model_used, routines, args.numeric))
     _print_forward_dynamics_variants(model, routines)
     return 0
 
@@ -166,6 +170,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     i = robot_command("info", "Print DOF, joints, parameters and the operation count of each function.")
     i.add_argument("--numeric", action="store_true", help="count with the parameter defaults baked in")
+    i.add_argument("--no-sizes", action="store_true", help="skip the Cortex-M4F text sizes of the C target")
     i.set_defaults(func=cmd_info)
 
     tq = robot_command("torques", "Joint torques (inverse dynamics) along a prescribed joint trajectory.")
@@ -190,7 +195,23 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--csv", help="write t,q1..qn,qd1..qdn")
     sm.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
     sm.set_defaults(func=cmd_simulate)
+
+    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robots/*.yaml).",
+                        description="Rewrite generated/ (C and NumPy code of every robots/*.yaml); removes stale files.")
+    rg.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
+    rg.add_argument("--robots", default="robots", help="directory of robot files (default robots)")
+    rg.set_defaults(func=cmd_regenerate)
     return parser
+
+
+def cmd_regenerate(args) -> int:
+    from .regenerate import regenerate
+
+    changed = regenerate(args.out, args.robots)
+    for rel in changed:
+        print(f"updated {Path(args.out) / rel}")
+    print(f"{len(changed)} file(s) changed")
+    return 0
 
 
 def _vector_arg(text):
