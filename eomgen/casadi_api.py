@@ -1,0 +1,236 @@
+"""In-process CasADi functions: each IR routine rebuilt as a straight-line SX graph (no callbacks, no files).
+
+``casadi_functions(path_or_model)`` → ``{name: casadi.Function}`` with the IR's names: inputs ``q``, ``qd``,
+``qdd``, ``tau`` (and ``p`` last while symbolic parameters remain), outputs ``M``, ``C``, ``g``, ``tau``,
+``qdd``, ``T``, ``J``. Every assignment of the routine becomes SX operations, so CasADi can differentiate,
+code-generate and serialize the result; forward dynamics is the IR's LDLᵀ straight-line code.
+
+The translation from a sympy expression to operations is :class:`Lowerer`, written against a small
+operation interface; :class:`SXOps` builds SX, and the CasADi emitter's printer implements the same interface
+with strings, so the generated ``<name>_casadi.py`` builds exactly the graph built here.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import sympy as sp
+
+from .ir import Routine
+
+FUNCS = {"sin": "sin", "cos": "cos", "tan": "tan", "tanh": "tanh", "exp": "exp", "log": "log", "Abs": "fabs", "sign": "sign"}
+
+
+class Lowerer:
+    """Translate sympy expressions into calls on ``ops`` (memoised, deterministic, canonical arg order).
+
+    ``ops`` provides ``const(x)``, ``add(a, b)``, ``sub(a, b)``, ``neg(a)``, ``mul(a, b)``, ``div(a, b)``,
+    ``pow(a, k)`` (integer ``k >= 2``), ``powf(a, b)``, ``sqrt(a)``, ``call(name, a)`` and ``bind(a)``; the
+    last is applied to every subexpression in ``shared`` (met more than once), so that a printer can give
+    it a name and the printed code shares the node exactly as the SX graph does. Constants are not shared.
+    """
+
+    def __init__(self, ops, env: dict, shared=frozenset()):
+        self.ops = ops
+        self.memo = dict(env)
+        self.shared = shared
+        self.hits = set()
+
+    def __call__(self, expr):
+        expr = sp.sympify(expr)
+        if expr in self.memo:
+            self.hits.add(expr)
+            return self.memo[expr]
+        value = self._lower(expr)
+        if not expr.free_symbols:
+            return value
+        if expr in self.shared:
+            value = self.ops.bind(value)
+        self.memo[expr] = value
+        return value
+
+    def _lower(self, e):
+        ops = self.ops
+        if not e.free_symbols:
+            if e.is_Number:
+                return ops.const(float(e))
+            value = complex(e.evalf(30))
+            if value.imag != 0:
+                raise ValueError(f"complex constant {e} in the intermediate form")
+            return ops.const(value.real)
+        if e.is_Symbol:
+            raise ValueError(f"symbol {e} is neither an input nor an earlier temporary")
+        if e.is_Add:
+            return self._add(e)
+        if e.is_Mul or e.is_Pow:
+            sign, value = self._term(e)
+            return ops.neg(value) if sign < 0 else value
+        name = type(e).__name__
+        if name in FUNCS and len(e.args) == 1:
+            return ops.call(FUNCS[name], self(e.args[0]))
+        raise ValueError(f"the CasADi translation does not support {name} (in {e})")
+
+    def _add(self, e):
+        terms = [self._term(a) for a in e.args]
+        # Start from the first positive term so that a - b is a subtraction, not -b + a.
+        first = next((k for k, (s, _) in enumerate(terms) if s > 0), 0)
+        sign, acc = terms[first]
+        if sign < 0:
+            acc = self.ops.neg(acc)
+        for k, (sign, value) in enumerate(terms):
+            if k != first:
+                acc = self.ops.add(acc, value) if sign > 0 else self.ops.sub(acc, value)
+        return acc
+
+    def _term(self, e):
+        """(sign, magnitude) of a product c * a * b / (d * e)."""
+        if e.is_Pow:
+            return 1, self._pow(e)
+        if not e.is_Mul:
+            if e.is_Number and e < 0:
+                return -1, self(-e)
+            return 1, self(e)
+        coeff, factors = e.as_coeff_mul()
+        sign = -1 if coeff < 0 else 1
+        coeff = abs(coeff)
+        num, den = [], []
+        for f in factors:
+            if f.is_Pow and f.exp.is_Integer and f.exp < 0:
+                den.append(f.base if f.exp == -1 else sp.Pow(f.base, -f.exp, evaluate=False))
+            else:
+                num.append(f)
+        num_values = ([self.ops.const(float(coeff))] if coeff != 1 else []) + [self(f) for f in num]
+        acc = num_values[0] if num_values else self.ops.const(1.0)
+        for v in num_values[1:]:
+            acc = self.ops.mul(acc, v)
+        if den:
+            d = self(den[0])
+            for f in den[1:]:
+                d = self.ops.mul(d, self(f))
+            acc = self.ops.div(acc, d)
+        return sign, acc
+
+    def _pow(self, e):
+        base, ex = e.args
+        b = self(base)
+        if ex == sp.S.Half:
+            return self.ops.sqrt(b)
+        if ex == -sp.S.Half:
+            return self.ops.div(self.ops.const(1.0), self.ops.sqrt(b))
+        if ex.is_Integer:
+            k = int(ex)
+            if k == 1:
+                return b
+            mag = b if abs(k) == 1 else self.ops.pow(b, abs(k))
+            return mag if k > 0 else self.ops.div(self.ops.const(1.0), mag)
+        return self.ops.powf(b, self(ex))
+
+
+class SXOps:
+    """The operation interface on CasADi SX scalars."""
+
+    def __init__(self, ca):
+        self.ca = ca
+
+    def const(self, x):
+        return self.ca.SX(float(x))
+
+    def add(self, a, b):
+        return a + b
+
+    def sub(self, a, b):
+        return a - b
+
+    def neg(self, a):
+        return -a
+
+    def mul(self, a, b):
+        return a * b
+
+    def div(self, a, b):
+        return a / b
+
+    def pow(self, a, k):
+        return a**k
+
+    def powf(self, a, b):
+        return a**b
+
+    def sqrt(self, a):
+        return self.ca.sqrt(a)
+
+    def call(self, name, a):
+        return getattr(self.ca, name)(a)
+
+    def bind(self, a):
+        return a
+
+    def assign(self, sym, a):
+        return a
+
+
+class _NullOps:
+    """Operations that compute nothing: a dry run that finds the shared subexpressions."""
+
+    def __getattr__(self, name):
+        return lambda *args: None
+
+
+def lower_routine(routine: Routine, ops, env: dict):
+    """Run a routine through ``ops``: each assignment via ``ops.assign(sym, value)``; returns the output values."""
+    dry = Lowerer(_NullOps(), env)
+    for sym, rhs in routine.assignments:
+        dry(rhs)
+        dry.memo[sym] = None
+    for e in routine.outputs[0].exprs:
+        dry(e)
+    shared = frozenset(e for e in dry.hits if not e.is_Symbol)
+    lower = Lowerer(ops, env, shared)
+    for sym, rhs in routine.assignments:
+        lower.memo[sym] = ops.assign(sym, lower(rhs))
+    return [lower(e) for e in routine.outputs[0].exprs]
+
+
+def assemble(ca, entries, shape):
+    """Dense SX output of ``shape`` from row-major scalar ``entries``."""
+    flat = ca.vertcat(*entries)
+    if len(shape) == 1:
+        return flat
+    return ca.reshape(flat, shape[1], shape[0]).T
+
+
+def routine_function(routine: Routine, ca=None):
+    """The :class:`casadi.Function` of one IR routine (named inputs and output, SX, straight-line)."""
+    if ca is None:
+        import casadi as ca
+    inputs, env = [], {}
+    for arg in routine.inputs:
+        x = ca.SX.sym(arg.name, arg.size)
+        inputs.append(x)
+        for k, s in enumerate(arg.symbols):
+            env[s] = x[k]
+    out = routine.outputs[0]
+    result = assemble(ca, lower_routine(routine, SXOps(ca), env), out.shape)
+    return ca.Function(routine.name, inputs, [result], [a.name for a in routine.inputs], [out.name])
+
+
+def functions_of(model, numeric: bool = False, names=None, progress=None) -> dict:
+    """``{name: casadi.Function}`` of a :class:`RobotModel` (parameters baked in when ``numeric``)."""
+    from .emit.base import prepare
+
+    _, routines = prepare(model, numeric, progress=progress, names=names)
+    return {r.name: routine_function(r) for r in routines}
+
+
+def casadi_functions(path_or_model, numeric: bool = False, names=None) -> dict:
+    """CasADi functions of a robot file or :class:`RobotModel`, built in-process from the intermediate form.
+
+    Returns ``{"mass_matrix": Function(q[, p]) -> M, "coriolis_matrix": (q, qd) -> C, "gravity": (q) -> g,
+    "inverse_dynamics": (q, qd, qdd) -> tau, "forward_dynamics": (q, qd, tau) -> qdd, "ee_pose": (q) -> T,
+    "ee_jacobian": (q) -> J}``; ``p`` (last input) exists while the robot has symbolic parameters and
+    ``numeric`` is false. ``names`` selects a subset of the quantities.
+    """
+    from .robot import RobotModel, load_robot
+
+    model = path_or_model if isinstance(path_or_model, RobotModel) else load_robot(Path(path_or_model))
+    return functions_of(model, numeric=numeric, names=names)
