@@ -97,7 +97,20 @@ def cmd_info(args) -> int:
 
         print(text_size_report(model_used, routines, args.numeric))
     _print_forward_dynamics_variants(model, routines)
+    _print_casadi_sizes(routines)
     return 0
+
+
+def _print_casadi_sizes(routines):
+    """Graph size (``n_instructions()``) of each CasADi SX function built from the same routines."""
+    try:
+        from .casadi_api import routine_function
+    except ImportError:  # pragma: no cover - casadi is a dependency; tolerate a broken install
+        return
+    print("\nCasADi SX functions (n_instructions)")
+    for r in routines:
+        f = routine_function(r)
+        print(f"  {r.name:<18} {f.n_instructions():>6}  {f.name()}({', '.join(f.name_in())}) -> {', '.join(f.name_out())}")
 
 
 def _print_forward_dynamics_variants(model, routines):
