@@ -1,0 +1,341 @@
+"""eomgen's generated code against Pinocchio on real robot descriptions (test-only deps: pin, example-robot-data).
+
+Robots: UR5, Franka Panda and the double pendulum (revolute and continuous variants) from
+example-robot-data, and the shipped copies robots/ur5.urdf and robots/panda_arm.urdf. Pinocchio parses
+each URDF itself (``pin.buildModelFromUrdf``); eomgen reads the same file.
+
+Panda, arm only: the two finger joints (prismatic, the second a mimic of the first) are turned into
+``fixed`` joints in a copy of panda.urdf (``type="fixed"``, ``<mimic>`` removed), so the fingers are rigid
+parts of the hand at their zero opening, in both eomgen (merged into the last body) and Pinocchio
+(frames of the last joint); the chain ends at ``panda_hand_tcp``.
+
+Quantities at random states, relative tolerance 1e-9, from eomgen's generated NumPy code and generated C
+code (compiled with gcc, called through ctypes): M vs ``pin.crba`` (upper triangle symmetrised), C q̇ and
+the full C vs ``pin.computeCoriolisMatrix``, g vs ``pin.computeGeneralizedGravity``, τ vs ``pin.rnea``,
+q̈ vs ``pin.aba``, the end-effector pose vs ``pin.forwardKinematics`` + ``pin.updateFramePlacements`` and
+the Jacobian vs ``pin.computeFrameJacobian(..., LOCAL_WORLD_ALIGNED)`` (rows [linear; angular] in both).
+
+Pinocchio's Coriolis matrix *equals* eomgen's Christoffel C here (not only C q̇): the full-matrix
+comparison below passes at 1e-9 for every robot, so its factorisation is the Christoffel-consistent one.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.metadata
+import shutil
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pin = pytest.importorskip("pinocchio")
+
+from eomgen import load_robot  # noqa: E402
+from eomgen.check.reference import ReferenceDynamics  # noqa: E402
+from eomgen.emit.base import TARGETS, Options, prepare  # noqa: E402
+from eomgen.emit.numpy_target import load_module  # noqa: E402
+from eomgen.robot.convert import TOOL_LINK, model_to_urdf  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+TOL = 1e-9
+SAMPLES = 3
+
+
+def _erd_robots() -> Path | None:
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    path = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+    return path if path.is_dir() else None
+
+
+ERD = _erd_robots()
+needs_erd = pytest.mark.skipif(ERD is None, reason="example-robot-data (test extra) is not installed")
+
+
+@functools.lru_cache(maxsize=None)
+def _panda_fingers_fixed() -> Path:
+    """A copy of example-robot-data's panda.urdf with both finger joints fixed (see the module docstring)."""
+    tree = ET.parse(ERD / "panda_description/urdf/panda.urdf")
+    for joint in tree.getroot().iter("joint"):
+        if joint.get("name") in ("panda_finger_joint1", "panda_finger_joint2"):
+            joint.set("type", "fixed")
+            for mimic in joint.findall("mimic"):
+                joint.remove(mimic)
+    out = Path(__import__("tempfile").mkdtemp(prefix="eomgen-panda-")) / "panda_fingers_fixed.urdf"
+    tree.write(out)
+    return out
+
+
+# name -> (path factory, eomgen options, end-effector frame in Pinocchio)
+ROBOTS = {
+    "ur5": (lambda: ERD / "ur_description/urdf/ur5_robot.urdf", {"tip": "tool0"}, "tool0"),
+    "panda": (_panda_fingers_fixed, {"tip": "panda_hand_tcp"}, "panda_hand_tcp"),
+    "double_pendulum": (lambda: ERD / "double_pendulum_description/urdf/double_pendulum.urdf", {}, "link2"),
+    "double_pendulum_continuous": (
+        lambda: ERD / "double_pendulum_description/urdf/double_pendulum_continuous.urdf",
+        {},
+        "link2",
+    ),
+    "shipped_ur5": (lambda: ROOT / "robots/ur5.urdf", {}, "tool0"),
+    "shipped_panda_arm": (lambda: ROOT / "robots/panda_arm.urdf", {}, "panda_link8"),
+}
+ERD_ROBOTS = {"ur5", "panda", "double_pendulum", "double_pendulum_continuous"}
+
+
+def _c_ready() -> str | None:
+    """Why the generated C cannot be checked here, or None."""
+    if "c" not in TARGETS:
+        return "the C target is not registered"
+    if shutil.which("gcc") is None:
+        return "gcc not found"
+    try:
+        from eomgen.emit import c_build  # noqa: F401
+    except ImportError:
+        return "eomgen.emit.c_build is missing"
+    return None
+
+
+@functools.lru_cache(maxsize=None)
+def _robot(name):
+    """(eomgen model, NumPy module, C functions or None, pinocchio model, frame id) — one derivation each."""
+    make_path, options, frame = ROBOTS[name]
+    path = make_path()
+    model = load_robot(path, **options)
+    model_used, routines = prepare(model, numeric=True)
+    (text,) = TARGETS["numpy"].files(model_used, routines, Options(numeric=True)).values()
+    module = load_module(text, f"pin_{name}")
+    cfun = None
+    if _c_ready() is None:
+        from eomgen.emit.c_build import CFunctions, build_shared, write
+
+        tmp = Path(__import__("tempfile").mkdtemp(prefix=f"eomgen-c-{name}-"))
+        files = TARGETS["c"].files(model_used, routines, Options(numeric=True))
+        lib = build_shared(write(files, tmp), tmp / f"lib{model_used.name}.so", tmp)
+        cfun = CFunctions(lib, model_used.name, routines)
+    pmodel = pin.buildModelFromUrdf(str(path))
+    return model, module, cfun, pmodel, pmodel.getFrameId(frame)
+
+
+def pin_q(pmodel, q):
+    """Pinocchio's configuration for joint angles q (a continuous joint is [cos q, sin q] there)."""
+    out = []
+    for k, joint in enumerate(list(pmodel.joints)[1:]):
+        out += [np.cos(q[k]), np.sin(q[k])] if joint.nq == 2 else [q[k]]
+    return np.array(out)
+
+
+def states(n, seed=7):
+    rng = np.random.default_rng(seed)
+    return [
+        (rng.uniform(-np.pi, np.pi, n), rng.normal(size=n), rng.normal(size=n), rng.normal(size=n))
+        for _ in range(SAMPLES)
+    ]
+
+
+def pinocchio_quantity(pmodel, frame, what, q, qd, qdd, tau):
+    data = pmodel.createData()
+    qp = pin_q(pmodel, q)
+    if what == "M":
+        M = pin.crba(pmodel, data, qp)
+        return np.triu(M) + np.triu(M, 1).T
+    if what in ("C", "Cqd"):
+        C = pin.computeCoriolisMatrix(pmodel, data, qp, qd)
+        return C if what == "C" else C @ qd
+    if what == "g":
+        return pin.computeGeneralizedGravity(pmodel, data, qp)
+    if what == "tau":
+        return pin.rnea(pmodel, data, qp, qd, qdd)
+    if what == "qdd":
+        return pin.aba(pmodel, data, qp, qd, tau)
+    if what == "T":
+        pin.forwardKinematics(pmodel, data, qp)
+        pin.updateFramePlacements(pmodel, data)
+        return data.oMf[frame].homogeneous
+    if what == "J":
+        return pin.computeFrameJacobian(pmodel, data, qp, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    raise KeyError(what)
+
+
+# quantity -> (eomgen function, its inputs)
+QUANTITIES = {
+    "M": ("mass_matrix", ("q",)),
+    "C": ("coriolis_matrix", ("q", "qd")),
+    "Cqd": ("coriolis_matrix", ("q", "qd")),
+    "g": ("gravity", ("q",)),
+    "tau": ("inverse_dynamics", ("q", "qd", "qdd")),
+    "qdd": ("forward_dynamics", ("q", "qd", "tau")),
+    "T": ("ee_pose", ("q",)),
+    "J": ("ee_jacobian", ("q",)),
+}
+
+
+def eomgen_quantity(fn, what, q, qd, qdd, tau):
+    name, inputs = QUANTITIES[what]
+    args = {"q": q, "qd": qd, "qdd": qdd, "tau": tau}
+    out = np.asarray(fn(name, *(args[k] for k in inputs)))
+    return out @ qd if what == "Cqd" else out
+
+
+def rel(a, b):
+    return float(np.max(np.abs(np.asarray(a) - np.asarray(b))) / max(1.0, float(np.max(np.abs(b)))))
+
+
+def _skip_missing(robot):
+    if robot in ERD_ROBOTS and ERD is None:
+        pytest.skip("example-robot-data (test extra) is not installed")
+
+
+@pytest.mark.parametrize("what", list(QUANTITIES))
+@pytest.mark.parametrize("robot", list(ROBOTS))
+def test_numpy_code_matches_pinocchio(robot, what):
+    _skip_missing(robot)
+    model, module, _, pmodel, frame = _robot(robot)
+    assert pmodel.nv == model.dof
+    fn = lambda name, *args: getattr(module, name)(*args)  # noqa: E731
+    err = max(
+        rel(eomgen_quantity(fn, what, *s), pinocchio_quantity(pmodel, frame, what, *s)) for s in states(model.dof)
+    )
+    assert err < TOL, f"{robot} {what}: relative error {err:.3e}"
+
+
+@pytest.mark.skipif(_c_ready() is not None, reason=f"generated C not checked: {_c_ready()}")
+@pytest.mark.parametrize("what", list(QUANTITIES))
+@pytest.mark.parametrize("robot", list(ROBOTS))
+def test_c_code_matches_pinocchio(robot, what):
+    _skip_missing(robot)
+    model, _, cfun, pmodel, frame = _robot(robot)
+    err = max(
+        rel(eomgen_quantity(cfun, what, *s), pinocchio_quantity(pmodel, frame, what, *s)) for s in states(model.dof, 11)
+    )
+    assert err < TOL, f"{robot} {what}: relative error {err:.3e}"
+
+
+@needs_erd
+def test_panda_fixed_fingers_equal_pinocchio_locked_joints():
+    """'Fingers fixed' in the edited file is what Pinocchio's own buildReducedModel does at zero opening."""
+    full = pin.buildModelFromUrdf(str(ERD / "panda_description/urdf/panda.urdf"))
+    locked = [full.getJointId(n) for n in ("panda_finger_joint1", "panda_finger_joint2")]
+    reduced = pin.buildReducedModel(full, locked, pin.neutral(full))
+    model, module, _, _, _ = _robot("panda")
+    for q, qd, qdd, _ in states(7):
+        data = reduced.createData()
+        assert rel(module.inverse_dynamics(q, qd, qdd), pin.rnea(reduced, data, q, qd, qdd)) < TOL
+
+
+# ------------------------------------------------------------------ DH -> URDF, loaded by Pinocchio
+DH_ROBOTS = sorted(p.stem for p in (ROOT / "robots").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("name", DH_ROBOTS)
+def test_written_urdf_loads_in_pinocchio_with_same_m_and_g(name):
+    dh = load_robot(ROOT / "robots" / f"{name}.yaml")
+    ref = ReferenceDynamics(dh)
+    pmodel = pin.buildModelFromXML(model_to_urdf(dh))
+    pmodel.gravity.linear = np.array([float(g) for g in dh.numeric().gravity])
+    assert pmodel.nv == dh.dof
+    frame = pmodel.getFrameId(TOOL_LINK)
+    for q, _, _, _ in states(dh.dof, 3):
+        data = pmodel.createData()
+        qp = pin_q(pmodel, q)
+        M = pin.crba(pmodel, data, qp)
+        M = np.triu(M) + np.triu(M, 1).T
+        assert rel(M, ref.mass_matrix(q)) < TOL
+        assert rel(pin.computeGeneralizedGravity(pmodel, data, qp), ref.gravity_torque(q)) < TOL
+        pin.forwardKinematics(pmodel, data, qp)
+        pin.updateFramePlacements(pmodel, data)
+        assert rel(data.oMf[frame].homogeneous, ref.ee_pose(q)) < TOL
+
+
+# ------------------------------------------------------------------ eomgen check --against pinocchio
+BRANCHED = """<?xml version="1.0"?>
+<robot name="branched">
+  <link name="world"/>
+  <joint name="mount" type="revolute">
+    <parent link="world"/><child link="base_link"/>
+    <origin xyz="0.1 0 0.2" rpy="0 0 0"/><axis xyz="0 0 1"/><limit effort="1" velocity="1" lower="-1" upper="1"/>
+  </joint>
+  <link name="base_link"><inertial><mass value="5"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="j1" type="continuous">
+    <parent link="base_link"/><child link="link1"/>
+    <origin xyz="0 0 0.3" rpy="0.1 -0.2 0.3"/><axis xyz="0 0.6 0.8"/>
+  </joint>
+  <link name="link1">
+    <inertial><origin xyz="0.05 0.02 0.1" rpy="0.3 0.2 0.1"/><mass value="2.5"/>
+      <inertia ixx="0.03" ixy="0.001" ixz="-0.002" iyy="0.04" iyz="0.003" izz="0.05"/></inertial>
+  </link>
+  <joint name="side_joint" type="revolute">
+    <parent link="link1"/><child link="side"/>
+    <origin xyz="0 0.1 0" rpy="0 0 0"/><axis xyz="1 0 0"/><limit effort="1" velocity="1" lower="-1" upper="1"/>
+  </joint>
+  <link name="side"><inertial><mass value="3"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="bracket_joint" type="fixed">
+    <parent link="link1"/><child link="bracket"/><origin xyz="0.2 0 0.1" rpy="0 1.5707963267948966 0"/>
+  </joint>
+  <link name="bracket">
+    <inertial><origin xyz="0 0 0.05" rpy="0 0 0.5"/><mass value="0.7"/>
+      <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.004"/></inertial>
+  </link>
+  <joint name="j2" type="prismatic">
+    <parent link="bracket"/><child link="link2"/>
+    <origin xyz="0 0.05 0.1" rpy="0 0 0.4"/><axis xyz="1 0 0"/><limit effort="1" velocity="1" lower="-1" upper="1"/>
+  </joint>
+  <link name="link2">
+    <inertial><origin xyz="0.1 0 0" rpy="0 0 0"/><mass value="1.2"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial>
+  </link>
+  <joint name="j3" type="revolute">
+    <parent link="link2"/><child link="link3"/>
+    <origin xyz="0.3 0 0" rpy="-0.7 0 0"/><axis xyz="0 0 -1"/><limit effort="1" velocity="1" lower="-1" upper="1"/>
+  </joint>
+  <link name="link3">
+    <inertial><origin xyz="0 0.1 0" rpy="0 0 0"/><mass value="0.8"/>
+      <inertia ixx="0.004" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.004"/></inertial>
+  </link>
+  <joint name="flange" type="fixed">
+    <parent link="link3"/><child link="tool0"/><origin xyz="0 0.2 0.05" rpy="0.2 0.4 0.6"/>
+  </joint>
+  <link name="tool0"/>
+</robot>
+"""
+
+
+def test_cli_check_against_pinocchio_with_base_tip_branches_and_fixed_links(tmp_path, capsys):
+    """A robot mounted on a moving joint (above --base, dropped), an off-chain moving branch (ignored),
+    a massive bracket on a fixed joint inside the chain, an unaligned axis, a prismatic joint, a -z axis
+    and a fixed tool flange: the whole check agrees with Pinocchio."""
+    from eomgen.cli import main
+
+    path = tmp_path / "branched.urdf"
+    path.write_text(BRANCHED)
+    code = main(["check", str(path), "--base", "base_link", "--tip", "tool0", "--against", "pinocchio",
+                 "--samples", "3", "--quiet"])
+    captured = capsys.readouterr()
+    rows = [line for line in captured.out.splitlines() if " vs pin." in line]
+    assert code == 0, captured.out
+    assert len(rows) == 8 and all(line.rstrip().endswith("ok") for line in rows), captured.out
+    assert "ignoring 2 link(s)" in captured.err and "side" in captured.err and "world" in captured.err
+
+
+def test_cli_check_dh_file_against_pinocchio(capsys):
+    from eomgen.cli import main
+
+    code = main(["check", str(ROOT / "robots/saha_stanford.yaml"), "--against", "pinocchio", "--samples", "2", "--quiet"])
+    out = capsys.readouterr().out
+    rows = [line for line in out.splitlines() if " vs pin." in line]
+    assert code == 0, out
+    assert len(rows) == 8 and all(line.rstrip().endswith("ok") for line in rows), out
+
+
+def test_missing_pinocchio_is_reported_as_optional(monkeypatch, capsys):
+    from eomgen.cli import main
+
+    monkeypatch.setitem(sys.modules, "pinocchio", None)  # makes "import pinocchio" raise ImportError
+    code = main(["check", str(ROOT / "robots/saha_planar2r.yaml"), "--against", "pinocchio", "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "optional" in err and "pip install pin" in err and len(err.strip().splitlines()) == 1
