@@ -69,6 +69,13 @@ def _unique(names):
     return out
 
 
+def _comment(text: str) -> str:
+    """An XML comment (which may not contain '--')."""
+    while "--" in text:
+        text = text.replace("--", "- -")
+    return f"<!-- {text.rstrip('-')} -->"
+
+
 def _origin_xml(R, p, indent):
     rpy = rpy_from_matrix(R)
     return f'{indent}<origin xyz="{" ".join(fmt(v) for v in p)}" rpy="{" ".join(fmt(v) for v in rpy)}"/>'
@@ -82,12 +89,16 @@ def model_to_urdf(model: RobotModel) -> str:
     joints = _unique([b.joint.name for b in model.bodies])
     lines = [
         '<?xml version="1.0"?>',
-        f"<!-- Written by eomgen from {Path(model.source).name} ({model.name}, {model.dof} DOF). "
-        "Body frames of eomgen's model; the tool link is the end-effector frame. -->",
+        _comment(
+            f"Written by eomgen from {Path(model.source).name} ({model.name}, {model.dof} DOF). "
+            "Body frames of eomgen's model; the tool link is the end-effector frame."
+        ),
     ]
+    g = [fmt(_f(v)) for v in model.gravity]
+    lines.append(_comment(f"Gravity of the source: {', '.join(g)} (URDF has none; give it back to the reader: gravity {','.join(g)})"))
     if baked:
         values = ", ".join(f"{p.name}={fmt(_f(p.default))}" for p in baked)
-        lines.append(f"<!-- Symbolic parameters baked in at their defaults: {values} -->")
+        lines.append(_comment(f"Symbolic parameters baked in at their defaults: {values}"))
     lines += [f"<robot name={quoteattr(model.name)}>", f"  <link name={quoteattr(BASE_LINK)}/>"]
     for i, b in enumerate(model.bodies):
         R0, p0 = _arr(b.joint.origin.R), _arr(b.joint.origin.p).reshape(3)

@@ -1,0 +1,425 @@
+"""URDF input: conventions against independent oracles, chain selection, bad files, DH ↔ URDF conversion.
+
+Oracles: SciPy's rotations for URDF rpy (fixed axes X, Y, Z), hand-computed merged inertias
+(rotation law + parallel-axis theorem), the textbook planar 2R arm (M, g, end-effector pose), and the
+independent numeric reference (:class:`ReferenceDynamics`) of the original model for the round trips.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from eomgen import load_robot
+from eomgen.check.reference import ReferenceDynamics
+from eomgen.emit import Options, generate
+from eomgen.emit.numpy_target import load_module
+from eomgen.errors import ConversionError, EomgenWarning, RobotFileError
+from eomgen.robot.convert import fmt, model_to_dh, model_to_urdf
+
+ROOT = Path(__file__).resolve().parents[1]
+DH_ROBOTS = sorted(p.stem for p in (ROOT / "robots").glob("*.yaml"))
+TOL = 1e-9
+
+LIMIT = '<limit effort="1" velocity="1" lower="-3" upper="3"/>'
+
+
+def arr(m):
+    return np.array(np.asarray(m.evalf() if hasattr(m, "evalf") else m, dtype=float), dtype=float)
+
+
+def write(tmp_path, text, name="robot.urdf") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def robot(body: str, name="t") -> str:
+    return f'<?xml version="1.0"?>\n<robot name="{name}">\n{body}\n</robot>\n'
+
+
+def link(name, mass=None, xyz="0 0 0", rpy="0 0 0", inertia=(0.01, 0, 0, 0.01, 0, 0.01)):
+    if mass is None:
+        return f'<link name="{name}"/>'
+    ixx, ixy, ixz, iyy, iyz, izz = inertia
+    return (
+        f'<link name="{name}"><inertial><origin xyz="{xyz}" rpy="{rpy}"/><mass value="{mass}"/>'
+        f'<inertia ixx="{ixx}" ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" iyz="{iyz}" izz="{izz}"/></inertial></link>'
+    )
+
+
+def joint(name, parent, child, type="revolute", xyz="0 0 0", rpy="0 0 0", axis="0 0 1", extra=""):
+    lim = LIMIT if type in ("revolute", "prismatic") else ""
+    ax = f'<axis xyz="{axis}"/>' if axis is not None else ""
+    return (
+        f'<joint name="{name}" type="{type}"><parent link="{parent}"/><child link="{child}"/>'
+        f'<origin xyz="{xyz}" rpy="{rpy}"/>{ax}{lim}{extra}</joint>'
+    )
+
+
+def two_link(j2_type="revolute", j2_axis="0 0 1", extra_j2=""):
+    return robot(
+        "\n".join(
+            [
+                link("base"),
+                joint("j1", "base", "l1"),
+                link("l1", 1.0, "0.2 0 0"),
+                joint("j2", "l1", "l2", j2_type, "0.5 0 0", axis=j2_axis, extra=extra_j2),
+                link("l2", 1.0, "0.2 0 0"),
+            ]
+        )
+    )
+
+
+def states(n, count=3, seed=5):
+    rng = np.random.default_rng(seed)
+    return [(rng.uniform(-np.pi, np.pi, n), rng.normal(size=n), rng.normal(size=n)) for _ in range(count)]
+
+
+def rel(a, b):
+    return float(np.max(np.abs(np.asarray(a) - np.asarray(b))) / max(1.0, float(np.max(np.abs(b)))))
+
+
+# ------------------------------------------------------------------ conventions
+def test_origin_rpy_is_fixed_axis_xyz(tmp_path):
+    rpy = (0.3, -0.5, 1.1)
+    text = robot(link("base") + joint("j1", "base", "l1", xyz="0.1 0.2 0.3", rpy=" ".join(map(str, rpy))) + link("l1", 1.0))
+    model = load_robot(write(tmp_path, text))
+    o = model.bodies[0].joint.origin
+    expected = Rotation.from_euler("xyz", rpy).as_matrix()  # lowercase: extrinsic = fixed axes X, then Y, then Z
+    assert np.abs(arr(o.R) - expected).max() < 1e-14
+    assert np.abs(arr(o.p).ravel() - [0.1, 0.2, 0.3]).max() < 1e-15
+
+
+def test_inertial_origin_and_rpy(tmp_path):
+    I = (0.03, 0.001, -0.002, 0.04, 0.003, 0.05)
+    rpy = (0.3, 0.2, -0.1)
+    text = robot(link("base") + joint("j1", "base", "l1") + link("l1", 2.0, "0.05 0.02 0.1", " ".join(map(str, rpy)), I))
+    b = load_robot(write(tmp_path, text)).bodies[0]
+    R = Rotation.from_euler("xyz", rpy).as_matrix()
+    Ic = np.array([[I[0], I[1], I[2]], [I[1], I[3], I[4]], [I[2], I[4], I[5]]])
+    assert float(b.inertial.mass) == 2.0
+    assert np.abs(arr(b.inertial.com).ravel() - [0.05, 0.02, 0.1]).max() < 1e-15
+    assert np.abs(arr(b.inertial.inertia) - R @ Ic @ R.T).max() < 1e-15
+
+
+def test_fixed_joint_merge_rotation_law_and_parallel_axis(tmp_path):
+    """Body A (2 kg at the origin, diag(0.1, 0.2, 0.3)) + link B (1 kg) fixed at x = 0.5, rotated 90° about z,
+    diag(1, 2, 3) in its frame. By hand: m = 3, COM x = 0.5/3; B rotated = diag(2, 1, 3); parallel axis adds
+    2·(1/6)² + 1·(1/3)² = 1/6 to Iyy and Izz about the combined COM."""
+    text = robot(
+        link("base")
+        + joint("j1", "base", "a")
+        + link("a", 2.0, inertia=(0.1, 0, 0, 0.2, 0, 0.3))
+        + joint("fix", "a", "b", "fixed", "0.5 0 0", "0 0 1.5707963267948966", axis=None)
+        + link("b", 1.0, inertia=(1, 0, 0, 2, 0, 3))
+    )
+    b = load_robot(write(tmp_path, text)).bodies[0]
+    assert abs(float(b.inertial.mass) - 3.0) < 1e-15
+    assert np.abs(arr(b.inertial.com).ravel() - [0.5 / 3, 0, 0]).max() < 1e-15
+    expected = np.diag([0.1 + 2, 0.2 + 1 + 1 / 6, 0.3 + 3 + 1 / 6])
+    assert np.abs(arr(b.inertial.inertia) - expected).max() < 1e-14
+
+
+PLANAR = dict(l1=0.5, l2=0.4, lc1=0.2, lc2=0.15, m1=1.5, m2=0.8, I1=0.03, I2=0.02, tool_angle=0.25)
+
+
+@functools.lru_cache(maxsize=None)
+def _planar_module(tmp: str):
+    """Planar 2R (textbook) as URDF: joints about z, gravity -y by --gravity, a fixed tool flange, meshes."""
+    P = PLANAR
+    text = robot(
+        "\n".join(
+            [
+                '<link name="world"><visual><geometry><mesh filename="package://nowhere/base.stl"/></geometry></visual></link>',
+                joint("j1", "world", "l1"),
+                link("l1", P["m1"], f"{P['lc1']} 0 0", inertia=(P["I1"] / 2, 0, 0, P["I1"] / 2, 0, P["I1"])),
+                joint("j2", "l1", "l2", "continuous", f"{P['l1']} 0 0"),
+                link("l2", P["m2"], f"{P['lc2']} 0 0", inertia=(P["I2"] / 2, 0, 0, P["I2"] / 2, 0, P["I2"])),
+                joint("flange", "l2", "tool0", "fixed", f"{P['l2']} 0 0", f"0 0 {P['tool_angle']}", axis=None),
+                link("tool0"),
+            ]
+        ),
+        "planar2r",
+    )
+    path = Path(tmp) / "planar2r.urdf"
+    path.write_text(text)
+    model = load_robot(path, gravity="0,-9.81,0")
+    (code,) = generate(model, "numpy", Options(numeric=True)).values()
+    return model, load_module(code, "urdf_planar2r")
+
+
+def test_planar_2r_against_textbook(tmp_path_factory):
+    """M, g (gravity along -y from --gravity) and the tool pose of the generated code vs the textbook 2R."""
+    model, mod = _planar_module(str(tmp_path_factory.mktemp("planar")))
+    P = PLANAR
+    g0 = 9.81
+    for q, _, _ in states(2):
+        c2 = np.cos(q[1])
+        M = np.array(
+            [
+                [P["I1"] + P["I2"] + P["m1"] * P["lc1"] ** 2 + P["m2"] * (P["l1"] ** 2 + P["lc2"] ** 2 + 2 * P["l1"] * P["lc2"] * c2),
+                 P["I2"] + P["m2"] * (P["lc2"] ** 2 + P["l1"] * P["lc2"] * c2)],
+                [0, P["I2"] + P["m2"] * P["lc2"] ** 2],
+            ]
+        )
+        M[1, 0] = M[0, 1]
+        g = np.array(
+            [
+                (P["m1"] * P["lc1"] + P["m2"] * P["l1"]) * g0 * np.cos(q[0]) + P["m2"] * P["lc2"] * g0 * np.cos(q[0] + q[1]),
+                P["m2"] * P["lc2"] * g0 * np.cos(q[0] + q[1]),
+            ]
+        )
+        a = q[0] + q[1] + P["tool_angle"]
+        T = np.array(
+            [
+                [np.cos(a), -np.sin(a), 0, P["l1"] * np.cos(q[0]) + P["l2"] * np.cos(q[0] + q[1])],
+                [np.sin(a), np.cos(a), 0, P["l1"] * np.sin(q[0]) + P["l2"] * np.sin(q[0] + q[1])],
+                [0, 0, 1, 0],
+                [0, 0, 0, 1],
+            ]
+        )
+        assert rel(mod.mass_matrix(q), M) < TOL
+        assert rel(mod.gravity(q), g) < TOL
+        assert rel(mod.ee_pose(q), T) < TOL
+
+
+def test_continuous_is_revolute(tmp_path):
+    a = load_robot(write(tmp_path, two_link("revolute"), "a.urdf"))
+    b = load_robot(write(tmp_path, two_link("continuous"), "b.urdf"))
+    assert [x.joint for x in a.bodies] == [x.joint for x in b.bodies]
+    assert [x.inertial for x in a.bodies] == [x.inertial for x in b.bodies]
+
+
+def test_non_unit_axis_is_normalised_with_a_warning(tmp_path):
+    unit = load_robot(write(tmp_path, two_link(j2_axis="0 0.6 0.8"), "a.urdf"))
+    with pytest.warns(EomgenWarning, match="joint 'j2'.*not a unit vector"):
+        scaled = load_robot(write(tmp_path, two_link(j2_axis="0 3 4"), "b.urdf"))
+    assert np.abs(arr(scaled.bodies[1].joint.axis) - arr(unit.bodies[1].joint.axis)).max() < 1e-15
+    ra, rb = ReferenceDynamics(unit), ReferenceDynamics(scaled)
+    for q, qd, qdd in states(2):
+        assert rel(rb.rnea(q, qd, qdd), ra.rnea(q, qd, qdd)) < 1e-12
+
+
+def test_default_gravity_and_override(tmp_path):
+    path = write(tmp_path, two_link())
+    assert arr(load_robot(path).gravity).ravel().tolist() == [0, 0, -9.81]
+    assert arr(load_robot(path, gravity="1,2,-3").gravity).ravel().tolist() == [1, 2, -3]
+    dh = ROOT / "robots/saha_planar2r.yaml"
+    assert arr(load_robot(dh, gravity=[0, -1, 0]).gravity).ravel().tolist() == [0, -1, 0]
+    with pytest.raises(RobotFileError, match="--gravity.*three comma-separated numbers"):
+        load_robot(path, gravity="0,0")
+    with pytest.raises(RobotFileError, match="apply to URDF files only"):
+        load_robot(dh, tip="link2")
+
+
+def test_links_without_inertial_are_massless(tmp_path):
+    text = robot(link("base") + joint("j1", "base", "l1") + link("l1") + joint("j2", "l1", "l2", xyz="1 0 0") + link("l2", 1.0))
+    model = load_robot(write(tmp_path, text))
+    assert model.bodies[0].inertial.mass == 0
+
+
+# ------------------------------------------------------------------ chains
+BRANCHED = robot(
+    "\n".join(
+        [
+            link("world"),
+            joint("mount", "world", "base_link", xyz="0 0 0.2"),
+            link("base_link", 5.0),
+            joint("j1", "base_link", "l1", xyz="0 0 0.3"),
+            link("l1", 1.0, "0.1 0 0"),
+            joint("side_joint", "l1", "side", xyz="0 0.1 0", axis="1 0 0"),
+            link("side", 3.0),
+            joint("j2", "l1", "l2", "prismatic", "0.2 0 0", axis="1 0 0"),
+            link("l2", 1.0, "0.1 0 0"),
+            joint("flange", "l2", "tool0", "fixed", "0.3 0 0", "0 1.5707963267948966 0", axis=None),
+            link("tool0"),
+        ]
+    )
+)
+
+
+def test_several_leaves_require_tip(tmp_path):
+    with pytest.raises(RobotFileError, match=r"2 leaf links \(side, tool0\).*--tip"):
+        load_robot(write(tmp_path, BRANCHED))
+
+
+def test_base_and_tip_choose_the_chain_and_ignore_the_rest(tmp_path):
+    path = write(tmp_path, BRANCHED)
+    with pytest.warns(EomgenWarning, match=r"ignoring 2 link\(s\).*world, side"):
+        model = load_robot(path, base="base_link", tip="tool0")
+    assert [b.joint.name for b in model.bodies] == ["j1", "j2"]
+    # the tip is attached by a fixed joint: the tool is that joint's transform, rotated 90° about y
+    assert np.abs(arr(model.tool.matrix()) - np.array([[0, 0, 1, 0.3], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1]])).max() < 1e-15
+    with pytest.warns(EomgenWarning, match="ignoring 1 link"):
+        whole = load_robot(path, tip="tool0")
+    assert [b.joint.name for b in whole.bodies] == ["mount", "j1", "j2"]
+    with pytest.warns(EomgenWarning):
+        short = load_robot(path, base="base_link", tip="l1")
+    assert short.dof == 1
+    with pytest.raises(RobotFileError, match="no link named 'nope'"):
+        load_robot(path, tip="nope")
+    with pytest.raises(RobotFileError, match="'world' is not below the base link 'l1'"):
+        load_robot(path, base="l1", tip="world")
+
+
+def test_shipped_urdfs_load_with_default_chain():
+    ur5 = load_robot(ROOT / "robots/ur5.urdf")
+    panda = load_robot(ROOT / "robots/panda_arm.urdf")
+    assert ur5.dof == 6 and ur5.bodies[-1].name == "wrist_3_link"
+    assert panda.dof == 7 and panda.bodies[-1].name == "panda_link7"
+
+
+# ------------------------------------------------------------------ bad files
+BOMB = """<?xml version="1.0"?>
+<!DOCTYPE robot [
+  <!ENTITY a "aaaaaaaaaa">
+  <!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">
+  <!ENTITY c "&b;&b;&b;&b;&b;&b;&b;&b;&b;&b;">
+  <!ENTITY d "&c;&c;&c;&c;&c;&c;&c;&c;&c;&c;">
+  <!ENTITY e "&d;&d;&d;&d;&d;&d;&d;&d;&d;&d;">
+  <!ENTITY f "&e;&e;&e;&e;&e;&e;&e;&e;&e;&e;">
+  <!ENTITY g "&f;&f;&f;&f;&f;&f;&f;&f;&f;&f;">
+  <!ENTITY h "&g;&g;&g;&g;&g;&g;&g;&g;&g;&g;">
+  <!ENTITY i "&h;&h;&h;&h;&h;&h;&h;&h;&h;&h;">
+]>
+<robot name="&i;"><link name="base"/></robot>
+"""
+
+BAD = {
+    "not_xml": (robot('<link name="base">'), r"not well-formed XML at line \d+"),
+    "not_robot": ('<?xml version="1.0"?><sdf/>', r"expected a <robot> root element, got <sdf>"),
+    "entity_bomb": (BOMB, r"DOCTYPE/ENTITY declarations are not allowed"),
+    "external_entity": (
+        '<?xml version="1.0"?><!DOCTYPE r [<!ENTITY x SYSTEM "file:///etc/passwd">]><robot name="&x;"/>',
+        r"DOCTYPE/ENTITY declarations are not allowed",
+    ),
+    "unknown_joint_type": (two_link("hinge"), r"joint 'j2': field 'type': unknown joint type 'hinge'"),
+    "missing_parent": (
+        robot(link("a") + link("b") + '<joint name="j1" type="fixed"><child link="b"/></joint>'),
+        r"joint 'j1': field 'parent': missing <parent",
+    ),
+    "missing_child": (
+        robot(link("a") + '<joint name="j1" type="fixed"><parent link="a"/></joint>'),
+        r"joint 'j1': field 'child': missing <child",
+    ),
+    "undefined_child": (
+        robot(link("a") + joint("j1", "a", "ghost")),
+        r"joint 'j1': field 'child': child link 'ghost' is not defined",
+    ),
+    "cycle": (
+        robot(link("a") + link("b") + joint("j1", "a", "b") + joint("j2", "b", "a")),
+        r"joint '(j1|j2)'.*kinematic loop: joints (j2, j1|j1, j2) form a cycle",
+    ),
+    "loop_two_parents": (
+        robot(link("a") + link("b") + link("c") + joint("j1", "a", "b") + joint("j2", "a", "c") + joint("j3", "b", "c")),
+        r"joint 'j3'.*kinematic loop: link 'c' is already the child of joint 'j2'",
+    ),
+    "zero_axis": (two_link(j2_axis="0 0 0"), r"joint 'j2': field 'axis xyz': the joint axis .* has zero length"),
+    "negative_mass": (
+        robot(link("a") + joint("j1", "a", "b") + link("b", -1.0)),
+        r"link 'b': field 'inertial/mass': expected a non-negative mass, got -1.0",
+    ),
+    "negative_inertia": (
+        robot(link("a") + joint("j1", "a", "b") + link("b", 1.0, inertia=(0.1, 0, 0, -0.1, 0, 0.1))),
+        r"link 'b': field 'inertial/inertia': not physical: .*negative",
+    ),
+    "triangle_inequality": (
+        robot(link("a") + joint("j1", "a", "b") + link("b", 1.0, inertia=(0.1, 0, 0, 0.1, 0, 0.3))),
+        r"link 'b': field 'inertial/inertia': not physical: .*triangle inequality",
+    ),
+    "bad_number": (
+        robot(link("a") + joint("j1", "a", "b", xyz="0 zero 0") + link("b", 1.0)),
+        r"joint 'j1': field 'origin xyz': expected 3 finite number",
+    ),
+    "floating": (
+        robot(link("a") + joint("free", "a", "b", "floating", axis=None) + link("b", 1.0) + joint("j1", "b", "c") + link("c", 1.0)),
+        r"joint 'free': field 'type': floating joints are not supported",
+    ),
+    "planar": (
+        robot(link("a") + joint("slide", "a", "b", "planar") + link("b", 1.0)),
+        r"joint 'slide': field 'type': planar joints are not supported",
+    ),
+    "mimic": (
+        two_link(extra_j2='<mimic joint="j1" multiplier="2"/>'),
+        r"joint 'j2': field 'mimic': mimic joints are not supported \(this joint mimics 'j1'\)",
+    ),
+    "duplicate_link": (robot(link("a") + link("a")), r"link 'a': defined twice"),
+    "no_moving_joint": (
+        robot(link("a") + joint("f", "a", "b", "fixed", axis=None) + link("b", 1.0)),
+        r"no moving joint below the base link 'a'",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_urdf_gets_one_clear_error(tmp_path, case):
+    text, pattern = BAD[case]
+    path = write(tmp_path, text, f"{case}.urdf")
+    with pytest.raises(RobotFileError, match=pattern) as info:
+        load_robot(path)
+    message = str(info.value)
+    assert message.startswith(str(path)) and "\n" not in message
+
+
+def test_bad_urdf_cli_is_one_line_exit_2(tmp_path, capsys):
+    from eomgen.cli import main
+
+    path = write(tmp_path, BOMB, "bomb.urdf")
+    assert main(["info", str(path), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("eomgen: error: ") and len(err.strip().splitlines()) == 1
+
+
+# ------------------------------------------------------------------ conversion
+def _same_dynamics(a, b, seed=3):
+    ra, rb = ReferenceDynamics(a), ReferenceDynamics(b)
+    for q, qd, qdd in states(a.dof, 2, seed):
+        assert rel(rb.mass_matrix(q), ra.mass_matrix(q)) < TOL
+        assert rel(rb.rnea(q, qd, qdd), ra.rnea(q, qd, qdd)) < TOL
+        assert rel(rb.gravity_torque(q), ra.gravity_torque(q)) < TOL
+        assert rel(rb.ee_pose(q), ra.ee_pose(q)) < TOL
+        assert rel(rb.ee_jacobian(q), ra.ee_jacobian(q)) < TOL
+
+
+@pytest.mark.parametrize("name", DH_ROBOTS)
+def test_dh_to_urdf_round_trip_same_dynamics(tmp_path, name):
+    dh = load_robot(ROOT / "robots" / f"{name}.yaml")
+    text = model_to_urdf(dh)
+    assert text == model_to_urdf(load_robot(ROOT / "robots" / f"{name}.yaml"))  # deterministic
+    assert str(ROOT) not in text
+    gravity = [float(g) for g in dh.numeric().gravity]  # URDF has no gravity; the writer notes it in a comment
+    assert f"gravity {','.join(fmt(g) for g in gravity)}" in text
+    back = load_robot(write(tmp_path, text, f"{name}.urdf"), gravity=gravity)
+    assert back.dof == dh.dof
+    _same_dynamics(dh, back)
+
+
+def test_cli_convert_yaml_to_urdf(tmp_path, capsys):
+    from eomgen.cli import main
+
+    out = tmp_path / "puma.urdf"
+    assert main(["convert", str(ROOT / "robots/saha_puma.yaml"), "--to", "urdf", "--out", str(out), "--quiet"]) == 0
+    _same_dynamics(load_robot(ROOT / "robots/saha_puma.yaml"), load_robot(out))  # both have gravity -z
+    assert main(["convert", str(ROOT / "robots/saha_puma.yaml"), "--to", "urdf"]) == 0
+    assert capsys.readouterr().out == out.read_text()
+
+
+@pytest.mark.parametrize("source", ["robots/panda_arm.urdf", "robots/khatib_rp.yaml", "robots/khatib_rr.yaml"])
+def test_to_dh_round_trip_same_dynamics(tmp_path, source):
+    original = load_robot(ROOT / source)
+    text = model_to_dh(original)
+    back = load_robot(write(tmp_path, text, "converted.yaml"))
+    assert back.dof == original.dof
+    _same_dynamics(original, back)
+
+
+def test_to_dh_names_the_joint_that_does_not_fit(tmp_path):
+    text = robot(link("base") + joint("tilted", "base", "l1", axis="1 0 0") + link("l1", 1.0))
+    model = load_robot(write(tmp_path, text))
+    with pytest.raises(ConversionError, match="joint 'tilted' does not fit"):
+        model_to_dh(model)
