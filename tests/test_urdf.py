@@ -409,8 +409,10 @@ def test_cli_convert_yaml_to_urdf(tmp_path, capsys):
     assert capsys.readouterr().out == out.read_text()
 
 
-@pytest.mark.parametrize("source", ["robots/panda_arm.urdf", "robots/khatib_rp.yaml", "robots/khatib_rr.yaml"])
+@pytest.mark.parametrize("source", ["robots/ur5.urdf", "robots/panda_arm.urdf"] + [f"robots/{n}.yaml" for n in DH_ROBOTS])
 def test_to_dh_round_trip_same_dynamics(tmp_path, source):
+    """Any serial chain whose first axis fits the base frame becomes a modified-DH table (frames re-chosen on
+    the joint axes, inertials re-expressed): same M, τ, g, pose and Jacobian as the original."""
     original = load_robot(ROOT / source)
     text = model_to_dh(original)
     back = load_robot(write(tmp_path, text, "converted.yaml"))
@@ -418,8 +420,33 @@ def test_to_dh_round_trip_same_dynamics(tmp_path, source):
     _same_dynamics(original, back)
 
 
-def test_to_dh_names_the_joint_that_does_not_fit(tmp_path):
-    text = robot(link("base") + joint("tilted", "base", "l1", axis="1 0 0") + link("l1", 1.0))
+def test_ur5_dh_table_is_the_published_one():
+    """UR5's modified DH lengths (Universal Robots): d1 = 0.089159, a2 = 0.425, a3 = 0.39225, d4 = 0.10915,
+    d5 = 0.09465, and d6 = 0.0823 ends up in the tool."""
+    import yaml
+
+    data = yaml.safe_load(model_to_dh(load_robot(ROOT / "robots/ur5.urdf")))
+    rows = data["links"]
+    got = [rows[0]["d"], rows[2]["a"], rows[3]["a"], rows[3]["d"], rows[4]["d"], data["tool"]["xyz"][2]]
+    assert np.abs(np.array(got) - [0.089159, 0.425, 0.39225, 0.10915, 0.09465, 0.0823]).max() < 1e-12
+    assert all(abs(abs(r["alpha"]) - np.pi / 2) < 1e-12 or r["alpha"] == 0 for r in rows)
+
+
+@pytest.mark.parametrize("axis, xyz", [("1 0 0", "0 0 0"), ("0 0 1", "0 0.3 0")])
+def test_to_dh_names_the_joint_that_does_not_fit(tmp_path, axis, xyz):
+    """First axis along the base x axis, or parallel to z but off the base x axis: no DH row fits."""
+    text = robot(link("base") + joint("tilted", "base", "l1", xyz=xyz, axis=axis) + link("l1", 1.0))
     model = load_robot(write(tmp_path, text))
-    with pytest.raises(ConversionError, match="joint 'tilted' does not fit"):
+    with pytest.raises(ConversionError, match="joint 'tilted' does not fit a DH row"):
         model_to_dh(model)
+
+
+def test_cli_convert_urdf_to_dh(tmp_path, capsys):
+    from eomgen.cli import main
+
+    out = tmp_path / "ur5.yaml"
+    assert main(["convert", str(ROOT / "robots/ur5.urdf"), "--to", "dh", "--out", str(out), "--quiet"]) == 0
+    _same_dynamics(load_robot(ROOT / "robots/ur5.urdf"), load_robot(out))
+    path = write(tmp_path, robot(link("base") + joint("tilted", "base", "l1", axis="1 0 0") + link("l1", 1.0)))
+    assert main(["convert", str(path), "--to", "dh"]) == 2
+    assert "joint 'tilted' does not fit" in capsys.readouterr().err

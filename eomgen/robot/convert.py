@@ -6,9 +6,11 @@ offset), a base link and a ``tool`` link fixed to the last body at the end-effec
 are written ``continuous`` (a DH table has no limits); prismatic joints need a ``<limit>`` in URDF and get a
 placeholder. Symbolic parameters are baked in at their defaults (URDF holds numbers only).
 
-URDF → DH: every joint must move along z of its own frame and its origin (from the previous body frame)
-must be ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``, i.e. one modified-DH (Craig) row; the first joint that does not
-fit is named in the error. Body frames are then DH frames, so inertial data carry over unchanged.
+Model (e.g. URDF) → DH: modified (Craig) DH frames are placed on the joint axes at q = 0 (x_i along the common
+normal from axis i to axis i+1, origin at its foot; for parallel axes where x_{i-1} meets axis i), which is
+possible for every serial chain; inertial data and the tool are re-expressed in those frames. A DH table has
+no base transform, so the first joint axis must be perpendicular to the base x axis and meet it; when it
+does not, the error names that joint.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from .model import PRISMATIC, RobotModel
 
 BASE_LINK = "base_link"
 TOOL_LINK = "tool"
-FIT_TOL = 1e-9  # absolute tolerance (m, and unitless for rotation entries) for a joint to fit a DH row
+FIT_TOL = 1e-9  # absolute tolerance (m, and unitless for rotation entries) for the first joint to fit a DH row
 
 
 def _f(x) -> float:
@@ -146,39 +148,101 @@ def model_to_urdf(model: RobotModel) -> str:
     return "\n".join(lines) + "\n"
 
 
-def model_to_dh(model: RobotModel) -> str:
-    """Modified-DH YAML text of a serial ``model`` whose joint frames are DH frames, else ConversionError."""
-    model = model.numeric()
-    rows = []
-    for i, b in enumerate(model.bodies):
-        where = f"joint '{b.joint.name}'"
-        if b.parent != i - 1:
-            raise ConversionError(f"{where}: a DH table describes a serial chain; this body's parent is not the previous one")
+def _pose(R, p):
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, p
+    return T
+
+
+def _zero_pose_frames(model: RobotModel):
+    """World pose (4x4) of every body frame at q = 0 (offsets included) and each joint axis (body frame)."""
+    poses, axes = [], []
+    for b in model.bodies:
+        R0, p0 = _arr(b.joint.origin.R), _arr(b.joint.origin.p).reshape(3)
         axis = _arr(b.joint.axis).reshape(3)
         axis = axis / np.linalg.norm(axis)
-        if abs(axis[0]) > FIT_TOL or abs(axis[1]) > FIT_TOL or axis[2] < 0:
+        off = _f(b.joint.offset)
+        local = _pose(R0, p0 + R0 @ (axis * off)) if b.joint.type == PRISMATIC else _pose(R0 @ _rodrigues(axis, off), p0)
+        poses.append((poses[b.parent] if b.parent >= 0 else np.eye(4)) @ local)
+        axes.append(axis)
+    return poses, axes
+
+
+def _perpendicular(v, z):
+    """The unit part of v perpendicular to z, or None when v is (nearly) along z."""
+    w = v - (v @ z) * z
+    n = np.linalg.norm(w)
+    return w / n if n > 1e-12 else None
+
+
+def dh_frames(model: RobotModel):
+    """World poses (q = 0) of modified-DH frames 1..n: frame i on joint axis i, x_i along the common normal
+    to axis i+1 (origin at its foot); for parallel axes the origin is where x_{i-1} meets axis i."""
+    poses, axes = _zero_pose_frames(model)
+    lines = [(W[:3, 3], W[:3, :3] @ a) for W, a in zip(poses, axes)]
+    frames, prev = [], np.eye(4)
+    for i, (o, z) in enumerate(lines):
+        x = None
+        origin = o + ((prev[:3, 3] - o) @ z) * z  # on axis i, closest to the previous DH origin
+        if i + 1 < len(lines):
+            o2, z2 = lines[i + 1]
+            c = np.cross(z, z2)
+            if np.linalg.norm(c) > 1e-12:  # skew or intersecting: the unique common normal
+                # closest points o + t z and o2 + s z2
+                A = np.array([[z @ z, -(z @ z2)], [z @ z2, -(z2 @ z2)]])
+                t, s_ = np.linalg.solve(A, np.array([(o2 - o) @ z, (o2 - o) @ z2]))
+                origin = o + t * z
+                x = _perpendicular(o2 + s_ * z2 - origin, z)
+                if x is None:  # intersecting axes
+                    x = c / np.linalg.norm(c)
+            else:  # parallel: normal from the chosen origin to axis i+1
+                x = _perpendicular(o2 - origin, z)
+        if x is None:  # last joint, or coincident axes: keep the previous x (θ = 0) if possible
+            x = _perpendicular(prev[:3, 0], z)
+        if x is None:
+            x = _perpendicular(poses[i][:3, 0], z)
+        if x is None:
+            x = _perpendicular(poses[i][:3, 1], z)
+        frames.append(_pose(np.column_stack([x, np.cross(z, x), z]), origin))
+        prev = frames[-1]
+    return poses, frames
+
+
+def model_to_dh(model: RobotModel) -> str:
+    """Modified-DH YAML text of a serial ``model``, or :class:`ConversionError` naming the joint that does
+    not fit. Frames are re-chosen along each joint axis (DH frames), inertial data and the tool re-expressed."""
+    model = model.numeric()
+    for i, b in enumerate(model.bodies):
+        if b.parent != i - 1:
             raise ConversionError(
-                f"{where} does not fit a DH row: its axis ({', '.join(fmt(v) for v in axis)}) is not +z of its frame "
-                "(DH moves every joint along its frame's z axis)"
+                f"joint '{b.joint.name}': a DH table describes a serial chain; this body's parent is not the previous one"
             )
-        R, p = _arr(b.joint.origin.R), _arr(b.joint.origin.p).reshape(3)
+    poses, frames = dh_frames(model)
+    rows, prev = [], np.eye(4)
+    for i, b in enumerate(model.bodies):
+        where = f"joint '{b.joint.name}'"
+        T = np.linalg.solve(prev, frames[i])
+        R, p = T[:3, :3], T[:3, 3]
         if abs(R[0, 2]) > FIT_TOL:
             raise ConversionError(
-                f"{where} does not fit a DH row: its z axis is not perpendicular to the previous frame's x axis "
-                f"(R[0][2] = {R[0, 2]:.6g}; a DH row rotates only about x, then about z)"
+                f"{where} does not fit a DH row: its axis is not perpendicular to the base x axis (R[0][2] = "
+                f"{R[0, 2]:.6g}); a DH table has no base transform, so the first joint axis must be perpendicular "
+                "to the base x axis and meet it"
             )
         alpha = math.atan2(-R[1, 2], R[2, 2])
-        theta = math.atan2(-R[0, 1], R[0, 0]) + _f(b.joint.offset) * (b.joint.type != PRISMATIC)
         ca, sa = math.cos(alpha), math.sin(alpha)
         off_normal = p[1] * ca + p[2] * sa
         if abs(off_normal) > FIT_TOL:
             raise ConversionError(
-                f"{where} does not fit a DH row: its origin is {off_normal:.6g} m off the plane spanned by the previous "
-                "x axis and its own z axis (a DH row translates only along x, then along z)"
+                f"{where} does not fit a DH row: its axis passes {off_normal:.6g} m away from the base x axis; a DH "
+                "table has no base transform, so the first joint axis must be perpendicular to the base x axis and meet it"
             )
-        d = -p[1] * sa + p[2] * ca + _f(b.joint.offset) * (b.joint.type == PRISMATIC)
-        c = _arr(b.inertial.com).reshape(3)
-        I = _arr(b.inertial.inertia)
+        theta = math.atan2(-R[0, 1], R[0, 0])
+        d = -p[1] * sa + p[2] * ca
+        F_inv = np.linalg.solve(frames[i], poses[i])  # body frame -> DH frame
+        Rf, pf = F_inv[:3, :3], F_inv[:3, 3]
+        c = Rf @ _arr(b.inertial.com).reshape(3) + pf
+        I = Rf @ _arr(b.inertial.inertia) @ Rf.T
         rows.append(
             {
                 "name": b.name,
@@ -193,21 +257,24 @@ def model_to_dh(model: RobotModel) -> str:
                                                                  ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)))},
             }
         )
-    Rt, pt = _arr(model.tool.R), _arr(model.tool.p).reshape(3)
+        prev = frames[i]
+    tool = np.linalg.solve(frames[-1], poses[-1]) @ _arr(model.tool.matrix())
     data = {
         "name": model.name,
         "convention": "modified",
         "gravity": [_clean(_f(g)) for g in model.gravity],
         "links": rows,
-        "tool": {"xyz": [_clean(v) for v in pt], "rpy": [_clean(v) for v in rpy_from_matrix(Rt)]},
+        "tool": {"xyz": [_clean(v) for v in tool[:3, 3]], "rpy": [_clean(v) for v in rpy_from_matrix(tool[:3, :3])]},
     }
     header = (
-        f"# Written by eomgen from {Path(model.source).name}: modified (Craig) DH rows, one per joint;\n"
-        "# inertial data in DH frame i (= the URDF joint's child link frame).\n"
+        f"# Written by eomgen from {Path(model.source).name}: modified (Craig) DH rows, one per joint.\n"
+        "# DH frame i lies on joint axis i (x_i along the common normal to axis i+1); inertial data are\n"
+        "# expressed in DH frame i, the tool is the end-effector frame in DH frame n.\n"
     )
     return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120)
 
 
 def _clean(v) -> float | int:
+    """Rounding residue (|v| < 1e-15, e.g. cos(pi/2)) becomes an exact 0 in the written file."""
     v = float(v)
-    return 0 if v == 0 else v
+    return 0 if abs(v) < 1e-15 else v
