@@ -41,12 +41,12 @@ def import_pinocchio():
 
 def pruned_urdf(path, base=None, tip=None) -> tuple[str, str]:
     """(URDF text with only the modelled links and the joints between them, tip link name)."""
-    from ..robot.urdf import _Ctx, parse_urdf, read_xml, select_chain
+    from ..robot.urdf import parse_urdf, read_xml, select_chain
 
     robot = parse_urdf(path)
     chain = select_chain(robot, base, tip)
     keep = set().union(*chain.groups)
-    root, _ = read_xml(Path(path), _Ctx(path))
+    root, _ = read_xml(Path(path))
     for el in list(root):
         tag = el.tag.rsplit("}", 1)[-1]
         if tag == "link" and el.get("name") not in keep:

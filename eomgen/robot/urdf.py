@@ -98,8 +98,9 @@ class _Ctx:
 
 
 # ---------------------------------------------------------------------------------------- reading
-def read_xml(path: Path, ctx: _Ctx) -> tuple[ET.Element, bytes]:
+def read_xml(path: Path, ctx: _Ctx | None = None) -> tuple[ET.Element, bytes]:
     """Parse the file; refuse DOCTYPE/ENTITY declarations before anything is expanded."""
+    ctx = ctx or _Ctx(path)
     try:
         raw = path.read_bytes()
     except OSError as exc:
