@@ -49,9 +49,9 @@ def write(files: dict[str, str], directory) -> list[Path]:
     return sorted(directory / n for n in files if n.endswith(".c"))
 
 
-def build_shared(sources, output, directory, extra=()) -> Path:
+def build_shared(sources, output, directory, opt="-O2", extra=()) -> Path:
     """One gcc call compiling every source (strict C99 warnings as errors) into a shared library."""
-    cmd = ["gcc", *C_FLAGS, "-O2", "-fPIC", "-shared", *extra, "-o", str(output), *map(str, sources), "-lm"]
+    cmd = ["gcc", *C_FLAGS, opt, "-fPIC", "-shared", *extra, "-o", str(output), *map(str, sources), "-lm"]
     run(cmd, directory)
     return Path(output)
 

@@ -8,6 +8,8 @@ is printed as a literal of the chosen real type (``9.81`` / ``9.81f``), integer 
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
@@ -15,6 +17,7 @@ from sympy.printing.precedence import PRECEDENCE
 
 from ..errors import EomgenError
 from ..ir import Routine
+from ..ir.lower import eliminate_dead
 from ..robot.model import RobotModel
 from .base import Options, Target, common_context, register, render
 
@@ -154,7 +157,14 @@ def _bound(name: str, prefix: str) -> str:
     }[name]
 
 
+def live(r: Routine) -> Routine:
+    """``r`` without temporaries no output needs (an unused local is an error under -Werror)."""
+    kept = eliminate_dead(list(r.assignments), [e for o in r.outputs for e in o.exprs])
+    return r if len(kept) == len(r.assignments) else replace(r, assignments=tuple(kept))
+
+
 def routine_context(r: Routine, model: RobotModel, printer: CPrinter, prefix: str) -> dict:
+    r = live(r)
     out = r.outputs[0]
     used = set()
     for _, rhs in r.assignments:

@@ -1,0 +1,425 @@
+"""The C target: strict-warning builds (C99, C++, Cortex-M4F; double and float), the API contract of the
+header, the body rules (straight-line, math.h only, each sin/cos once), determinism, and numeric agreement of
+the compiled functions (ctypes) with the independent NumPy reference (eomgen.check.reference) on every robot
+in robots/ and on seeded random 1-7-DOF robots (standard and modified DH, prismatic joints).
+
+All sources are compiled in a few gcc calls, run in parallel, by module-scoped fixtures.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import re
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+ROOT = Path(__file__).parents[1]
+ROBOT_FILES = sorted((ROOT / "robots").glob("*.yaml"))
+SHIPPED = [p.stem for p in ROBOT_FILES]
+DOC = ROOT / "docs" / "c-target.md"
+
+# Tolerances (documented in docs/c-target.md): max-norm error <= RTOL * max-norm(reference) + ATOL.
+DOUBLE_RTOL, DOUBLE_ATOL = 1e-10, 1e-13
+FLOAT_RTOL, FLOAT_ATOL = 1e-4, 1e-6
+
+# Random robots: (seed, convention, joint pattern, symbolic parameters?)
+RANDOM = [
+    (11, "standard", "r", False),
+    (12, "modified", "pr", False),
+    (13, "modified", "rpr", True),
+    (14, "standard", "rrpr", False),
+    (15, "modified", "rprrr", False),
+    (17, "standard", "rrrprrr", False),
+]
+QUANTITIES = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics", "ee_pose", "ee_jacobian")
+MATH = {"sin", "cos", "tan", "tanh", "sqrt", "fabs", "pow"}
+
+
+def random_robot_yaml(seed, convention, pattern, symbolic) -> dict:
+    """A random but physical DH robot: principal moments obeying the triangle inequality, rotated randomly."""
+    rng = np.random.default_rng(seed)
+    links, params = [], {}
+    for i, kind in enumerate(pattern):
+        moments = np.sort(rng.uniform(0.01, 0.1, 3))
+        moments[2] = min(moments[2], moments[0] + moments[1])
+        Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        I = Q @ np.diag(moments) @ Q.T
+        link = {
+            "joint": "prismatic" if kind == "p" else "revolute",
+            "a": float(rng.uniform(-0.5, 0.5)),
+            "alpha": float(rng.choice([0.0, np.pi / 2, -np.pi / 2, rng.uniform(-3, 3)])),
+            "d": float(rng.uniform(-0.3, 0.3)),
+            "theta": float(rng.uniform(-1, 1)),
+            "mass": float(rng.uniform(0.5, 5)),
+            "com": [float(x) for x in rng.uniform(-0.2, 0.2, 3)],
+            "inertia": {"ixx": I[0, 0], "iyy": I[1, 1], "izz": I[2, 2], "ixy": I[0, 1], "ixz": I[0, 2], "iyz": I[1, 2]},
+        }
+        link["inertia"] = {k: float(v) for k, v in link["inertia"].items()}
+        if symbolic:
+            params[f"m{i + 1}"], link["mass"] = link["mass"], f"m{i + 1}"
+            params[f"a{i + 1}"], link["a"] = link["a"], f"a{i + 1}"
+        links.append(link)
+    data = {"name": f"random_{convention[0]}{pattern}", "convention": convention, "gravity": [0.3, -1.2, -9.81], "links": links}
+    if params:
+        data["parameters"] = params
+    return data
+
+
+@dataclasses.dataclass
+class Case:
+    model: object
+    routines: list
+    numeric: bool = False
+
+
+@pytest.fixture(scope="module")
+def cases(tmp_path_factory):
+    from eomgen import load_robot
+    from eomgen.emit import prepare
+
+    folder = tmp_path_factory.mktemp("random_robots")
+    paths = list(ROBOT_FILES)
+    for spec in RANDOM:
+        data = random_robot_yaml(*spec)
+        path = folder / f"{data['name']}.yaml"
+        path.write_text(yaml.safe_dump(data, sort_keys=False))
+        paths.append(path)
+    out = {}
+    for path in paths:
+        model, routines = prepare(load_robot(path))
+        out[model.name] = Case(model, routines)
+    # --numeric: the symbolic robot with its defaults baked in, under a distinct name so it links alongside.
+    model, routines = prepare(load_robot(ROOT / "robots" / "symbolic_planar3r.yaml"), numeric=True)
+    model = dataclasses.replace(model, name="symbolic_planar3r_numeric")
+    out[model.name] = Case(model, routines, numeric=True)
+    return out
+
+
+CASE_NAMES = SHIPPED + [random_robot_yaml(*s)["name"] for s in RANDOM] + ["symbolic_planar3r_numeric"]
+
+
+def _files(case, real):
+    from eomgen.emit.base import TARGETS, Options
+
+    return TARGETS["c"].files(case.model, case.routines, Options(numeric=case.numeric, real=real))
+
+
+@pytest.fixture(scope="module")
+def sources(cases):
+    return {real: {name: _files(case, real) for name, case in cases.items()} for real in ("double", "float")}
+
+
+EXAMPLE_MAIN_CPP = r"""
+#include <cstdio>
+#include "saha_planar2r.h"
+int main() {
+    const double q[SAHA_PLANAR2R_DOF] = {0.3, -0.7};
+    const double p[SAHA_PLANAR2R_NP] = SAHA_PLANAR2R_DEFAULT_PARAMETERS;
+    double M[SAHA_PLANAR2R_DOF * SAHA_PLANAR2R_DOF];
+    saha_planar2r_mass_matrix(q, p, M);
+    for (int k = 0; k < SAHA_PLANAR2R_DOF * SAHA_PLANAR2R_DOF; ++k) std::printf("%.17g\n", M[k]);
+    return 0;
+}
+"""
+
+
+def doc_example() -> str:
+    text = DOC.read_text(encoding="utf-8")
+    m = re.search(r"<!-- example: computed_torque\.c.*?-->\s*```c\n(.*?)```", text, re.S)
+    assert m, "docs/c-target.md lost its computed-torque example"
+    return m.group(1)
+
+
+@pytest.fixture(scope="module")
+def builds(sources, tmp_path_factory):
+    """Every compilation, in parallel: {key: Future}. A CBuildError (gcc's message) surfaces in the test."""
+    from eomgen.emit import c_build
+
+    dirs, srcs = {}, {}
+    for real in ("double", "float"):
+        d = tmp_path_factory.mktemp(f"c_{real}")
+        merged = {k: v for files in sources[real].values() for k, v in files.items()}
+        srcs[real] = c_build.write(merged, d)
+        dirs[real] = d
+    shipped = {real: [dirs[real] / f"{n}.c" for n in SHIPPED] for real in dirs}
+    ex = tmp_path_factory.mktemp("example")
+    c_build.write({**sources["double"]["saha_puma"], "computed_torque.c": doc_example()}, ex)
+    cxx = tmp_path_factory.mktemp("cxx")
+    c_build.write({**sources["double"]["saha_planar2r"], "main.cpp": EXAMPLE_MAIN_CPP}, cxx)
+
+    def cxx_check(real):
+        c_build.run(["g++", *c_build.CXX_FLAGS, "-fsyntax-only", *map(str, srcs[real])], dirs[real])
+
+    def cxx_link():
+        c_build.run(["gcc", *c_build.C_FLAGS, "-O1", "-c", "saha_planar2r.c"], cxx)
+        c_build.run(["g++", "-std=c++11", *c_build.WARNINGS, "main.cpp", "saha_planar2r.o", "-o", "main", "-lm"], cxx)
+        return subprocess.run([str(cxx / "main")], capture_output=True, text=True, check=True).stdout
+
+    def arm(real):
+        c_build.cross_compile(shipped[real], dirs[real])
+        return dirs[real]
+
+    jobs = {
+        "example": lambda: c_build.build_shared(sorted(ex.glob("*.c")), ex / "libexample.so", ex, opt="-O0"),
+        "cxx_link": cxx_link,
+        "so_double": lambda: c_build.build_shared(srcs["double"], dirs["double"] / "libeom.so", dirs["double"], opt="-O0"),
+        "so_float": lambda: c_build.build_shared(srcs["float"], dirs["float"] / "libeom.so", dirs["float"], opt="-O0"),
+        "arm_double": lambda: arm("double"),
+        "arm_float": lambda: arm("float"),
+        "cxx_double": lambda: cxx_check("double"),
+        "cxx_float": lambda: cxx_check("float"),
+    }
+    pool = ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 2))
+    futures = {k: pool.submit(f) for k, f in jobs.items()}
+    yield futures
+    pool.shutdown(wait=True)
+
+
+def _close(actual, expected, rtol, atol, what):
+    err = float(np.max(np.abs(actual - expected))) if expected.size else 0.0
+    bound = rtol * float(np.max(np.abs(expected), initial=0.0)) + atol
+    assert err <= bound, f"{what}: max error {err:.3e} > {bound:.3e}\nC:\n{actual}\nreference:\n{expected}"
+
+
+def _reference_values(ref, q, qd, qdd, tau):
+    return {
+        "mass_matrix": ref.mass_matrix(q),
+        "coriolis_matrix": ref.coriolis_matrix(q, qd),
+        "gravity": ref.gravity_torque(q),
+        "inverse_dynamics": ref.rnea(q, qd, qdd),
+        "forward_dynamics": ref.forward_dynamics(q, qd, tau),
+        "ee_pose": ref.ee_pose(q),
+        "ee_jacobian": ref.ee_jacobian(q),
+    }
+
+
+def _inputs(name, q, qd, qdd, tau):
+    return {"mass_matrix": (q,), "coriolis_matrix": (q, qd), "gravity": (q,), "inverse_dynamics": (q, qd, qdd),
+            "forward_dynamics": (q, qd, tau), "ee_pose": (q,), "ee_jacobian": (q,)}[name]
+
+
+def _agreement(case, library, real, samples, rtol, atol, seed):
+    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.emit.c_build import CFunctions
+
+    model = case.model
+    fns = CFunctions(library, model.name, case.routines, real)
+    ref = ReferenceDynamics(model)
+    p = [np.array([float(x.default) for x in model.parameters])] if model.parameters else []
+    rng = np.random.default_rng(seed)
+    for s in range(samples):
+        state = [rng.uniform(-1, 1, model.dof) for _ in range(4)]
+        if real == "float":  # the reference sees exactly the inputs the float code sees
+            state = [x.astype(np.float32).astype(np.float64) for x in state]
+        expected = _reference_values(ref, *state)
+        for name in QUANTITIES:
+            got = fns(name, *_inputs(name, *state), *p).astype(np.float64)
+            _close(got, expected[name], rtol, atol, f"{model.name} {name} ({real}, sample {s})")
+
+
+# ------------------------------------------------------------------------------------------ numerics
+@pytest.mark.parametrize("name", CASE_NAMES)
+def test_double_matches_reference(name, cases, builds):
+    _agreement(cases[name], builds["so_double"].result(), "double", 3, DOUBLE_RTOL, DOUBLE_ATOL, seed=1)
+
+
+@pytest.mark.parametrize("name", CASE_NAMES)
+def test_float_matches_reference(name, cases, builds):
+    _agreement(cases[name], builds["so_float"].result(), "float", 5, FLOAT_RTOL, FLOAT_ATOL, seed=2)
+
+
+def test_computed_torque_example_from_docs(cases, builds):
+    """docs/c-target.md's control loop compiles under -Werror and computes M v + C qd + g (both forms)."""
+    import ctypes
+
+    from eomgen.check.reference import ReferenceDynamics
+
+    lib = ctypes.CDLL(str(builds["example"].result()))
+    model = cases["saha_puma"].model
+    ref = ReferenceDynamics(model)
+    rng = np.random.default_rng(5)
+    n = model.dof
+    q, qd, q_d, qd_d, qdd_d = (rng.uniform(-1, 1, n) for _ in range(5))
+    kp, kd = np.full(n, 400.0), np.full(n, 40.0)
+    v = qdd_d + kd * (qd_d - qd) + kp * (q_d - q)
+    expected = ref.mass_matrix(q) @ v + ref.coriolis_matrix(q, qd) @ qd + ref.gravity_torque(q)
+    ptr = ctypes.POINTER(ctypes.c_double)
+    for fname in ("computed_torque", "computed_torque_rnea"):
+        fn = getattr(lib, fname)
+        fn.restype = None
+        args = [np.ascontiguousarray(a, dtype=np.float64) for a in (q, qd, q_d, qd_d, qdd_d, kp, kd)]
+        tau = np.zeros(n)
+        fn(*(a.ctypes.data_as(ptr) for a in args), tau.ctypes.data_as(ptr))
+        _close(tau, expected, DOUBLE_RTOL, DOUBLE_ATOL, fname)
+
+
+def test_cxx_caller_links_through_extern_c(cases, builds):
+    """A C++ program includes the header, links the C-compiled object and gets the reference mass matrix."""
+    from eomgen.check.reference import ReferenceDynamics
+
+    values = np.array([float(x) for x in builds["cxx_link"].result().split()])
+    expected = ReferenceDynamics(cases["saha_planar2r"].model).mass_matrix(np.array([0.3, -0.7]))
+    _close(values.reshape(2, 2), expected, DOUBLE_RTOL, DOUBLE_ATOL, "C++ caller")
+
+
+# ------------------------------------------------------------------------------------------ builds
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_compiles_warning_free_as_c99_and_cxx(real, builds):
+    assert Path(builds[f"so_{real}"].result()).is_file()  # gcc -std=c99 -Wall ... -Werror succeeded
+    builds[f"cxx_{real}"].result()  # g++ -std=c++11 with the same warnings as errors
+
+
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_cross_compiles_for_cortex_m4f(real, builds, sources):
+    """arm-none-eabi-gcc -mcpu=cortex-m4 ... -Os -c: every function present; only math.h and libgcc called."""
+    from eomgen.emit import c_build
+
+    folder = builds[f"arm_{real}"].result()
+    for name in SHIPPED:
+        obj = folder / f"{name}.o"
+        defined = c_build.run([c_build.ARM_NM, "--defined-only", "--print-size", "-t", "d", obj.name], folder)
+        sizes = {m.group(2): int(m.group(1)) for m in re.finditer(r"^\d+ (\d+) T (\S+)$", defined, re.M)}
+        assert {f"{name}_{q}" for q in QUANTITIES} == set(sizes), name
+        assert all(v > 0 for v in sizes.values())
+        undefined = set(c_build.run([c_build.ARM_NM, "--undefined-only", "--format=just-symbols", obj.name], folder).split())
+        libm = MATH if real == "double" else {f"{f}f" for f in MATH}
+        assert undefined <= libm | {u for u in undefined if u.startswith("__aeabi_")}, (name, undefined)
+        if real == "float":  # no soft-double helper: nothing was promoted to double
+            assert not {u for u in undefined if re.match(r"__aeabi_(d|[a-z0-9]*2d$|d2)", u)}, (name, undefined)
+
+
+def test_info_reports_m4f_text_sizes(builds, capsys):
+    """``eomgen info`` prints the Cortex-M4F text size of each function, equal to the object's symbol sizes."""
+    from eomgen import cli
+    from eomgen.emit import c_build
+
+    assert cli.main(["info", str(ROOT / "robots" / "saha_planar2r.yaml"), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    folder = builds["arm_double"].result()
+    listing = c_build.run([c_build.ARM_NM, "--defined-only", "--print-size", "-t", "d", "saha_planar2r.o"], folder)
+    nm = {m.group(2): int(m.group(1)) for m in re.finditer(r"^\d+ (\d+) T (\S+)$", listing, re.M)}
+    table = out.split("C target text size")[1]
+    for q in QUANTITIES:
+        m = re.search(rf"^{q}\s+(\d+)\s+(\d+)$", table, re.M)
+        assert m, f"no text-size row for {q}:\n{out}"
+        assert int(m.group(1)) == nm[f"saha_planar2r_{q}"]
+        assert 0 < int(m.group(2)) < int(m.group(1))  # float code is smaller than soft-double code
+
+
+# ------------------------------------------------------------------------------------------ contract
+def _signature(model, q, real):
+    n, N = model.dof, model.name.upper()
+    d = f"{N}_DOF"
+    ins = {"mass_matrix": ["q"], "coriolis_matrix": ["q", "qd"], "gravity": ["q"], "inverse_dynamics": ["q", "qd", "qdd"],
+           "forward_dynamics": ["q", "qd", "tau"], "ee_pose": ["q"], "ee_jacobian": ["q"]}[q]
+    out = {"mass_matrix": f"M[{d}*{d}]", "coriolis_matrix": f"C[{d}*{d}]", "gravity": f"g[{d}]", "inverse_dynamics": f"tau[{d}]",
+           "forward_dynamics": f"qdd[{d}]", "ee_pose": "T[16]", "ee_jacobian": f"J[6*{d}]"}[q]
+    args = [f"const {real} {a}[{d}]" for a in ins]
+    if model.parameters:
+        args.append(f"const {real} p[{N}_NP]")
+    assert n == model.dof
+    return f"void {model.name}_{q}({', '.join(args + [f'{real} {out}'])});"
+
+
+@pytest.mark.parametrize("real", ["double", "float"])
+@pytest.mark.parametrize("name", SHIPPED + ["symbolic_planar3r_numeric"])
+def test_header_contract(name, real, cases, sources):
+    from eomgen import __version__
+    from eomgen.emit.c_target import live
+
+    case = cases[name]
+    model, N = case.model, case.model.name.upper()
+    h = sources[real][name][f"{model.name}.h"]
+    guard = f"EOMGEN_{N}_H"
+    assert re.search(rf"#ifndef {guard}\n#define {guard}\n", h) and h.rstrip().endswith(f"#endif /* {guard} */")
+    assert '#ifdef __cplusplus\nextern "C" {\n#endif' in h and "#ifdef __cplusplus\n}\n#endif" in h
+    assert f"#define {N}_DOF {model.dof}\n" in h
+    assert f"#define {N}_NP {len(model.parameters)}\n" in h
+    for k, p in enumerate(model.parameters):
+        assert f"#define {N}_P_{p.name} {k}\n" in h and f" *   p[{k}]: {p.name} = " in h
+    for q, r in zip(QUANTITIES, case.routines):
+        assert r.name == q
+        sig = _signature(model, q, real)
+        assert sig in h, f"missing {sig}"
+        comment = h[: h.index(sig)].rsplit("/*", 1)[1]
+        assert f"eomgen {__version__}" in comment and model.source_hash in comment
+        assert f"cost: {live(r).op_count()}" in comment and "row-major" in h and "[rad | m]" in comment
+    if name.endswith("_numeric"):
+        assert "p[" not in h.split("#ifndef")[1] and "baked in" in h
+
+
+@pytest.mark.parametrize("real", ["double", "float"])
+@pytest.mark.parametrize("name", SHIPPED)
+def test_body_rules(name, real, cases, sources):
+    """Straight-line bodies: only math.h, no static state, no loops/branches/calls between functions,
+    every sin/cos evaluated once per call, every output entry written once."""
+    case = cases[name]
+    model = case.model
+    c = sources[real][name][f"{model.name}.c"]
+    assert re.findall(r"#include\s*(\S+)", c) == [f'"{model.name}.h"', "<math.h>"]
+    code = re.sub(r"/\*.*?\*/", "", c, flags=re.S)
+    for word in ("static", "for", "while", "if", "goto", "malloc", "extern", "switch", "return"):
+        assert not re.search(rf"\b{word}\b", code), word
+    calls = set(re.findall(r"\b([A-Za-z_]\w*)\s*\(", code)) - {f"{model.name}_{q}" for q in QUANTITIES} - {"void"}
+    allowed = MATH if real == "double" else {f"{f}f" for f in MATH}
+    assert calls <= allowed, calls
+    bodies = re.findall(r"\n\{\n(.*?)\n\}\n", code, re.S)
+    assert len(bodies) == len(QUANTITIES)
+    for body, r in zip(bodies, case.routines):
+        trig = re.findall(r"\b(?:sin|cos)f?\([^()]*\)", body)
+        assert len(trig) == len(set(trig)), f"{r.name}: repeated {sorted(t for t in trig if trig.count(t) > 1)}"
+        out = r.outputs[0]
+        writes = re.findall(rf"^    {out.name}\[(\d+)\] = ", body, re.M)
+        assert sorted(map(int, writes)) == list(range(out.size)), r.name
+
+
+@pytest.mark.parametrize("name", ["symbolic_planar3r", "saha_stanford"])
+def test_float_source_is_single_precision(name, sources):
+    c = re.sub(r"/\*.*?\*/", "", sources["float"][name][f"{name}.c"], flags=re.S)
+    assert "double" not in c
+    numbers = re.findall(r"(?<![\w\[])(\d+\.\d*(?:e[-+]?\d+)?f?|\d+e[-+]?\d+f?)", c)
+    assert numbers and all(x.endswith("f") for x in numbers), [x for x in numbers if not x.endswith("f")][:5]
+
+
+def test_generated_c_is_byte_identical_across_processes(sources):
+    """A fresh interpreter (different hash seed) produces exactly the same files."""
+    robots = ["symbolic_planar3r", "saha_planar3r"]
+    script = (
+        "import json, sys\nfrom eomgen import load_robot\nfrom eomgen.emit import Options, generate\n"
+        "out = {}\n"
+        "for name in sys.argv[1:]:\n"
+        "    for real in ('double', 'float'):\n"
+        "        out[name + real] = generate(load_robot(f'robots/{name}.yaml'), 'c', Options(real=real))\n"
+        "print(json.dumps(out))\n"
+    )
+    env = {**os.environ, "PYTHONHASHSEED": "12345"}
+    proc = subprocess.run([sys.executable, "-c", script, *robots], cwd=ROOT, env=env, capture_output=True, text=True, check=True)
+    fresh = json.loads(proc.stdout)
+    for name in robots:
+        for real in ("double", "float"):
+            assert fresh[name + real] == sources[real][name]
+
+
+def test_printer_literals_and_powers():
+    """Numbers print as literals of the target type; integer powers as products; float math has the f suffix."""
+    import sympy as sp
+
+    from eomgen.emit.c_target import CPrinter
+
+    x, y = sp.symbols("x y", real=True)
+    d, f = CPrinter("double"), CPrinter("float")
+    assert d.doprint(sp.Rational(981, 100) * x) == "9.81*x"
+    assert f.doprint(sp.Rational(981, 100) * x) == "9.81f*x"
+    assert d.doprint(x**3) == "(x*x*x)" and f.doprint(sp.cos(x) ** 2) == "(cosf(x)*cosf(x))"
+    assert d.doprint(x / (y + 1)) == "x/(y + 1.0)" and f.doprint(1 / x) == "(1.0f/x)"
+    assert f.doprint(sp.sqrt(x) + sp.Integer(2)) in ("sqrtf(x) + 2.0f", "2.0f + sqrtf(x)")
+    # float literals round the exact rational once, to the nearest float
+    assert float(np.float32(f.doprint(sp.Rational(1, 3))[:-1])) == float(np.float32(1 / 3))
