@@ -1,0 +1,55 @@
+"""generated/ is never stale: regenerating C and NumPy code for every robots/*.yaml reproduces the checked-in
+files byte for byte, with no file missing or left over. Fix a failure with ``eomgen regenerate generated``
+(see generated/README.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).parents[1]
+GENERATED = ROOT / "generated"
+
+
+@pytest.fixture(scope="module")
+def expected():
+    from eomgen.regenerate import expected_files
+
+    return expected_files(ROOT / "robots")
+
+
+def _checked_in():
+    from eomgen.regenerate import TARGETS
+
+    return {
+        p.relative_to(GENERATED).as_posix()
+        for folder, _ in TARGETS
+        for p in (GENERATED / folder).glob("*")
+        if p.is_file()
+    }
+
+
+def test_same_file_set(expected):
+    have = _checked_in()
+    assert not set(expected) - have, f"missing in generated/: {sorted(set(expected) - have)}; run `eomgen regenerate generated`"
+    assert not have - set(expected), f"stale in generated/: {sorted(have - set(expected))}; run `eomgen regenerate generated`"
+
+
+def test_every_robot_has_c_and_numpy(expected):
+    for robot in sorted((ROOT / "robots").glob("*.yaml")):
+        from eomgen import load_robot
+
+        name = load_robot(robot).name
+        assert {f"c/{name}.h", f"c/{name}.c", f"numpy/{name}.py"} <= set(expected), robot.name
+
+
+def test_contents_identical(expected):
+    stale = [rel for rel, text in sorted(expected.items())
+             if not (GENERATED / rel).is_file() or (GENERATED / rel).read_bytes() != text.encode("utf-8")]
+    assert not stale, f"generated/ differs from a fresh regeneration in {stale}; run `eomgen regenerate generated`"
+
+
+def test_readme_names_the_command():
+    text = (GENERATED / "README.md").read_text(encoding="utf-8")
+    assert "eomgen regenerate generated" in text
