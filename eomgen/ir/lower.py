@@ -111,10 +111,22 @@ def rename(assignments, outputs, prefix="t"):
     return new, [sp.sympify(e).xreplace(mapping) for e in outputs]
 
 
-def lower(derivation: Derivation, name: str, cse: bool = True) -> Routine:
-    """The routine of quantity ``name`` of ``derivation``."""
+def lower(derivation: Derivation, name: str, cse: bool = True, variant: str | None = None) -> Routine:
+    """The routine of quantity ``name`` of ``derivation``.
+
+    For a quantity with algorithm variants (e.g. forward dynamics by LDLᵀ or by the articulated-body
+    algorithm) and ``variant=None``, every variant is lowered and the one with the fewest operations is kept
+    (ties: the first); ``routine.meta`` records the chosen ``variant`` and the op count of each.
+    """
+    options = derivation.variants(name)
+    if variant is None and len(options) > 1:
+        candidates = [lower(derivation, name, cse, v) for v in options]
+        counts = {r.meta["variant"]: r.op_count() for r in candidates}
+        best = min(candidates, key=lambda r: counts[r.meta["variant"]].total)
+        best.meta["variant_ops"] = counts
+        return best
     quantity = QUANTITIES[name]
-    assignments, out = derivation.program(name)
+    assignments, out = derivation.program(name, variant)
     flat = list(out)
     assignments = eliminate_dead(assignments, flat)
     assignments, flat = fold_constants(assignments, flat)
@@ -129,6 +141,8 @@ def lower(derivation: Derivation, name: str, cse: bool = True) -> Routine:
     shape = (out.shape[0],) if name in VECTOR_QUANTITIES else tuple(out.shape)
     output = Output(OUTPUT_NAMES[name], shape, tuple(flat), quantity.doc)
     routine = Routine(name, quantity.doc, tuple(inputs), (output,), tuple(assignments))
+    if options:
+        routine.meta["variant"] = variant or options[0]
     routine.validate()
     return routine
 

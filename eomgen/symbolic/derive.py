@@ -3,7 +3,9 @@
 ``derive(model, method)`` returns a :class:`Derivation`; ``program(name)`` gives the assignments and the
 output matrix of one quantity (cached), ``closed_form(name)`` its simplified closed form.
 Methods: ``newton_euler`` (recursive: RNEA for τ and g, CRBA for M, the Jacobian-based Christoffel
-algorithm for C, LDLᵀ for forward dynamics) and ``lagrange`` (explicit, the independent cross-check).
+algorithm for C, LDLᵀ or the articulated-body algorithm for forward dynamics) and ``lagrange`` (explicit,
+the independent cross-check). Some quantities have algorithm variants (``VARIANTS``); ``program(name,
+variant)`` builds one, the first listed is the default, and lowering keeps the cheapest.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import sympy as sp
 
 from ..robot.model import RobotModel
 from . import linalg as la
+from .aba import aba
 from .coriolis import coriolis_matrix
 from .kinematics import Kinematics
 from .lagrange import lagrange_kinematics, lagrange_terms
@@ -46,6 +49,13 @@ QUANTITIES = {
 }
 
 
+# Algorithm variants per quantity and method; the first one is the default of ``program(name)``.
+VARIANTS = {
+    ("newton_euler", "forward_dynamics"): ("ldlt", "aba"),
+    ("lagrange", "forward_dynamics"): ("ldlt",),
+}
+
+
 class Derivation:
     """Symbolic equations of motion of one robot."""
 
@@ -62,22 +72,33 @@ class Derivation:
         self._programs: dict[str, tuple[list, sp.Matrix]] = {}
         self._closed: dict[str, sp.Matrix] = {}
         self._lagrange_cache = None
+        self._variant = None
         self._progress = progress or (lambda stage: None)
 
     @property
     def inputs(self):
         return {"q": self.q, "qd": self.qd, "qdd": self.qdd, "tau": self.tau}
 
-    def program(self, name: str):
+    def variants(self, name: str) -> tuple[str, ...]:
+        """Algorithm variants of quantity ``name`` for this method (empty: only one algorithm)."""
+        return VARIANTS.get((self.method, name), ())
+
+    def program(self, name: str, variant: str | None = None):
         """(assignments, outputs) of quantity ``name``; outputs is a sympy Matrix over the temporaries."""
         if name not in QUANTITIES:
             raise KeyError(f"unknown quantity {name!r}; expected one of {', '.join(QUANTITIES)}")
-        if name not in self._programs:
-            self._progress(f"derive {name} ({self.method})")
+        options = self.variants(name)
+        if variant is not None and variant not in options:
+            raise ValueError(f"{name} ({self.method}) has no variant {variant!r}; expected one of {', '.join(options) or 'none'}")
+        variant = variant or (options[0] if options else None)
+        key = name if variant is None or variant == options[0] else f"{name}:{variant}"
+        if key not in self._programs:
+            self._progress(f"derive {name} ({self.method}{', ' + variant if variant else ''})")
             P = Program()
+            self._variant = variant
             out = getattr(self, f"_{self.method}")(P, name)
-            self._programs[name] = (P.assignments, sp.Matrix(out))
-        return self._programs[name]
+            self._programs[key] = (P.assignments, sp.Matrix(out))
+        return self._programs[key]
 
     def closed_form(self, name: str, simplify: bool = True) -> sp.Matrix:
         """The quantity with every temporary substituted back, simplified (meant for small robots)."""
@@ -107,6 +128,8 @@ class Derivation:
             return [[t] for t in rnea(P, model, kin, zeros, zeros, True, inertials)]
         if name == "inverse_dynamics":
             return [[t] for t in rnea(P, model, kin, self.qd, self.qdd, True, inertials)]
+        if name == "forward_dynamics" and self._variant == "aba":
+            return [[x] for x in aba(P, model, kin, self.qd, self.tau, inertials)]
         if name == "forward_dynamics":
             h = rnea(P, model, kin, self.qd, zeros, True, inertials)
             M = crba(P, model, kin, inertials)

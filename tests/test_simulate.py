@@ -1,0 +1,185 @@
+"""Simulation: free fall of seed 000 Examples 9.8–9.11, energy conservation, an exactly solvable pendulum.
+
+The integrand is the generated NumPy forward dynamics; the comparisons are with physics (energy, the
+analytic pendulum period, the seed's qualitative outcomes) and with SciPy's DOP853 integrating the
+independent numeric reference.
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, shipped_model
+
+PI = np.pi
+FREE_FALL = {  # Examples 9.8-9.11: initial joint values (all rates zero)
+    "saha_planar3r": [0, 0, 0],
+    "saha_puma": [0] * 6,
+    "saha_stanford": [0, -PI / 2, 0.635, 0, PI, PI],
+    "saha_kuka_kr5": [0] * 6,
+}
+
+
+@functools.lru_cache(maxsize=None)
+def _free_fall(name, T=2.0, dt=0.01, integrator="rk45", rtol=1e-10, atol=1e-12):
+    from eomgen.simulate import simulate
+
+    model = shipped_model(name)
+    return simulate(model, FREE_FALL[name], np.zeros(model.dof), T, dt, None, integrator, rtol, atol)
+
+
+def test_example_9_8_planar_arm_theta1_first_decreases():
+    """Fig. 9.16: from the horizontal rest configuration the arm falls (gravity −Y): θ1 goes negative first."""
+    sim = _free_fall("saha_planar3r")
+    early = sim.q[1:31, 0]  # first 0.3 s
+    assert np.all(early < 0) and np.all(np.diff(sim.q[:31, 0]) < 0)
+    assert sim.q[:, 0].min() < -PI / 2  # it swings down past vertical, a three-link pendulum
+    # it is a pendulum: θ1 turns back (its velocity changes sign) within the 2 s
+    assert np.any(sim.qd[30:, 0] > 0)
+
+
+def test_example_9_9_puma_joint2_turns_positive():
+    """Fig. 9.17(b): from θ = 0 joint 2 rotates in the positive direction (because of a3 = 0.02 m)."""
+    sim = _free_fall("saha_puma")
+    assert np.all(sim.q[1:51, 1] > 0) and np.all(np.diff(sim.q[:51, 1]) > 0)
+    assert sim.q[:, 1].max() > 1.0
+
+
+def test_example_9_10_stanford_joint3_rises_once_joint2_passes_90_degrees():
+    """Figs. 9.18(b, c): the slide (joint 3) hardly moves while joint 2 starts turning away from −π/2; once
+    the arm hangs down (θ2 → −π, turned by 90°, after about one second) it falls out with the full g."""
+    sim = _free_fall("saha_stanford", T=3.0)
+    q2, q3, qd3 = sim.q[:, 1], sim.q[:, 2], sim.qd[:, 2]
+    turned = np.abs(q2 - q2[0])
+    k15 = np.argmax(turned > PI / 12)
+    assert k15 > 0 and q3[k15] - q3[0] < 0.05  # < 5 cm while joint 2 turns its first 15°
+    assert turned[int(1.0 / 0.01)] > 0.4 * PI  # nearly 90° after one second
+    assert np.all(np.diff(qd3[1:]) > 0)  # the slide keeps accelerating outwards
+    assert q3[-1] - q3[0] > 20.0  # then it shoots out
+    late = slice(int(2.0 / 0.01), None)
+    accel = np.gradient(qd3[late], sim.t[late])
+    np.testing.assert_allclose(accel, 9.81, rtol=0.02)  # arm vertical: free fall along the slide
+
+
+def test_example_9_11_kuka_falls_and_conserves_energy():
+    sim = _free_fall("saha_kuka_kr5")
+    assert np.max(np.abs(sim.q[-1])) > 0.1  # it moves
+    abs_drift, rel_drift = sim.energy_drift()
+    assert rel_drift < 1e-7, (abs_drift, rel_drift)
+
+
+@pytest.mark.parametrize("name", sorted(FREE_FALL))
+def test_energy_conserved_rk45(name):
+    """Unactuated: T + V constant to 1e-7 of the largest kinetic energy with rtol = 1e-10."""
+    sim = _free_fall(name)
+    _, rel_drift = sim.energy_drift()
+    assert rel_drift < 1e-7, rel_drift
+    assert np.max(sim.energy[:, 1]) > 1.0  # the test is not vacuous: joules of kinetic energy exchanged
+
+
+@pytest.mark.parametrize("name, steps", [("saha_planar3r", (0.005, 0.0025, 0.00125)), ("saha_puma", (0.02, 0.01, 0.005))])
+def test_rk4_energy_drift_converges_at_fourth_order(name, steps):
+    """Halving the RK4 step cuts the energy drift and the state error by ~2^4 = 16 (accepted: > 8; the
+    triple pendulum's whip-like phases need the smaller steps to be in the asymptotic range)."""
+    from eomgen.simulate import simulate
+
+    model = shipped_model(name)
+    T = 1.0
+    exact = _free_fall(name, T=T, dt=0.05)
+    drifts, errors = [], []
+    for dt in steps:
+        sim = simulate(model, FREE_FALL[name], np.zeros(model.dof), T, dt, integrator="rk4")
+        drifts.append(sim.energy_drift()[0])
+        errors.append(np.max(np.abs(sim.q[-1] - exact.q[-1])))
+    for k in range(2):
+        assert errors[k] / errors[k + 1] > 8, errors
+        assert drifts[k] / drifts[k + 1] > 8, drifts
+    assert errors[-1] < 1e-5
+
+
+def test_small_amplitude_pendulum_period():
+    """Example 9.1 link (rod, length a, gravity +X: τ_g = ½ m g a sin θ) at θ0 = 0.01 rad: small-oscillation
+    period 2π √(I / (m g a/2)) = 2π √(2a / 3g); the amplitude correction (1 + θ0²/16) is below 1e-5."""
+    from eomgen.simulate import simulate
+
+    model = shipped_model("saha_one_link")
+    a, g = 0.3, 9.81
+    period = 2 * PI * np.sqrt(2 * a / (3 * g))
+    sim = simulate(model, [0.01], [0.0], 4 * period, 0.001, integrator="rk45", rtol=1e-11, atol=1e-13)
+    q = sim.q[:, 0]
+    k = np.nonzero((q[:-1] > 0) & (q[1:] <= 0))[0]  # downward zero crossings, interpolated
+    crossings = sim.t[k] + q[k] / (q[k] - q[k + 1]) * (sim.t[k + 1] - sim.t[k])
+    measured = np.mean(np.diff(crossings))
+    assert len(crossings) >= 3
+    assert abs(measured / period - 1) < 2e-5, (measured, period)
+    np.testing.assert_allclose(q.max(), 0.01, rtol=1e-6)  # amplitude kept (no numerical damping)
+
+
+def test_rk45_agrees_with_scipy_on_the_reference_dynamics():
+    """PUMA free fall over 1 s: our RK45 on the generated code vs SciPy DOP853 on ReferenceDynamics."""
+    from scipy.integrate import solve_ivp
+
+    from eomgen.check.reference import ReferenceDynamics
+
+    ref = ReferenceDynamics(shipped_model("saha_puma"))
+    n = 6
+
+    def f(t, x):
+        return np.concatenate([x[n:], ref.forward_dynamics(x[:n], x[n:], np.zeros(n))])
+
+    sol = solve_ivp(f, (0, 1.0), np.zeros(2 * n), method="DOP853", rtol=1e-11, atol=1e-12, t_eval=[0.5, 1.0])
+    ours = _free_fall("saha_puma")
+    np.testing.assert_allclose(ours.q[[50, 100]], sol.y[:n].T, atol=1e-7)
+    np.testing.assert_allclose(ours.qd[[50, 100]], sol.y[n:].T, atol=1e-7)
+
+
+def test_simulate_cli_holding_torque_file_keeps_the_arm_still(tmp_path, capsys):
+    """`--torque FILE` with τ = g(q0) (reference gravity torque) holds the PUMA at q0; CSV t,q1..q6,qd1..qd6."""
+    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.cli import main
+
+    model = shipped_model("saha_puma")
+    q0 = np.array([0.1, -0.4, 0.3, 0.2, -0.5, 0.6])
+    hold = ReferenceDynamics(model).gravity_torque(q0)
+    torque = tmp_path / "tau.csv"
+    torque.write_text("t," + ",".join(f"tau{i}" for i in range(1, 7)) + "\n" + "\n".join(f"{t}," + ",".join(str(float(v)) for v in hold) for t in (0, 5)) + "\n")
+    out = tmp_path / "sim.csv"
+    argv = ["simulate", str(ROOT / "robots" / "saha_puma.yaml"), "--q0", ",".join(str(float(v)) for v in q0), "--qd0", "0,0,0,0,0,0"]
+    argv += ["--T", "1", "--dt", "0.1", "--torque", str(torque), "--csv", str(out), "--integrator", "rk4", "--quiet"]
+    assert main(argv) == 0
+    rows = list(csv.reader(open(out, newline="")))
+    assert rows[0] == ["t"] + [f"q{i}" for i in range(1, 7)] + [f"qd{i}" for i in range(1, 7)]
+    data = np.array(rows[1:], dtype=float)
+    assert data.shape == (11, 13)
+    np.testing.assert_allclose(data[:, 1:7], np.tile(q0, (11, 1)), atol=1e-8)
+    np.testing.assert_allclose(data[:, 7:], 0, atol=1e-8)
+    assert "energy drift" not in capsys.readouterr().out  # actuated run: no energy report
+
+
+def test_simulate_cli_free_fall_reports_energy_drift(tmp_path, capsys):
+    from eomgen.cli import main
+
+    out = tmp_path / "sim.csv"
+    argv = ["simulate", str(ROOT / "robots" / "saha_planar3r.yaml"), "--q0", "0,0,0", "--qd0", "0,0,0", "--T", "0.5"]
+    argv += ["--dt", "0.01", "--csv", str(out), "--quiet"]  # defaults: --torque zero, --integrator rk45
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "rk45" in text and "energy drift" in text
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    sim = _free_fall("saha_planar3r")
+    np.testing.assert_allclose(data[:, 1:4], sim.q[:51], atol=1e-6)  # rtol 1e-8 (CLI) vs 1e-10
+
+
+def test_bad_torque_file_is_one_line_error(tmp_path, capsys):
+    from eomgen.cli import main
+
+    bad = tmp_path / "tau.csv"
+    bad.write_text("t,tau1\n0,1\n")
+    argv = ["simulate", str(ROOT / "robots" / "saha_planar3r.yaml"), "--q0", "0,0,0", "--torque", str(bad), "--quiet"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "expected the header t,tau1,tau2,tau3" in err and "Traceback" not in err
