@@ -21,7 +21,6 @@ comparison below passes at 1e-9 for every robot, so its factorisation is the Chr
 
 from __future__ import annotations
 
-import functools
 import importlib.metadata
 import shutil
 import sys
@@ -57,8 +56,7 @@ ERD = _erd_robots()
 needs_erd = pytest.mark.skipif(ERD is None, reason="example-robot-data (test extra) is not installed")
 
 
-@functools.lru_cache(maxsize=None)
-def _panda_fingers_fixed() -> Path:
+def _panda_fingers_fixed(tmp: Path) -> Path:
     """A copy of example-robot-data's panda.urdf with both finger joints fixed (see the module docstring)."""
     tree = ET.parse(ERD / "panda_description/urdf/panda.urdf")
     for joint in tree.getroot().iter("joint"):
@@ -66,23 +64,23 @@ def _panda_fingers_fixed() -> Path:
             joint.set("type", "fixed")
             for mimic in joint.findall("mimic"):
                 joint.remove(mimic)
-    out = Path(__import__("tempfile").mkdtemp(prefix="eomgen-panda-")) / "panda_fingers_fixed.urdf"
+    out = tmp / "panda_fingers_fixed.urdf"
     tree.write(out)
     return out
 
 
 # name -> (path factory, eomgen options, end-effector frame in Pinocchio)
 ROBOTS = {
-    "ur5": (lambda: ERD / "ur_description/urdf/ur5_robot.urdf", {"tip": "tool0"}, "tool0"),
+    "ur5": (lambda tmp: ERD / "ur_description/urdf/ur5_robot.urdf", {"tip": "tool0"}, "tool0"),
     "panda": (_panda_fingers_fixed, {"tip": "panda_hand_tcp"}, "panda_hand_tcp"),
-    "double_pendulum": (lambda: ERD / "double_pendulum_description/urdf/double_pendulum.urdf", {}, "link2"),
+    "double_pendulum": (lambda tmp: ERD / "double_pendulum_description/urdf/double_pendulum.urdf", {}, "link2"),
     "double_pendulum_continuous": (
-        lambda: ERD / "double_pendulum_description/urdf/double_pendulum_continuous.urdf",
+        lambda tmp: ERD / "double_pendulum_description/urdf/double_pendulum_continuous.urdf",
         {},
         "link2",
     ),
-    "shipped_ur5": (lambda: ROOT / "robots/ur5.urdf", {}, "tool0"),
-    "shipped_panda_arm": (lambda: ROOT / "robots/panda_arm.urdf", {}, "panda_link8"),
+    "shipped_ur5": (lambda tmp: ROOT / "robots/ur5.urdf", {}, "tool0"),
+    "shipped_panda_arm": (lambda tmp: ROOT / "robots/panda_arm.urdf", {}, "panda_link8"),
 }
 ERD_ROBOTS = {"ur5", "panda", "double_pendulum", "double_pendulum_continuous"}
 
@@ -100,11 +98,20 @@ def _c_ready() -> str | None:
     return None
 
 
-@functools.lru_cache(maxsize=None)
-def _robot(name):
+_CACHE: dict = {}
+
+
+def _robot(name, tmp_path_factory):
     """(eomgen model, NumPy module, C functions or None, pinocchio model, frame id) — one derivation each."""
+    if name not in _CACHE:
+        _CACHE[name] = _build(name, tmp_path_factory)
+    return _CACHE[name]
+
+
+def _build(name, tmp_path_factory):
     make_path, options, frame = ROBOTS[name]
-    path = make_path()
+    tmp = tmp_path_factory.mktemp(name)
+    path = make_path(tmp)
     model = load_robot(path, **options)
     model_used, routines = prepare(model, numeric=True)
     (text,) = TARGETS["numpy"].files(model_used, routines, Options(numeric=True)).values()
@@ -113,7 +120,6 @@ def _robot(name):
     if _c_ready() is None:
         from eomgen.emit.c_build import CFunctions, build_shared, write
 
-        tmp = Path(__import__("tempfile").mkdtemp(prefix=f"eomgen-c-{name}-"))
         files = TARGETS["c"].files(model_used, routines, Options(numeric=True))
         lib = build_shared(write(files, tmp), tmp / f"lib{model_used.name}.so", tmp)
         cfun = CFunctions(lib, model_used.name, routines)
@@ -192,9 +198,9 @@ def _skip_missing(robot):
 
 @pytest.mark.parametrize("what", list(QUANTITIES))
 @pytest.mark.parametrize("robot", list(ROBOTS))
-def test_numpy_code_matches_pinocchio(robot, what):
+def test_numpy_code_matches_pinocchio(robot, what, tmp_path_factory):
     _skip_missing(robot)
-    model, module, _, pmodel, frame = _robot(robot)
+    model, module, _, pmodel, frame = _robot(robot, tmp_path_factory)
     assert pmodel.nv == model.dof
     fn = lambda name, *args: getattr(module, name)(*args)  # noqa: E731
     err = max(
@@ -206,9 +212,9 @@ def test_numpy_code_matches_pinocchio(robot, what):
 @pytest.mark.skipif(_c_ready() is not None, reason=f"generated C not checked: {_c_ready()}")
 @pytest.mark.parametrize("what", list(QUANTITIES))
 @pytest.mark.parametrize("robot", list(ROBOTS))
-def test_c_code_matches_pinocchio(robot, what):
+def test_c_code_matches_pinocchio(robot, what, tmp_path_factory):
     _skip_missing(robot)
-    model, _, cfun, pmodel, frame = _robot(robot)
+    model, _, cfun, pmodel, frame = _robot(robot, tmp_path_factory)
     err = max(
         rel(eomgen_quantity(cfun, what, *s), pinocchio_quantity(pmodel, frame, what, *s)) for s in states(model.dof, 11)
     )
@@ -216,12 +222,12 @@ def test_c_code_matches_pinocchio(robot, what):
 
 
 @needs_erd
-def test_panda_fixed_fingers_equal_pinocchio_locked_joints():
+def test_panda_fixed_fingers_equal_pinocchio_locked_joints(tmp_path_factory):
     """'Fingers fixed' in the edited file is what Pinocchio's own buildReducedModel does at zero opening."""
     full = pin.buildModelFromUrdf(str(ERD / "panda_description/urdf/panda.urdf"))
     locked = [full.getJointId(n) for n in ("panda_finger_joint1", "panda_finger_joint2")]
     reduced = pin.buildReducedModel(full, locked, pin.neutral(full))
-    model, module, _, _, _ = _robot("panda")
+    model, module, _, _, _ = _robot("panda", tmp_path_factory)
     for q, qd, qdd, _ in states(7):
         data = reduced.createData()
         assert rel(module.inverse_dynamics(q, qd, qdd), pin.rnea(reduced, data, q, qd, qdd)) < TOL
