@@ -51,7 +51,8 @@ def _read_dh(path, **options):
 
     gravity = options.pop("gravity", None)
     if options:
-        raise RobotFileError(path, f"options {', '.join(sorted(options))} apply to URDF files only")
+        names = ", ".join(f"--{k}" for k in sorted(options))
+        raise RobotFileError(path, f"{names}: chain options apply to URDF files only (a DH table is one chain)")
     model = load_dh_yaml(path)
     return model if gravity is None else replace(model, gravity=parse_gravity(gravity, path))
 
