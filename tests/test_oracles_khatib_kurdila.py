@@ -46,13 +46,36 @@ def _exact(expr):
     return expr.xreplace({f: sp.nsimplify(f, rational=True) for f in expr.atoms(sp.Float)})
 
 
+def _trig_zero(expr) -> bool:
+    """Exact zero test for polynomials in sin/cos of the joint angles: expand the trig functions of sums and
+    multiples, write sin(x) = s, cos(x) = c and reduce modulo the Groebner basis {s^2 + c^2 - 1}."""
+    e = sp.expand(sp.expand_trig(expr))
+    if e == 0:
+        return True
+    args = {f.args[0] for f in e.atoms(sp.sin, sp.cos)}
+    if not args or not all(a.is_Symbol for a in args):
+        return False
+    s = {a: sp.Dummy(f"s_{a}") for a in args}
+    c = {a: sp.Dummy(f"c_{a}") for a in args}
+    e = e.xreplace({**{sp.sin(a): s[a] for a in args}, **{sp.cos(a): c[a] for a in args}})
+    others = sorted(e.free_symbols - set(s.values()) - set(c.values()), key=str)
+    gens = [s[a] for a in args] + [c[a] for a in args] + others
+    try:
+        _, r = sp.reduced(e, [s[a] ** 2 + c[a] ** 2 - 1 for a in args], *gens, order="lex")
+    except sp.PolynomialError:
+        return False
+    return r == 0
+
+
 def assert_same(ours, seed):
+    """ours == seed exactly: entry-wise algebraic zero test, falling back to sympy.simplify(ours - seed) == 0."""
     ours, seed = sp.Matrix(ours), sp.Matrix(seed)
     assert ours.shape == seed.shape, (ours.shape, seed.shape)
-    diff = sp.simplify(_exact(ours - seed))
-    if diff != sp.zeros(*seed.shape):  # second attempt: expand sin(2x), sin(a + b), ... first
-        diff = sp.simplify(sp.expand(sp.expand_trig(diff)))
-    assert diff == sp.zeros(*seed.shape), f"eomgen - book =\n{diff}"
+    diff = _exact(ours - seed)
+    bad = [(i, j) for i in range(diff.rows) for j in range(diff.cols) if not _trig_zero(diff[i, j])]
+    for i, j in bad:
+        left = sp.simplify(diff[i, j])
+        assert left == 0, f"entry [{i}, {j}]: eomgen - book = {left}"
 
 
 def christoffel_from_khatib(B, C, qd):
