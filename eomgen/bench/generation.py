@@ -1,0 +1,170 @@
+"""Generation cost: time and peak memory per stage (parse, derive, simplify, emit) and op counts.
+
+Stages: ``parse`` = read the robot file into a model; ``derive`` = the incremental-CSE programs of every
+quantity (Newton–Euler path); ``simplify`` = lowering (dead code, constant folding, final CSE, renaming);
+``emit`` = rendering each available target's files. Times come from a plain run; peak memory from a
+second run under ``tracemalloc`` (which slows Python down, so it never pollutes the times).
+"""
+
+from __future__ import annotations
+
+import time
+import tracemalloc
+from dataclasses import replace
+
+import sympy as sp
+
+from ..emit import TARGETS, Options
+from ..ir import lower_all
+from ..robot.model import Inertial, Parameter, RobotModel
+from ..symbolic import QUANTITIES, derive
+
+STAGES = ("parse", "derive", "simplify", "emit")
+
+
+def emit_targets():
+    """Targets whose files are rendered in the ``emit`` stage (those registered in this install)."""
+    return [t for t in ("numpy", "c", "casadi") if t in TARGETS]
+
+
+def _run_stages(load, names, targets, numeric):
+    """[(stage, seconds)], model, routines."""
+    times = []
+    t = time.perf_counter()
+    model = load()
+    if numeric:
+        model = model.numeric()
+    times.append(("parse", time.perf_counter() - t))
+    t = time.perf_counter()
+    d = derive(model)
+    for name in names:
+        d.program(name)
+        for v in _variants(d, name):
+            d.program(name, v)
+    times.append(("derive", time.perf_counter() - t))
+    t = time.perf_counter()
+    routines = lower_all(d, names)
+    times.append(("simplify", time.perf_counter() - t))
+    t = time.perf_counter()
+    for target in targets:
+        TARGETS[target].files(model, routines, Options(numeric=numeric))
+    times.append(("emit", time.perf_counter() - t))
+    return times, model, routines
+
+
+def _variants(d, name):
+    variants = getattr(d, "variants", None)
+    return variants(name) if variants else ()
+
+
+def generation_profile(load, names=None, numeric=True, memory=True, targets=None) -> dict:
+    """Time (and peak traced memory) of each stage of generating ``names`` for the model ``load()`` returns."""
+    names = list(names or QUANTITIES)
+    targets = emit_targets() if targets is None else targets
+    times, model, routines = _run_stages(load, names, targets, numeric)
+    stages = {s: {"time_s": t} for s, t in times}
+    if memory:
+        for s in STAGES:
+            stages[s]["peak_mib"] = None
+        tracemalloc.start()
+        try:
+            peaks = _traced_stages(load, names, targets, numeric)
+        finally:
+            tracemalloc.stop()
+        for s, peak in peaks.items():
+            stages[s]["peak_mib"] = peak / 2**20
+    return {
+        "dof": model.dof,
+        "parameters": len(model.parameters),
+        "targets": targets,
+        "functions": names,
+        "stages": stages,
+        "total_s": sum(t for _, t in times),
+        "peak_mib": max((v.get("peak_mib") or 0.0) for v in stages.values()) if memory else None,
+        "ops": op_counts(routines),
+    }
+
+
+def _traced_stages(load, names, targets, numeric):
+    peaks = {}
+
+    def mark(stage):
+        peaks[stage] = tracemalloc.get_traced_memory()[1]
+        tracemalloc.reset_peak()
+
+    tracemalloc.reset_peak()
+    model = load()
+    if numeric:
+        model = model.numeric()
+    mark("parse")
+    d = derive(model)
+    for name in names:
+        d.program(name)
+        for v in _variants(d, name):
+            d.program(name, v)
+    mark("derive")
+    routines = lower_all(d, names)
+    mark("simplify")
+    for target in targets:
+        TARGETS[target].files(model, routines, Options(numeric=numeric))
+    mark("emit")
+    return peaks
+
+
+def op_counts(routines) -> dict:
+    out = {}
+    for r in routines:
+        c = r.op_count()
+        out[r.name] = {"mul": c.mul, "add": c.add, "div": c.div, "trig": c.trig, "sqrt": c.sqrt, "total": c.total,
+                       "temps": len(r.assignments)}
+    return out
+
+
+# ------------------------------------------------------------------ symbolic inertial parameters
+def symbolic_inertials(model: RobotModel) -> RobotModel:
+    """The model with all 10 inertial parameters of every body symbolic (60 for 6 DOF).
+
+    Barycentric parameters, as SymPyBotics uses: per body ``m_i``, first moment ``mx_i, my_i, mz_i`` (= m c) and
+    the inertia about the body-frame origin ``XX_i, XY_i, XZ_i, YY_i, YZ_i, ZZ_i``; defaults are the model's
+    values. The dynamics are linear in these parameters. Geometry stays numeric.
+    """
+    model = model.numeric()
+    bodies, params = [], []
+    for i, b in enumerate(model.bodies, start=1):
+        sym = {k: sp.Symbol(f"{k}_{i}", real=True) for k in ("m", "mx", "my", "mz", "XX", "XY", "XZ", "YY", "YZ", "ZZ")}
+        m0 = b.inertial.mass
+        c0, Ic0 = b.inertial.com, b.inertial.inertia
+        h0 = [m0 * c0[k] for k in range(3)]
+        cc = sum(c0[k] ** 2 for k in range(3))
+        Io0 = [[Ic0[r, k] + m0 * ((cc if r == k else 0) - c0[r] * c0[k]) for k in range(3)] for r in range(3)]
+        defaults = {"m": m0, "mx": h0[0], "my": h0[1], "mz": h0[2], "XX": Io0[0][0], "XY": Io0[0][1],
+                    "XZ": Io0[0][2], "YY": Io0[1][1], "YZ": Io0[1][2], "ZZ": Io0[2][2]}
+        for k, s in sym.items():
+            params.append(Parameter(s.name, s, sp.sympify(defaults[k])))
+        m, h = sym["m"], [sym["mx"], sym["my"], sym["mz"]]
+        Io = [[sym["XX"], sym["XY"], sym["XZ"]], [sym["XY"], sym["YY"], sym["YZ"]], [sym["XZ"], sym["YZ"], sym["ZZ"]]]
+        com = sp.ImmutableMatrix([h[k] / m for k in range(3)])
+        # I_c = I_o − m(|c|² 1 − c cᵀ), written out so that I_c + m(|c|² 1 − c cᵀ) cancels back to I_o
+        Ic = sp.ImmutableMatrix(
+            3, 3,
+            [sp.expand(Io[r][k] - ((sum(h[j] ** 2 for j in range(3)) if r == k else 0) - h[r] * h[k]) / m)
+             for r in range(3) for k in range(3)],
+        )
+        bodies.append(replace(b, inertial=Inertial(m, com, Ic)))
+    return replace(model, name=f"{model.name}_sym60" if model.dof == 6 else f"{model.name}_sym", bodies=tuple(bodies),
+                   parameters=tuple(params))
+
+
+# ------------------------------------------------------------------ scaling
+def scaling(dofs, seed=1, memory=True, names=None, progress=None) -> list[dict]:
+    """Generation profile of random revolute/prismatic DH chains of each DOF in ``dofs``."""
+    from ..robot.random_robot import random_dh_robot
+
+    rows = []
+    for n in dofs:
+        if progress:
+            progress(f"scaling: random {n}-DOF chain")
+        prof = generation_profile(lambda n=n: random_dh_robot(seed + n, n), names, numeric=True, memory=memory)
+        prof["ops_total"] = sum(v["total"] for v in prof["ops"].values())
+        rows.append(prof)
+    return rows

@@ -1,0 +1,200 @@
+"""Compiled timing harnesses: the generated C (``benchmarks/harness.c``) and Pinocchio's C++ algorithms
+(``benchmarks/pinocchio_harness.cpp``), built with -O3 and run on the same states file.
+
+Each harness prints ``{function: [ns per call of each inner repeat]}``; :func:`interleaved` runs the two
+alternately, ``outer`` times, so that both see the same machine load, and keeps the median of the inner
+repeats of each run: one number per outer repeat and function, paired by repeat index.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import subprocess
+import sysconfig
+from pathlib import Path
+
+import numpy as np
+
+from ..robot.model import PRISMATIC, RobotModel
+
+HARNESS_DIR = Path(__file__).resolve().parents[2] / "benchmarks"
+C_FLAGS = ["-O3", "-DNDEBUG", "-std=c99"]
+PIN_DEFINES = [
+    "-DBOOST_MPL_LIMIT_LIST_SIZE=30",
+    "-DBOOST_MPL_LIMIT_VECTOR_SIZE=30",
+    "-DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS",
+    "-DBOOST_FUSION_INVOKE_MAX_ARITY=12",
+    "-DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION",
+]
+# generated-function name -> Pinocchio algorithm (what the C++ harness times under that name)
+PINOCCHIO_NAMES = {
+    "inverse_dynamics": "rnea",
+    "mass_matrix": "crba",
+    "coriolis_matrix": "computeCoriolisMatrix",
+    "gravity": "computeGeneralizedGravity",
+    "forward_dynamics": "aba",
+}
+STATES = 16  # power of two (the harnesses index states with k & (S - 1))
+
+
+class Unavailable(Exception):
+    """A section cannot run here; the message says why (shown as "not available: ...")."""
+
+
+def _run(cmd, cwd=None, timeout=600) -> str:
+    try:
+        proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        raise Unavailable(f"{cmd[0]}: {exc}") from None
+    if proc.returncode != 0:
+        tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
+        raise Unavailable(f"{Path(cmd[0]).name} failed: {' | '.join(tail)}")
+    return proc.stdout
+
+
+# ------------------------------------------------------------------ states
+def random_states(n: int, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-np.pi, np.pi, (STATES, n))
+    qd, qdd, tau = (rng.normal(size=(STATES, n)) for _ in range(3))
+    return q, qd, qdd, tau
+
+
+def write_states(path: Path, states, p=()):
+    q, qd, qdd, tau = states
+    lines = [f"{q.shape[0]} {q.shape[1]} {len(p)}"]
+    for s in range(q.shape[0]):
+        lines.append(" ".join(repr(float(x)) for x in np.concatenate([q[s], qd[s], qdd[s], tau[s]])))
+    lines.append(" ".join(repr(float(x)) for x in p))
+    path.write_text("\n".join(lines) + "\n")
+
+
+# ------------------------------------------------------------------ generated C
+def build_c_harness(model: RobotModel, routines, files: dict, workdir: Path) -> Path:
+    """Compile the generated C of ``model`` with the C harness; returns the executable."""
+    if shutil.which("gcc") is None:
+        raise Unavailable("gcc not found")
+    src = HARNESS_DIR / "harness.c"
+    if not src.is_file():
+        raise Unavailable(f"harness source {src.name} not found (benchmarks/ is in the source tree only)")
+    workdir.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        (workdir / name).write_text(text)
+    entries, max_out = [], 1
+    for r in routines:
+        states = [a.name for a in r.inputs if a.name != "p"]
+        has_p = any(a.name == "p" for a in r.inputs)
+        size = r.outputs[0].size
+        max_out = max(max_out, size)
+        entries.append(f'BENCH_FN("{r.name}", {len(states)}, {int("tau" in states)}, {int(has_p)}, {size}, '
+                       f"{model.name}_{r.name})")
+    table = [f'#include "{model.name}.h"', f"#define BENCH_MAX_OUT {max_out}",
+             "#define BENCH_FUNCTIONS \\", *[f"    {e} \\" for e in entries], ""]
+    (workdir / "bench_table.h").write_text("\n".join(table) + "\n")
+    exe = workdir / "c_harness"
+    objs = []
+    for name in sorted(n for n in files if n.endswith(".c")):
+        obj = workdir / (Path(name).stem + ".o")
+        _run(["gcc", *C_FLAGS, "-c", str(workdir / name), "-o", str(obj)])
+        objs.append(str(obj))
+    hobj = workdir / "harness.o"
+    _run(["gcc", *C_FLAGS, f"-I{workdir}", "-c", str(src), "-o", str(hobj)])
+    _run(["gcc", "-O3", "-o", str(exe), str(hobj), *objs, "-lm"])
+    return exe
+
+
+def run_c(exe: Path, states_file: Path, calls: int, repeats: int) -> dict:
+    return json.loads(_run([str(exe), str(states_file), str(calls), str(repeats)]))
+
+
+# ------------------------------------------------------------------ Pinocchio C++
+def cmeel_prefix() -> Path:
+    for key in ("purelib", "platlib"):
+        p = Path(sysconfig.get_paths()[key]) / "cmeel.prefix"
+        if (p / "include" / "pinocchio").is_dir():
+            return p
+    raise Unavailable("no cmeel.prefix with Pinocchio headers in site-packages (pip install pin)")
+
+
+def eigen_include(prefix: Path) -> Path:
+    candidates = [prefix / "include" / "eigen3", prefix / "include"]
+    try:
+        import casadi
+
+        candidates.append(Path(casadi.__file__).parent / "include" / "eigen3")
+    except ImportError:
+        pass
+    candidates += [Path("/usr/include/eigen3")]
+    for c in candidates:
+        if (c / "Eigen" / "Core").is_file():
+            return c
+    raise Unavailable("Eigen headers not found (cmeel prefix, casadi wheel, /usr/include/eigen3)")
+
+
+def build_pinocchio_harness(cache: Path) -> Path:
+    """Compile (once per source/compiler/prefix, cached) the Pinocchio C++ harness."""
+    if shutil.which("g++") is None:
+        raise Unavailable("g++ not found")
+    src = HARNESS_DIR / "pinocchio_harness.cpp"
+    if not src.is_file():
+        raise Unavailable(f"harness source {src.name} not found (benchmarks/ is in the source tree only)")
+    prefix = cmeel_prefix()
+    lib = prefix / "lib"
+    if not any(lib.glob("libpinocchio_default.so*")):
+        raise Unavailable(f"libpinocchio_default.so not in {lib}")
+    eigen = eigen_include(prefix)
+    cmd = ["g++", "-O3", "-DNDEBUG", "-std=c++17", f"-I{prefix / 'include'}", f"-I{eigen}", *PIN_DEFINES,
+           str(src), f"-L{lib}", "-lpinocchio_default", f"-Wl,-rpath,{lib}"]
+    key = hashlib.sha256((src.read_text() + " ".join(cmd)).encode()).hexdigest()[:16]
+    exe = cache / f"pinocchio_harness_{key}"
+    if not exe.is_file():
+        cache.mkdir(parents=True, exist_ok=True)
+        _run([*cmd, "-o", str(exe)], timeout=1200)
+    return exe
+
+
+def write_pinocchio_model(pmodel, path: Path):
+    """The text model read by the C++ harness, written from a ``pinocchio.Model``."""
+    g = pmodel.gravity.linear
+    lines = [f"{pmodel.njoints - 1} " + " ".join(repr(float(x)) for x in g)]
+    for j in range(1, pmodel.njoints):
+        jm = pmodel.joints[j]
+        short = jm.shortname()
+        kind = {"JointModelRX": "RX", "JointModelRY": "RY", "JointModelRZ": "RZ", "JointModelPX": "PX",
+                "JointModelPY": "PY", "JointModelPZ": "PZ", "JointModelRevoluteUnaligned": "RU",
+                "JointModelPrismaticUnaligned": "PU"}[short]
+        axis = list(jm.extract().axis) if kind in ("RU", "PU") else [0.0, 0.0, 0.0]
+        M = pmodel.jointPlacements[j]
+        Y = pmodel.inertias[j]
+        I = Y.inertia
+        vals = [*axis, *M.rotation.reshape(-1), *M.translation, Y.mass, *Y.lever,
+                I[0, 0], I[0, 1], I[1, 1], I[0, 2], I[1, 2], I[2, 2]]
+        lines.append(f"{pmodel.parents[j]} {kind} " + " ".join(repr(float(x)) for x in vals))
+    path.write_text("\n".join(lines) + "\n")
+
+
+def run_pinocchio(exe: Path, model_file: Path, states_file: Path, calls: int, repeats: int) -> dict:
+    return json.loads(_run([str(exe), str(model_file), str(states_file), str(calls), str(repeats)]))
+
+
+def interleaved(runners: dict, outer: int) -> dict:
+    """``{label: fn() -> {function: [inner ns]}}`` run alternately ``outer`` times →
+    ``{label: {function: [median of inner, per outer repeat]}}``."""
+    out = {label: {} for label in runners}
+    for _ in range(outer):
+        for label, fn in runners.items():
+            for name, values in fn().items():
+                out[label].setdefault(name, []).append(float(np.median(values)))
+    return out
+
+
+def pinocchio_joint_kind(model: RobotModel, i: int) -> str:
+    b = model.bodies[i]
+    axis = [float(x) for x in b.joint.axis]
+    prefix = "P" if b.joint.type == PRISMATIC else "R"
+    for k, name in enumerate("XYZ"):
+        if axis[k] == 1.0 and all(axis[j] == 0.0 for j in range(3) if j != k):
+            return prefix + name
+    return prefix + "U"

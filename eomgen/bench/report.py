@@ -1,0 +1,270 @@
+"""Bench results → ratios (ours / peer with min–max over repeats), a markdown report and a scaling plot.
+
+A ratio is computed per repeat from the two measurements taken side by side in that repeat (the C and
+C++ harnesses run alternately), then summarised as median (min–max). No absolute time is a claim.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+# quantity -> (goal on ours/peer, direction)
+C_GOALS = {"inverse_dynamics": 1 / 10, "mass_matrix": 1 / 5, "coriolis_matrix": 1 / 6, "gravity": 1 / 8,
+           "forward_dynamics": 1 / 5}
+SYMBOLIC_GOALS = {"saha_puma": 2.5, "panda": 3.0}
+SCALING_GOAL_S = 60.0
+
+
+def machine() -> dict:
+    cpu = platform.processor() or ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+    except (OSError, IndexError):
+        gcc = "not found"
+    versions = {}
+    for mod in ("numpy", "sympy", "casadi", "pinocchio", "adam", "symengine"):
+        try:
+            m = __import__(mod)
+            versions[mod] = getattr(m, "__version__", "?")
+        except Exception:
+            versions[mod] = "not installed"
+    try:
+        mem = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**30
+    except (ValueError, OSError, AttributeError):
+        mem = None
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    return {"cpu": cpu, "cores": os.cpu_count(), "memory_gib": mem, "os": platform.platform(),
+            "python": platform.python_version(), "gcc": gcc, "load_average_1min_at_start": load, "versions": versions}
+
+
+def config_dict(cfg) -> dict:
+    return {k: (str(v) if isinstance(v, Path) else list(v) if isinstance(v, tuple) else v) for k, v in vars(cfg).items()
+            if k not in ("quiet",)}
+
+
+def ratio_stats(ours, peer) -> dict | None:
+    """Per-repeat ratios ours_i / peer_i → median, min, max (None if either side is missing)."""
+    if not ours or not peer:
+        return None
+    k = min(len(ours), len(peer))
+    r = np.asarray(ours[:k], dtype=float) / np.asarray(peer[:k], dtype=float)
+    return {"ratio": float(np.median(r)), "min": float(r.min()), "max": float(r.max()),
+            "ours_value": float(np.median(ours)), "peer_value": float(np.median(peer)), "repeats": k}
+
+
+def _row(robot, quantity, peer, stats, goal, direction, unit):
+    if stats is None:
+        return None
+    met = stats["ratio"] <= goal if direction == "<=" else stats["ratio"] >= goal
+    return {"robot": robot, "quantity": quantity, "peer": peer, "unit": unit, **stats, "goal": goal,
+            "direction": direction, "met": bool(met)}
+
+
+def robot_ratios(entry: dict) -> list[dict]:
+    rows = []
+    name = entry.get("name", entry.get("file"))
+    c, pin = entry.get("c", {}), entry.get("pinocchio", {})
+    if c.get("status") == "ok" and pin.get("status") == "ok":
+        label = "Pinocchio C++" if pin["harness"].startswith("C++") else "Pinocchio Python (fallback)"
+        for q, goal in C_GOALS.items():
+            rows.append(_row(name, f"C {q}", f"{label} {pin['algorithms'][q]}", ratio_stats(c["per_call_ns"].get(q),
+                             pin["per_call_ns"].get(q)), goal, "<=", "ns/call"))
+    npy = entry.get("numpy", {})
+    if npy.get("status") == "ok":
+        rows.append(_row(name, "NumPy inverse_dynamics batch throughput", "Pinocchio rnea, Python loop",
+                         ratio_stats(npy["ours_states_per_s"], npy["pinocchio_loop_states_per_s"]), 5.0, ">=", "states/s"))
+    cas = entry.get("casadi", {})
+    if cas.get("status") == "ok":
+        for key in cas["ours"]:
+            o, a = cas["ours"][key], cas["adam"][key]
+            rows.append(_row(name, f"CasADi {key} n_instructions", "adam", ratio_stats([o["n_instructions"]],
+                             [a["n_instructions"]]), 0.5, "<=", "instructions"))
+            rows.append(_row(name, f"CasADi {key} eval", "adam", ratio_stats(o["eval_ns"], a["eval_ns"]), 1.0, "<=", "ns/state"))
+            rows.append(_row(name, f"CasADi {key} d/dq", "adam", ratio_stats(o["jacobian_ns"], a["jacobian_ns"]), 1.0, "<=",
+                             "ns/state"))
+    return [r for r in rows if r is not None]
+
+
+def _symbolic_goal(name: str):
+    for key, goal in SYMBOLIC_GOALS.items():
+        if name.startswith(key):
+            return goal
+    return None
+
+
+def loglog_slope(xs, ys) -> float | None:
+    xs, ys = np.asarray(xs, float), np.asarray(ys, float)
+    ok = (xs > 0) & (ys > 0)
+    if ok.sum() < 2:
+        return None
+    return float(np.polyfit(np.log(xs[ok]), np.log(ys[ok]), 1)[0])
+
+
+def summary(results: dict) -> dict:
+    out = {"goals": []}
+    for s in results.get("symbolic", []):
+        if s.get("status") != "ok":
+            continue
+        goal = _symbolic_goal(s["name"])
+        out["goals"].append({"what": f"generation, {s['name']} ({s['symbolic_parameters']} symbolic parameters), "
+                             f"all {len(s['functions'])} functions", "value": s["total_s"], "unit": "s", "goal": goal,
+                             "met": None if goal is None else s["total_s"] <= goal})
+        if s["name"].startswith("saha_puma"):
+            ops = s["ops"]["inverse_dynamics"]
+            out["goals"].append({"what": f"inverse dynamics ops, {s['name']} symbolic: mul", "value": ops["mul"],
+                                 "unit": "mul", "goal": 360, "met": ops["mul"] < 360})
+            out["goals"].append({"what": f"inverse dynamics ops, {s['name']} symbolic: add", "value": ops["add"],
+                                 "unit": "add", "goal": 320, "met": ops["add"] < 320})
+    for r in results.get("robots", []):
+        g = r.get("generation", {})
+        if g.get("status") == "ok" and r.get("name") == "saha_puma":
+            ops = g["ops"]["inverse_dynamics"]
+            out["goals"].append({"what": "inverse dynamics ops, saha_puma numeric: mul + add", "value": ops["mul"] + ops["add"],
+                                 "unit": "ops", "goal": 680, "met": ops["mul"] + ops["add"] < 680})
+    sc = results.get("scaling", {})
+    if sc.get("status") == "ok" and sc["rows"]:
+        rows = sc["rows"]
+        dofs = [r["dof"] for r in rows]
+        out["scaling_time_exponent"] = loglog_slope(dofs, [r["total_s"] for r in rows])
+        out["scaling_ops_exponent"] = loglog_slope(dofs, [r["ops_total"] for r in rows])
+        last = rows[-1]
+        out["goals"].append({"what": f"generation, random {last['dof']}-DOF chain, full set", "value": last["total_s"],
+                             "unit": "s", "goal": SCALING_GOAL_S, "met": last["total_s"] <= SCALING_GOAL_S})
+    return out
+
+
+# ------------------------------------------------------------------ markdown
+def _fmt(x, digits=3):
+    if x is None:
+        return "–"
+    if isinstance(x, float):
+        if x == 0 or not math.isfinite(x):
+            return str(x)
+        return f"{x:.{digits}g}"
+    return str(x)
+
+
+def markdown_ratios(results: dict) -> str:
+    lines = ["| robot | quantity | peer | ours | peer value | ours/peer median (min–max) | goal | met |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in results.get("robots", []):
+        for row in r.get("ratios", []):
+            lines.append(
+                f"| {row['robot']} | {row['quantity']} | {row['peer']} | {_fmt(row['ours_value'])} {row['unit']} | "
+                f"{_fmt(row['peer_value'])} {row['unit']} | {_fmt(row['ratio'])} ({_fmt(row['min'])}–{_fmt(row['max'])}) | "
+                f"{row['direction']} {_fmt(row['goal'])} | {'yes' if row['met'] else 'NO'} |")
+    return "\n".join(lines) + "\n"
+
+
+def markdown(results: dict) -> str:
+    m = results["machine"]
+    out = ["# eomgen bench results", "",
+           f"Machine: {m['cpu']}, {m['cores']} cores, {_fmt(m['memory_gib'])} GiB, {m['os']}; Python {m['python']}; "
+           f"{m['gcc']}; load average at start {_fmt(m['load_average_1min_at_start'])}.",
+           "Versions: " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()) + ".", "",
+           "## Ratios (ours / peer, per-repeat side-by-side, median (min–max))", "", markdown_ratios(results)]
+    out += ["## Section status", "", "| robot | DOF | generation | C | Pinocchio | NumPy | CasADi/adam | Pinocchio vs reference |",
+            "|---|---|---|---|---|---|---|---|"]
+    for r in results.get("robots", []):
+        pin = r.get("pinocchio", {})
+        pin_s = pin.get("harness", pin.get("status", "–")) if pin.get("status") == "ok" else pin.get("status", r.get("status"))
+        out.append(f"| {r.get('name', r['file'])} | {r.get('dof', '–')} | {r.get('generation', {}).get('status', r.get('status'))} | "
+                   f"{r.get('c', {}).get('status', '–')} | {pin_s} | {r.get('numpy', {}).get('status', '–')} | "
+                   f"{r.get('casadi', {}).get('status', '–')} | {_fmt(r.get('pinocchio_agreement'))} |")
+    out += ["", "## Generation (numeric parameters): seconds per stage, peak traced MiB", "",
+            "| robot | parse | derive | simplify | emit | total s | peak MiB |", "|---|---|---|---|---|---|---|"]
+    for r in results.get("robots", []):
+        g = r.get("generation", {})
+        if g.get("status") == "ok":
+            st = g["stages"]
+            out.append(f"| {r['name']} | " + " | ".join(_fmt(st[s]["time_s"]) for s in ("parse", "derive", "simplify", "emit"))
+                       + f" | {_fmt(g['total_s'])} | {_fmt(g['peak_mib'])} |")
+    for s in results.get("symbolic", []):
+        if s.get("status") == "ok":
+            st = s["stages"]
+            out.append(f"| {s['name']} ({s['symbolic_parameters']} symbolic) | "
+                       + " | ".join(_fmt(st[k]["time_s"]) for k in ("parse", "derive", "simplify", "emit"))
+                       + f" | {_fmt(s['total_s'])} | {_fmt(s['peak_mib'])} |")
+    out += ["", "## Operation counts (mul/add)", "", "| robot | " + " | ".join(_FUNCS) + " |", "|---|" + "---|" * len(_FUNCS)]
+    for r in results.get("robots", []):
+        g = r.get("generation", {})
+        if g.get("status") == "ok":
+            out.append(f"| {r['name']} | " + " | ".join(f"{g['ops'][f]['mul']}/{g['ops'][f]['add']}" for f in _FUNCS) + " |")
+    for s in results.get("symbolic", []):
+        if s.get("status") == "ok":
+            out.append(f"| {s['name']} (symbolic) | " + " | ".join(f"{s['ops'][f]['mul']}/{s['ops'][f]['add']}" for f in _FUNCS) + " |")
+    summ = results.get("summary", {})
+    if summ.get("goals"):
+        out += ["", "## Other goals", "", "| what | value | goal | met |", "|---|---|---|---|"]
+        for g in summ["goals"]:
+            met = "–" if g["met"] is None else ("yes" if g["met"] else "NO")
+            out.append(f"| {g['what']} | {_fmt(g['value'])} {g['unit']} | {_fmt(g['goal'])} | {met} |")
+    sc = results.get("scaling", {})
+    if sc.get("status") == "ok":
+        out += ["", "## Scaling: random chains", "",
+                f"log-log slope of generation time vs DOF: {_fmt(summ.get('scaling_time_exponent'))}; "
+                f"of total op count: {_fmt(summ.get('scaling_ops_exponent'))}.", "",
+                "| DOF | total s | derive s | simplify s | emit s | peak MiB | ops (all functions) |", "|---|---|---|---|---|---|---|"]
+        for row in sc["rows"]:
+            st = row["stages"]
+            out.append(f"| {row['dof']} | {_fmt(row['total_s'])} | {_fmt(st['derive']['time_s'])} | {_fmt(st['simplify']['time_s'])} | "
+                       f"{_fmt(st['emit']['time_s'])} | {_fmt(row['peak_mib'])} | {row['ops_total']} |")
+    elif sc:
+        out += ["", f"Scaling: {sc.get('status')}"]
+    out.append("")
+    return "\n".join(out)
+
+
+_FUNCS = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics", "ee_pose", "ee_jacobian")
+
+
+def plot(results: dict, path: Path):
+    """Generation time and op count versus DOF (random chains); None if matplotlib or the data is missing."""
+    sc = results.get("scaling", {})
+    if sc.get("status") != "ok" or not sc.get("rows"):
+        return None
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    rows = sc["rows"]
+    n = [r["dof"] for r in rows]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    bottom = np.zeros(len(rows))
+    for stage in ("parse", "derive", "simplify", "emit"):
+        vals = np.array([r["stages"][stage]["time_s"] for r in rows])
+        a1.bar(n, vals, bottom=bottom, label=stage)
+        bottom += vals
+    a1.set_xlabel("DOF (random chain)")
+    a1.set_ylabel("generation time [s]")
+    a1.set_title("Generation time per stage, all functions")
+    a1.legend()
+    for f in _FUNCS:
+        a2.plot(n, [r["ops"][f]["total"] for r in rows], marker="o", label=f)
+    a2.set_xscale("log")
+    a2.set_yscale("log")
+    a2.set_xlabel("DOF (random chain)")
+    a2.set_ylabel("operations (mul+add+div+trig+sqrt)")
+    a2.set_title("Operation count per function")
+    a2.legend(fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, metadata={"Software": None})
+    plt.close(fig)
+    return path

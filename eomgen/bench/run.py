@@ -1,0 +1,275 @@
+"""``eomgen bench``: run every benchmark section for a list of robots and write the report.
+
+Sections per robot, each reported as ``{"status": "ok", ...}`` or ``{"status": "not available: <why>"}``:
+``generation`` (stage times, peak memory, op counts), ``c`` (generated C in the C harness),
+``pinocchio`` (C++ harness, else Python timing, labelled), ``casadi`` (n_instructions and evaluation /
+Jacobian time against adam, URDF robots), ``numpy`` (batched throughput against Pinocchio in a loop).
+Then ``symbolic`` (generation with all inertial parameters symbolic) and ``scaling`` (random chains).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..emit import TARGETS, Options
+from ..ir import lower_all
+from ..robot import load_robot
+from ..symbolic import QUANTITIES, derive
+from . import generation, native, peers, report
+from .native import Unavailable
+
+ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_ROBOTS = ("robots/ur5.urdf", "robots/panda_arm.urdf", "robots/saha_puma.yaml")
+SYMBOLIC_ROBOTS = ("robots/saha_puma.yaml", "robots/panda_arm.urdf")
+TIMED = ("inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics")
+
+
+@dataclass
+class Config:
+    robots: list = field(default_factory=lambda: list(DEFAULT_ROBOTS))
+    out: Path = Path("bench-results")
+    calls: int = 200_000
+    inner: int = 5
+    outer: int = 7
+    batch: int = 10_000
+    py_calls: int = 2_000
+    casadi_batch: int = 2_000
+    scaling: tuple = tuple(range(2, 13))
+    symbolic: tuple = SYMBOLIC_ROBOTS
+    memory: bool = True
+    cpp: bool = True
+    cache: Path = Path.home() / ".cache" / "eomgen-bench"
+    seed: int = 0
+    quiet: bool = False
+
+
+def _status(fn, *args, **kwargs) -> dict:
+    """Run one section; an :class:`Unavailable` (or any failure) becomes its status line."""
+    try:
+        out = fn(*args, **kwargs)
+        out.setdefault("status", "ok")
+        return out
+    except Unavailable as exc:
+        return {"status": f"not available: {exc}"}
+    except Exception as exc:  # a broken peer must not sink the other sections
+        tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return {"status": f"not available: {tb}"}
+
+
+def _resolve(path) -> Path:
+    p = Path(path)
+    if not p.exists() and (ROOT / p).exists():
+        p = ROOT / p
+    return p
+
+
+# ------------------------------------------------------------------ sections
+def section_c(model, routines, files, states, work: Path, cfg: Config, pin_exe, pin_model_file) -> dict:
+    if "c" not in TARGETS:
+        raise Unavailable("the C target (eomgen.emit.c_target) is not installed")
+    exe = native.build_c_harness(model, routines, files, work / "c")
+    sfile = work / "states.txt"
+    native.write_states(sfile, states)
+    runners = {"c": lambda: native.run_c(exe, sfile, cfg.calls, cfg.inner)}
+    if pin_exe is not None:
+        runners["pinocchio"] = lambda: native.run_pinocchio(pin_exe, pin_model_file, sfile, cfg.calls, cfg.inner)
+    res = native.interleaved(runners, cfg.outer)
+    return {"per_call_ns": res["c"], "pinocchio_cpp_ns": res.get("pinocchio"), "compiler": "gcc -O3",
+            "calls": cfg.calls, "inner_repeats": cfg.inner, "outer_repeats": cfg.outer}
+
+
+def run_robot(path, cfg: Config, log) -> dict:
+    path = _resolve(path)
+    entry = {"file": str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else path.name}
+    if not path.exists():
+        entry["status"] = f"not available: {path.name} not found"
+        return entry
+    try:
+        model = load_robot(path)
+    except Exception as exc:
+        entry["status"] = f"not available: {exc}"
+        return entry
+    entry.update(name=model.name, dof=model.dof, status="ok")
+    log(f"{model.name}: generation profile")
+    entry["generation"] = _status(generation.generation_profile, lambda: load_robot(path), numeric=True, memory=cfg.memory)
+    numeric = model.numeric()
+    routines = lower_all(derive(numeric), list(QUANTITIES))
+    states = native.random_states(model.dof, cfg.seed)
+    work = Path(tempfile.mkdtemp(prefix=f"eomgen-bench-{model.name}-"))
+
+    # Pinocchio model, agreement, C++ harness
+    pin_exe = pin_model_file = pm = None
+    try:
+        pm = peers.pinocchio_model(model)
+        entry["pinocchio_agreement"] = peers.agreement(model, pm, states)
+        if cfg.cpp:
+            log("pinocchio: building the C++ harness (cached)")
+            try:
+                pin_exe = native.build_pinocchio_harness(cfg.cache)
+                pin_model_file = work / "pinocchio_model.txt"
+                native.write_pinocchio_model(pm, pin_model_file)
+            except Unavailable as exc:
+                entry["pinocchio_cpp"] = f"not available: {exc}"
+        else:
+            entry["pinocchio_cpp"] = "not available: disabled (--no-cpp)"
+    except Unavailable as exc:
+        entry["pinocchio_agreement"] = None
+        entry["pinocchio_cpp"] = f"not available: {exc}"
+
+    files = TARGETS["c"].files(numeric, routines, Options(numeric=True)) if "c" in TARGETS else {}
+    log(f"{model.name}: generated C timing" + (" (interleaved with Pinocchio C++)" if pin_exe else ""))
+    entry["c"] = _status(section_c, numeric, routines, files, states, work, cfg, pin_exe, pin_model_file)
+    # Pinocchio timing: C++ numbers from the interleaved run, else C++ alone, else Python
+    pin_sec = {"status": "not available: pinocchio not importable"}
+    if pm is not None:
+        cpp = entry["c"].get("pinocchio_cpp_ns") if entry["c"]["status"] == "ok" else None
+        if cpp is None and pin_exe is not None:
+            sfile = work / "states.txt"
+            native.write_states(sfile, states)
+            cpp = _status(lambda: native.interleaved(
+                {"p": lambda: native.run_pinocchio(pin_exe, pin_model_file, sfile, cfg.calls, cfg.inner)}, cfg.outer)["p"])
+            cpp = cpp if cpp.pop("status") == "ok" else None
+        if cpp:
+            pin_sec = {"status": "ok", "harness": "C++ (pin wheel headers + libpinocchio_default, g++ -O3)",
+                       "per_call_ns": cpp}
+        else:
+            log("pinocchio: Python fallback timing")
+            pin_sec = {"status": "ok", "harness": "Python bindings (fallback: includes call overhead)",
+                       "per_call_ns": peers.pinocchio_python_timing(pm, states, cfg.py_calls, cfg.outer)}
+        pin_sec["algorithms"] = native.PINOCCHIO_NAMES
+    entry["pinocchio"] = pin_sec
+    entry["c"].pop("pinocchio_cpp_ns", None)
+
+    log(f"{model.name}: NumPy batched throughput")
+    entry["numpy"] = _status(_numpy_section, numeric, routines, pm, cfg)
+    log(f"{model.name}: CasADi graphs")
+    entry["casadi"] = _status(_casadi_section, path, model, cfg)
+    entry["ratios"] = report.robot_ratios(entry)
+    return entry
+
+
+def _numpy_section(numeric, routines, pm, cfg):
+    if pm is None:
+        raise Unavailable("pinocchio not importable")
+    from ..emit.numpy_target import load_module
+
+    files = TARGETS["numpy"].files(numeric, routines, Options(numeric=True))
+    (name, text), = [(k, v) for k, v in files.items() if k.endswith(".py")]
+    module = load_module(text, Path(name).stem)
+    return peers.numpy_throughput(module, pm, numeric.dof, cfg.batch, cfg.outer, cfg.seed)
+
+
+def _casadi_section(path, model, cfg):
+    if path.suffix.lower() != ".urdf":
+        raise Unavailable("adam-robotics reads URDF only")
+    ours = peers.our_casadi_functions(model)
+    adam = peers.adam_functions(path, [b.joint.name for b in model.bodies], model.bodies[-1].name)
+    out = {"ours": {}, "adam": {}}
+    for key in ours:
+        out["ours"][key] = peers.casadi_eval_time(ours[key], model.dof, cfg.casadi_batch, cfg.outer, cfg.seed)
+        out["adam"][key] = peers.casadi_eval_time(adam[key], model.dof, cfg.casadi_batch, cfg.outer, cfg.seed)
+    out["note"] = ("adam: floating-base functions with the base fixed at the identity (H = I, base twist 0) and "
+                   "the joint block extracted; bias = C(q, qd) qd + g(q). Times: Function.map over a batch, per state.")
+    return out
+
+
+def _symbolic_section(path, cfg, log):
+    path = _resolve(path)
+    if not path.exists():
+        raise Unavailable(f"{path.name} not found")
+    base = load_robot(path)
+    model = generation.symbolic_inertials(base)
+    log(f"{model.name}: generation with {len(model.parameters)} symbolic inertial parameters")
+    prof = generation.generation_profile(lambda: generation.symbolic_inertials(load_robot(path)), numeric=False,
+                                         memory=cfg.memory)
+    prof.update(name=model.name, file=path.name, symbolic_parameters=len(model.parameters))
+    return prof
+
+
+# ------------------------------------------------------------------ driver
+def run(cfg: Config) -> dict:
+    t0 = time.perf_counter()
+    log = (lambda msg: None) if cfg.quiet else (lambda msg: print(f"[bench {time.perf_counter() - t0:7.1f} s] {msg}",
+                                                                   file=sys.stderr, flush=True))
+    results = {"machine": report.machine(), "config": report.config_dict(cfg), "robots": []}
+    for path in cfg.robots:
+        results["robots"].append(run_robot(path, cfg, log))
+    results["symbolic"] = [_status(_symbolic_section, p, cfg, log) for p in cfg.symbolic]
+    if cfg.scaling:
+        results["scaling"] = _status(lambda: {"rows": generation.scaling(cfg.scaling, memory=cfg.memory, progress=log)})
+    results["summary"] = report.summary(results)
+    results["elapsed_s"] = time.perf_counter() - t0
+    cfg.out.mkdir(parents=True, exist_ok=True)
+    (cfg.out / "bench.json").write_text(json.dumps(results, indent=1, default=_json_default) + "\n")
+    (cfg.out / "bench.md").write_text(report.markdown(results))
+    plot = report.plot(results, cfg.out / "scaling.png")
+    if plot:
+        results["plot"] = str(plot)
+    log(f"wrote {cfg.out / 'bench.json'}, {cfg.out / 'bench.md'}" + (f", {plot}" if plot else ""))
+    return results
+
+
+def _json_default(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(type(o))
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("robots", nargs="*", help=f"robot files (default: {' '.join(DEFAULT_ROBOTS)})")
+    p.add_argument("--out", default="bench-results", help="output directory for bench.json, bench.md, scaling.png")
+    p.add_argument("--calls", type=int, default=200_000, help="calls per timed C/C++ repeat (default 200000)")
+    p.add_argument("--inner", type=int, default=5, help="repeats inside one harness run (median kept; default 5)")
+    p.add_argument("--repeats", type=int, default=7, help="interleaved outer repeats (min-max reported; default 7)")
+    p.add_argument("--batch", type=int, default=10_000, help="states in the NumPy batch (default 10000)")
+    p.add_argument("--py-calls", type=int, default=2_000, help="calls per repeat of Python-timed peers")
+    p.add_argument("--casadi-batch", type=int, default=2_000, help="states per CasADi map evaluation")
+    p.add_argument("--scaling", default="2-12", help="DOF range of the random-chain scaling run, e.g. 2-12, or 'none'")
+    p.add_argument("--symbolic", nargs="*", default=None,
+                   help=f"robots generated with all inertial parameters symbolic (default: {' '.join(SYMBOLIC_ROBOTS)})")
+    p.add_argument("--no-memory", action="store_true", help="skip the tracemalloc peak-memory runs")
+    p.add_argument("--no-cpp", action="store_true", help="do not build the Pinocchio C++ harness (Python timing)")
+    p.add_argument("--cache", default=str(Path.home() / ".cache" / "eomgen-bench"), help="build cache of the C++ harness")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+
+
+def parse_range(text: str) -> tuple:
+    if text in ("none", "", "0"):
+        return ()
+    if "-" in text:
+        a, b = text.split("-", 1)
+        return tuple(range(int(a), int(b) + 1))
+    return tuple(int(x) for x in text.split(","))
+
+
+def config_from_args(args) -> Config:
+    return Config(
+        robots=list(args.robots) or list(DEFAULT_ROBOTS), out=Path(args.out), calls=args.calls, inner=args.inner,
+        outer=args.repeats, batch=args.batch, py_calls=args.py_calls, casadi_batch=args.casadi_batch,
+        scaling=parse_range(args.scaling), symbolic=tuple(SYMBOLIC_ROBOTS if args.symbolic is None else args.symbolic),
+        memory=not args.no_memory, cpp=not args.no_cpp, cache=Path(args.cache), seed=args.seed, quiet=args.quiet,
+    )
+
+
+def cmd_bench(args) -> int:
+    results = run(config_from_args(args))
+    print(report.markdown_ratios(results))
+    return 0
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m eomgen.bench", description=__doc__.splitlines()[0])
+    add_arguments(p)
+    return cmd_bench(p.parse_args(argv))

@@ -1,0 +1,133 @@
+"""Smoke test of ``eomgen bench`` on a 2-DOF robot with tiny repeat counts, so the benchmark cannot rot.
+
+Checks the structure of the JSON and markdown outputs and that every ratio is a finite positive number that
+equals the median of the per-repeat ratios of the side-by-side measurements stored next to it. No absolute
+time is asserted. The Pinocchio C++ harness is used only if it is already in the build cache (compiling it
+takes minutes); otherwise the labelled Python fallback runs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
+from eomgen.bench import native, report
+from eomgen.bench.run import Config, run
+from eomgen.emit import TARGETS
+
+ROOT = pathlib.Path(__file__).parents[1]
+ROBOT = ROOT / "robots" / "saha_planar2r.yaml"
+SECTIONS = ("generation", "c", "pinocchio", "numpy", "casadi")
+
+
+def _cached_cpp(cache: pathlib.Path) -> bool:
+    return cache.is_dir() and any(cache.glob("pinocchio_harness_*"))
+
+
+@pytest.fixture(scope="module")
+def bench(tmp_path_factory):
+    pytest.importorskip("pinocchio")
+    out = tmp_path_factory.mktemp("bench")
+    cache = Config().cache
+    cfg = Config(robots=[str(ROBOT)], out=out, calls=2000, inner=2, outer=3, batch=200, py_calls=50,
+                 casadi_batch=20, scaling=(2, 3), symbolic=(), memory=True, cpp=_cached_cpp(cache), cache=cache,
+                 quiet=True)
+    results = run(cfg)
+    return out, results
+
+
+def test_outputs_written(bench):
+    out, results = bench
+    data = json.loads((out / "bench.json").read_text())
+    assert data["robots"][0]["name"] == "saha_planar2r"
+    assert data["robots"][0]["dof"] == 2
+    assert {"cpu", "cores", "gcc", "versions"} <= set(data["machine"])
+    md = (out / "bench.md").read_text()
+    assert "| robot | quantity | peer |" in md and "## Scaling: random chains" in md
+    assert (out / "scaling.png").stat().st_size > 1000
+
+
+def test_every_section_reports_a_status(bench):
+    _, results = bench
+    robot = results["robots"][0]
+    for s in SECTIONS:
+        status = robot[s]["status"]
+        assert status == "ok" or status.startswith("not available: "), (s, status)
+    assert robot["generation"]["status"] == "ok"
+    assert robot["numpy"]["status"] == "ok"
+    # a DH robot has no URDF for adam: reported, not silently dropped
+    assert robot["casadi"]["status"].startswith("not available: ")
+    if "c" in TARGETS:
+        assert robot["c"]["status"] == "ok", robot["c"]["status"]
+
+
+def test_generation_profile_structure(bench):
+    _, results = bench
+    gen = results["robots"][0]["generation"]
+    assert set(gen["stages"]) == {"parse", "derive", "simplify", "emit"}
+    for st in gen["stages"].values():
+        assert st["time_s"] >= 0 and st["peak_mib"] > 0
+    ops = gen["ops"]
+    assert set(ops) == {"mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics",
+                        "ee_pose", "ee_jacobian"}
+    assert all(v["total"] == v["mul"] + v["add"] + v["div"] + v["trig"] + v["sqrt"] for v in ops.values())
+    rows = results["scaling"]["rows"]
+    assert [r["dof"] for r in rows] == [2, 3]
+    assert all(r["ops_total"] == sum(v["total"] for v in r["ops"].values()) for r in rows)
+
+
+def test_ratios_are_finite_and_come_from_the_measurements(bench):
+    _, results = bench
+    robot = results["robots"][0]
+    rows = robot["ratios"]
+    assert rows, "no ratio computed"
+    expected = {"NumPy inverse_dynamics batch throughput"}
+    if robot["c"]["status"] == "ok":
+        expected |= {f"C {q}" for q in report.C_GOALS}
+    assert expected <= {r["quantity"] for r in rows}
+    for r in rows:
+        for key in ("ratio", "min", "max", "ours_value", "peer_value"):
+            assert math.isfinite(r[key]) and r[key] > 0, (r["quantity"], key, r[key])
+        assert r["min"] <= r["ratio"] <= r["max"]
+        assert isinstance(r["met"], bool)
+        if r["quantity"].startswith("C "):
+            q = r["quantity"][2:]
+            ours, peer = robot["c"]["per_call_ns"][q], robot["pinocchio"]["per_call_ns"][q]
+        else:
+            ours, peer = robot["numpy"]["ours_states_per_s"], robot["numpy"]["pinocchio_loop_states_per_s"]
+        k = min(len(ours), len(peer))
+        per_repeat = np.array(ours[:k]) / np.array(peer[:k])
+        assert r["repeats"] == k == 3
+        assert r["ratio"] == pytest.approx(float(np.median(per_repeat)), rel=1e-12)
+        assert r["min"] == pytest.approx(float(per_repeat.min()), rel=1e-12)
+        assert r["max"] == pytest.approx(float(per_repeat.max()), rel=1e-12)
+
+
+def test_pinocchio_is_the_same_robot(bench):
+    """The peer's rnea/crba agree with eomgen's numeric reference, so the timings compare the same robot."""
+    _, results = bench
+    assert results["robots"][0]["pinocchio_agreement"] < 1e-10
+
+
+def test_pinocchio_model_file_round_trip(tmp_path):
+    """The text model the C++ harness reads lists each joint of the robot with its type and inertia."""
+    pytest.importorskip("pinocchio")
+    from eomgen import load_robot
+    from eomgen.bench.peers import pinocchio_model
+
+    model = load_robot(ROBOT).numeric()
+    pm = pinocchio_model(model)
+    path = tmp_path / "m.txt"
+    native.write_pinocchio_model(pm, path)
+    lines = path.read_text().splitlines()
+    head = lines[0].split()
+    assert int(head[0]) == model.dof
+    assert [float(x) for x in head[1:]] == pytest.approx([float(x) for x in model.gravity])
+    for i, line in enumerate(lines[1:]):
+        f = line.split()
+        assert int(f[0]) == i and f[1] == "RZ"
+        assert float(f[17]) == pytest.approx(float(model.bodies[i].inertial.mass))
