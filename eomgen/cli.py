@@ -214,6 +214,13 @@ def build_parser() -> argparse.ArgumentParser:
     rg.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
     rg.add_argument("--robots", default="robots", help="directory of robot files (default robots)")
     rg.set_defaults(func=cmd_regenerate)
+
+    from .bench.run import add_arguments as bench_arguments, cmd_bench
+
+    bh = sub.add_parser("bench", help="Benchmark generated code and generation against Pinocchio, adam, NumPy.",
+                        description="Benchmark generated code and generation against Pinocchio, adam, NumPy.")
+    bench_arguments(bh)
+    bh.set_defaults(func=cmd_bench)
     return parser
 
 
