@@ -53,3 +53,24 @@ def test_contents_identical(expected):
 def test_readme_names_the_command():
     text = (GENERATED / "README.md").read_text(encoding="utf-8")
     assert "eomgen regenerate generated" in text
+
+
+def test_regenerate_command_writes_and_prunes(tmp_path, capsys):
+    """``eomgen regenerate OUT --robots DIR`` writes exactly expected_files(DIR) and deletes stale files."""
+    import shutil
+
+    from eomgen import cli
+    from eomgen.regenerate import expected_files
+
+    robots = tmp_path / "robots"
+    robots.mkdir()
+    shutil.copy(ROOT / "robots" / "saha_one_link.yaml", robots)
+    out = tmp_path / "generated"
+    (out / "c").mkdir(parents=True)
+    (out / "c" / "gone.h").write_text("stale\n")
+    assert cli.main(["regenerate", str(out), "--robots", str(robots)]) == 0
+    want = expected_files(robots)
+    got = {p.relative_to(out).as_posix(): p.read_text(encoding="utf-8") for p in out.rglob("*") if p.is_file()}
+    assert got == want
+    assert set(want) == {"c/saha_one_link.h", "c/saha_one_link.c", "numpy/saha_one_link.py"}
+    assert "updated" in capsys.readouterr().out
