@@ -316,7 +316,7 @@ def test_info_reports_m4f_text_sizes(builds, capsys):
 
 # ------------------------------------------------------------------------------------------ contract
 def _signature(model, q, real):
-    n, N = model.dof, model.name.upper()
+    N = model.name.upper()
     d = f"{N}_DOF"
     ins = {"mass_matrix": ["q"], "coriolis_matrix": ["q", "qd"], "gravity": ["q"], "inverse_dynamics": ["q", "qd", "qdd"],
            "forward_dynamics": ["q", "qd", "tau"], "ee_pose": ["q"], "ee_jacobian": ["q"]}[q]
@@ -325,7 +325,6 @@ def _signature(model, q, real):
     args = [f"const {real} {a}[{d}]" for a in ins]
     if model.parameters:
         args.append(f"const {real} p[{N}_NP]")
-    assert n == model.dof
     return f"void {model.name}_{q}({', '.join(args + [f'{real} {out}'])});"
 
 
