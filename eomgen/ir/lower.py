@@ -133,6 +133,9 @@ def lower(derivation: Derivation, name: str, cse: bool = True, variant: str | No
     if cse:
         assignments, flat = final_cse(assignments, flat)
         assignments = eliminate_dead(assignments, flat)
+    # Inlining trivial temporaries can cancel terms (a - a -> 0) and leave others unused: prune, then name.
+    assignments, flat = rename(assignments, flat, prefix="_r")
+    assignments = eliminate_dead(assignments, flat)
     assignments, flat = rename(assignments, flat)
     model = derivation.model
     inputs = [Argument(k, (model.dof,), tuple(derivation.inputs[k]), INPUT_DOCS[k]) for k in quantity.inputs]

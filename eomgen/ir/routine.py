@@ -88,6 +88,15 @@ class Routine:
                 missing = sp.sympify(e).free_symbols - known
                 if missing:
                     raise ValueError(f"{self.name}: output {out.name} uses undefined {sorted(map(str, missing))}")
+        used = set()
+        for _, rhs in self.assignments:
+            used |= rhs.free_symbols
+        for out in self.outputs:
+            for e in out.exprs:
+                used |= sp.sympify(e).free_symbols
+        unused = [str(sym) for sym, _ in self.assignments if sym not in used]
+        if unused:
+            raise ValueError(f"{self.name}: temporaries {', '.join(unused)} are never used")
 
 
 def count_ops(e) -> OpCount:
