@@ -88,8 +88,18 @@ def random_robot(seed: int):
     return build_dh_model(data, _Context(f"random{seed}.yaml"))
 
 
+def flat_robot():
+    """Two links turning about vertical axes: gravity torques are identically zero (constant outputs)."""
+    from eomgen.robot.dh import _Context, build_dh_model
+
+    link = {"a": 0.3, "mass": 1.0, "com": [-0.15, 0, 0], "inertia": {"ixx": 0.001, "iyy": 0.01, "izz": 0.01}}
+    return build_dh_model({"name": "flat", "links": [link, dict(link, a=0.2)]}, _Context("flat.yaml"))
+
+
 @functools.lru_cache(maxsize=None)
 def model(name: str):
+    if name == "flat":
+        return flat_robot()
     if name.startswith("random"):
         return random_robot(int(name[len("random"):]))
     from eomgen import load_robot
@@ -344,7 +354,8 @@ def generated(name: str, numeric: bool = False):
     return generate(model(name), "casadi", Options(numeric=numeric))
 
 
-@pytest.mark.parametrize("name,numeric", [("saha_planar3r", False), ("saha_planar3r", True), ("saha_puma", False)])
+@pytest.mark.parametrize("name,numeric", [("saha_planar3r", False), ("saha_planar3r", True), ("saha_puma", False),
+                                          ("flat", False)])
 def test_generated_module_and_casadi_files(name, numeric, tmp_path):
     from eomgen.emit.casadi_target import load_module
 
@@ -379,16 +390,24 @@ def test_generated_module_and_casadi_files(name, numeric, tmp_path):
         assert module.DEFAULT_PARAMETERS == tuple(defaults(m))
 
 
-def test_module_runs_with_casadi_only(tmp_path):
-    """The generated module imports with eomgen unimportable (only casadi on the path it needs)."""
+def test_cli_files_need_only_casadi(tmp_path):
+    """``eomgen generate --target casadi`` writes the module and the .casadi files; both work with eomgen
+    unimportable (a stub ``eomgen`` that raises shadows the real one in the child interpreter)."""
+    from eomgen.cli import main
+
+    assert main(["generate", str(ROOT / "robots" / "saha_planar2r.yaml"), "--target", "casadi", "--out", str(tmp_path), "--quiet"]) == 0
     files = generated("saha_planar2r")
-    (tmp_path / "saha_planar2r_casadi.py").write_text(files["saha_planar2r_casadi.py"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(files)
+    for fname, text in files.items():
+        assert (tmp_path / fname).read_bytes() == text.encode("ascii")
     (tmp_path / "eomgen.py").write_text("raise ImportError('eomgen must not be needed')\n")
-    code = ("import saha_planar2r_casadi as m; f = m.gravity(); "
-            "print(repr(float(f([0.3, -0.4], m.DEFAULT_PARAMETERS)[0])))")
+    code = ("import casadi, saha_planar2r_casadi as m; f = m.gravity(); "
+            "g = casadi.Function.load('saha_planar2r_gravity.casadi'); "
+            "print(repr(float(f([0.3, -0.4], m.DEFAULT_PARAMETERS)[0])), repr(float(g([0.3, -0.4], m.DEFAULT_PARAMETERS)[0])))")
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
     expected = reference("saha_planar2r").gravity_torque(np.array([0.3, -0.4]))[0]
-    assert abs(float(out.stdout) - expected) <= RTOL * (1 + abs(expected))
+    for value in out.stdout.split():
+        assert abs(float(value) - expected) <= RTOL * (1 + abs(expected))
 
 
 def test_generation_is_deterministic_across_processes():
