@@ -104,9 +104,12 @@ def cmd_info(args) -> int:
 def _print_casadi_sizes(routines):
     """Graph size (``n_instructions()``) of each CasADi SX function built from the same routines."""
     try:
-        from .casadi_api import routine_function
+        import casadi  # noqa: F401
     except ImportError:  # pragma: no cover - casadi is a dependency; tolerate a broken install
+        print("\nCasADi SX functions: casadi is not importable")
         return
+    from .casadi_api import routine_function
+
     print("\nCasADi SX functions (n_instructions)")
     for r in routines:
         f = routine_function(r)
