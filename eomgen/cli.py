@@ -298,7 +298,11 @@ def cmd_simulate(args) -> int:
     print("  final q  " + ", ".join(f"{v:.6g}" for v in sim.q[-1]))
     if sim.energy is not None:
         abs_drift, rel_drift = sim.energy_drift()
-        print(f"  energy drift max|E(t) - E(0)| = {abs_drift:.3e} J ({rel_drift:.3e} of the largest kinetic energy)")
+        if any(b.joint.drive.viscous != 0 or b.joint.drive.coulomb != 0 for b in model.bodies):
+            E = sim.energy[:, 0]
+            print(f"  energy E(0) - E(T) = {E[0] - E[-1]:.6g} J dissipated by joint friction (not an integration error)")
+        else:
+            print(f"  energy drift max|E(t) - E(0)| = {abs_drift:.3e} J ({rel_drift:.3e} of the largest kinetic energy)")
     return 0
 
 

@@ -130,9 +130,10 @@ def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progres
             return 0.5 * qdt @ Mt @ qdt + ref.potential_energy(qt)
 
         dE = (energy(h) - energy(-h)) / (2 * h)
+        t = t - ref.friction_torque(qd[s])  # friction dissipates: d/dt(T+V) = qd.(tau - tau_f)
         power_err = max(power_err, abs(dE - qd[s] @ t) / max(1.0, abs(qd[s] @ t)))
     results.append(CheckResult("Mdot - 2C skew-symmetric (finite differences)", skew_err, FD_TOL))
-    results.append(CheckResult("power balance d/dt(T+V) = qd.tau (finite differences)", power_err, FD_TOL))
+    results.append(CheckResult("power balance d/dt(T+V) = qd.(tau - tau_f) (finite differences)", power_err, FD_TOL))
     return results
 
 

@@ -41,6 +41,10 @@ class _Body:
     inertia_com: np.ndarray
     frame: np.ndarray  # 4x4 body -> link frame
     offset: float
+    armature: float = 0.0  # reflected rotor inertia G^2 J_m
+    viscous: float = 0.0
+    coulomb: float = 0.0
+    smoothing: float = 0.0  # 0: sign(qd), > 0: tanh(qd / smoothing)
 
     @property
     def first_moment(self):
@@ -81,6 +85,10 @@ class ReferenceDynamics:
                     inertia_com=_arr(b.inertial.inertia, values),
                     frame=_arr(b.frame.matrix(), values),
                     offset=_num(b.joint.offset, values),
+                    armature=_num(b.joint.drive.armature, values),
+                    viscous=_num(b.joint.drive.viscous, values),
+                    coulomb=_num(b.joint.drive.coulomb, values),
+                    smoothing=_num(b.joint.drive.smoothing, values),
                 )
             )
 
@@ -169,7 +177,17 @@ class ReferenceDynamics:
                 fp = R @ f[i]
                 f[b.parent] = f[b.parent] + fp
                 t[b.parent] = t[b.parent] + R @ t[i] + np.cross(p, fp)
-        return tau
+        # actuators and friction (zero unless the robot file sets them)
+        return tau + np.array([b.armature for b in self.bodies]) * qdd + self.friction_torque(qd)
+
+    def friction_torque(self, qd):
+        """Joint friction τ_f = F_v q̇ + F_c sign(q̇) (F_c tanh(q̇/ε) with smoothing ε > 0)."""
+        qd = np.asarray(qd)
+        out = np.zeros(self.n, np.result_type(qd, float))
+        for i, b in enumerate(self.bodies):
+            c = np.tanh(qd[i] / b.smoothing) if b.smoothing > 0 else np.sign(qd[i])
+            out[i] = b.viscous * qd[i] + b.coulomb * c
+        return out
 
     def gravity_torque(self, q):
         z = np.zeros(self.n)
@@ -210,7 +228,7 @@ class ReferenceDynamics:
                     f = R @ f
                     t = R @ t + np.cross(p, f)
                 j = par
-        return M
+        return M + np.diag([b.armature for b in self.bodies])
 
     def mass_matrix_derivatives(self, q, step=1e-30):
         """∂M/∂q_k for every k (shape n×n×n, last index k) by complex-step differentiation of the CRBA."""

@@ -18,6 +18,7 @@ import sympy as sp
 import yaml
 
 from ..errors import ExpressionError, RobotFileError
+from .actuators import parse_drive
 from .expressions import parse_expression
 from .model import (
     PRISMATIC,
@@ -35,7 +36,7 @@ from .model import (
 )
 
 TOP_KEYS = {"name", "convention", "gravity", "parameters", "links", "tool", "description"}
-LINK_KEYS = {"name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia"}
+LINK_KEYS = {"name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "actuator", "friction"}
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 CONVENTIONS = ("standard", "modified")
 IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
@@ -150,7 +151,8 @@ def build_dh_model(data, ctx: _Context, source_hash: str = "") -> RobotModel:
                 origin, offset = rot_x(alpha) @ translation(a, 0, 0) @ translation(0, 0, d), theta
             else:
                 origin, offset = rot_x(alpha) @ translation(a, 0, 0) @ rot_z(theta), d
-        joint = Joint(name=f"joint{i + 1}", type=jtype, origin=origin, axis=sp.ImmutableMatrix([0, 0, 1]), offset=offset)
+        drive = parse_drive(row, expr, lambda msg, link, field: ctx.error(msg, link=link, field=field), label, defaults)
+        joint = Joint(name=f"joint{i + 1}", type=jtype, origin=origin, axis=sp.ImmutableMatrix([0, 0, 1]), offset=offset, drive=drive)
         inertial = Inertial(mass, com, inertia).transformed(post)
         bodies.append(Body(name=link_name, parent=i - 1, joint=joint, inertial=inertial, frame=post))
         post_prev = post

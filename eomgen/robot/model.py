@@ -93,6 +93,32 @@ class Inertial:
 
 
 @dataclass(frozen=True)
+class JointDrive:
+    """Optional actuator and friction data of one joint (all zero: a bare rigid-body joint).
+
+    ``armature`` is the reflected rotor inertia G² J_m added to M's diagonal (seed 002 Ex. 6.11; for a lead
+    screw of pitch c, G = 1/c, Ex. 6.13). Friction τ_f = F_v q̇ + F_c sign(q̇), or F_c tanh(q̇/ε) when the
+    smoothing velocity ε > 0 (differentiable, for optimisers); τ_f is part of the inverse dynamics.
+    """
+
+    armature: sp.Expr = sp.S.Zero
+    viscous: sp.Expr = sp.S.Zero
+    coulomb: sp.Expr = sp.S.Zero
+    smoothing: sp.Expr = sp.S.Zero
+
+    def friction(self, qd) -> sp.Expr:
+        """τ_f(q̇) as an expression (only sign/tanh functions, so every printer can emit it)."""
+        viscous, coulomb, eps = (sp.sympify(x) for x in (self.viscous, self.coulomb, self.smoothing))
+        out = viscous * qd
+        if coulomb != 0:
+            out += coulomb * (sp.tanh(qd / eps) if eps != 0 else sp.sign(qd))
+        return out
+
+    def xreplace(self, mapping) -> "JointDrive":
+        return JointDrive(*(sp.sympify(x).xreplace(mapping) for x in (self.armature, self.viscous, self.coulomb, self.smoothing)))
+
+
+@dataclass(frozen=True)
 class Joint:
     """One joint: fixed transform from the parent body frame to the joint frame, then motion along ``axis``."""
 
@@ -102,6 +128,8 @@ class Joint:
     axis: sp.ImmutableMatrix  # unit 3x1, joint frame (= body frame) coordinates
     offset: sp.Expr = sp.S.Zero
     """Constant added to the joint variable before the motion (DH theta for revolute, d for prismatic)."""
+    drive: JointDrive = field(default_factory=JointDrive)
+    """Actuator (reflected rotor inertia) and friction; zero by default."""
 
 
 @dataclass(frozen=True)
@@ -157,6 +185,7 @@ class RobotModel:
                     origin=b.joint.origin.xreplace(mapping),
                     axis=b.joint.axis.xreplace(mapping),
                     offset=sp.sympify(b.joint.offset).xreplace(mapping),
+                    drive=b.joint.drive.xreplace(mapping),
                 ),
                 inertial=b.inertial.xreplace(mapping),
                 frame=b.frame.xreplace(mapping),

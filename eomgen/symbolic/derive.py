@@ -2,10 +2,11 @@
 
 ``derive(model, method)`` returns a :class:`Derivation`; ``program(name)`` gives the assignments and the
 output matrix of one quantity (cached), ``closed_form(name)`` its simplified closed form.
-Methods: ``newton_euler`` (recursive: RNEA for τ and g, CRBA for M, the Jacobian-based Christoffel
-algorithm for C, LDLᵀ or the articulated-body algorithm for forward dynamics) and ``lagrange`` (explicit,
-the independent cross-check). Some quantities have algorithm variants (``VARIANTS``); ``program(name,
-variant)`` builds one, the first listed is the default, and lowering keeps the cheapest.
+Methods: ``newton_euler`` (recursive: RNEA for τ, composite first moments for g, CRBA for M, the
+body-coordinate Echeandia–Wensing recursion for the Christoffel C, LDLᵀ or the articulated-body
+algorithm for forward dynamics) and ``lagrange`` (explicit, the independent cross-check). Some
+quantities have algorithm variants (``VARIANTS``); ``program(name, variant)`` builds one, the first
+listed is the default, and lowering keeps the cheapest.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from ..robot.model import RobotModel
 from . import linalg as la
 from .aba import aba
 from .coriolis import coriolis_matrix
+from .gravity import gravity_torques
 from .kinematics import Kinematics
 from .lagrange import lagrange_kinematics, lagrange_terms
 from .ldlt import ldlt_solve
@@ -122,19 +124,38 @@ class Derivation:
         if name == "coriolis_matrix":
             return coriolis_matrix(P, model, kin, self.qd)
         inertials = origin_inertials(P, model)
+        arm, fric = self._armature(), self._friction()
         if name == "mass_matrix":
-            return crba(P, model, kin, inertials)
+            return self._add_armature(P, crba(P, model, kin, inertials))
         if name == "gravity":
-            return [[t] for t in rnea(P, model, kin, zeros, zeros, True, inertials)]
+            return [[t] for t in gravity_torques(P, model, kin, inertials)]
         if name == "inverse_dynamics":
-            return [[t] for t in rnea(P, model, kin, self.qd, self.qdd, True, inertials)]
+            tau = rnea(P, model, kin, self.qd, self.qdd, True, inertials)
+            return [[P.let(t + arm[i] * self.qdd[i] + fric[i])] for i, t in enumerate(tau)]
         if name == "forward_dynamics" and self._variant == "aba":
-            return [[x] for x in aba(P, model, kin, self.qd, self.tau, inertials)]
+            return [[x] for x in aba(P, model, kin, self.qd, self.tau, inertials, arm, [P.let(f) for f in fric])]
         if name == "forward_dynamics":
-            h = rnea(P, model, kin, self.qd, zeros, True, inertials)
-            M = crba(P, model, kin, inertials)
+            h = [P.let(t + fric[i]) for i, t in enumerate(rnea(P, model, kin, self.qd, zeros, True, inertials))]
+            M = self._add_armature(P, crba(P, model, kin, inertials))
             return [[x] for x in ldlt_solve(P, M, la.sub(self.tau, h))]
         raise AssertionError(name)
+
+    # ------------------------------------------------------------------ actuators and friction (JointDrive)
+    def _armature(self):
+        """Reflected rotor inertia G² J_m per joint (added to M's diagonal)."""
+        return [sp.sympify(b.joint.drive.armature) for b in self.model.bodies]
+
+    def _friction(self):
+        """Joint friction τ_f(q̇) per joint (part of the inverse dynamics)."""
+        return [b.joint.drive.friction(qd) for b, qd in zip(self.model.bodies, self.qd)]
+
+    def _add_armature(self, P: Program, M):
+        arm = self._armature()
+        if any(a != 0 for a in arm):
+            M = [list(row) for row in M]
+            for i, a in enumerate(arm):
+                M[i][i] = P.let(M[i][i] + a)
+        return M
 
     # ------------------------------------------------------------------ explicit path
     def _lagrange_terms(self):
@@ -147,6 +168,8 @@ class Derivation:
             T, J = lagrange_kinematics(self.model, self.q)
             return T if name == "ee_pose" else J
         M, C, g = self._lagrange_terms()
+        M = M + sp.diag(*self._armature())
+        fric = sp.Matrix(self._friction())
         if name == "mass_matrix":
             return M
         if name == "coriolis_matrix":
@@ -154,9 +177,9 @@ class Derivation:
         if name == "gravity":
             return g
         if name == "inverse_dynamics":
-            return M * sp.Matrix(self.qdd) + C * sp.Matrix(self.qd) + g
+            return M * sp.Matrix(self.qdd) + C * sp.Matrix(self.qd) + g + fric
         if name == "forward_dynamics":
-            h = C * sp.Matrix(self.qd) + g
+            h = C * sp.Matrix(self.qd) + g + fric
             Ml = [[P.let(M[r, c]) for c in range(M.shape[1])] for r in range(M.shape[0])]
             return [[x] for x in ldlt_solve(P, Ml, [t - h[k] for k, t in enumerate(self.tau)])]
         raise AssertionError(name)
