@@ -34,10 +34,17 @@ def axis_label(kind: str, joint: int, prismatic: bool) -> str:
     return f"${SYMBOLS[kind]}_{{{joint + 1}}}$ [{unit}]"
 
 
-def plot_joints(path, t, series, prismatic, title="", labels=None):
-    """Write one panel per joint. ``series``: {kind: (N, n) array} with kind in q, qd, qdd, tau; several
-    kinds in one call share a panel only if their unit is the same (otherwise each kind gets its own column).
-    ``labels`` optionally names each kind's curve in a legend (e.g. {"tau": "eomgen"})."""
+def plot_joints(path, t, series, prismatic, title=""):
+    """Write a PNG with one panel per joint (see :func:`figure_joints`)."""
+    plt = _pyplot()
+    fig = figure_joints(t, series, prismatic, title)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def figure_joints(t, series, prismatic, title=""):
+    """One row of panels per joint, one column per kind; ``series``: {kind: (N, n) array}, kind in q, qd,
+    qdd, tau; ``prismatic``: per joint, whether its unit is m (N) rather than rad (N m)."""
     plt = _pyplot()
     kinds = list(series)
     n = len(prismatic)
@@ -46,32 +53,14 @@ def plot_joints(path, t, series, prismatic, title="", labels=None):
         data = series[kind]
         for j in range(n):
             ax = axes[j][c]
-            ax.plot(t, data[:, j], lw=1.4, label=(labels or {}).get(kind))
+            ax.plot(t, data[:, j], lw=1.4)
             ax.set_ylabel(axis_label(kind, j, prismatic[j]))
             ax.grid(True, alpha=0.3)
         axes[-1][c].set_xlabel("time t [s]")
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def plot_overlay(path, t, curves, ylabel, title=""):
-    """One panel with several labelled curves sharing a unit (e.g. q1..qn of a trajectory, Fig. 9.7)."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 3.6))
-    for label, y in curves.items():
-        ax.plot(t, y, lw=1.5, label=label)
-    ax.set_xlabel("time t [s]")
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    ax.legend()
-    if title:
-        ax.set_title(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return fig
 
 
 def plot_trajectory(path, t, q, qd, qdd, prismatic, title=""):

@@ -183,3 +183,37 @@ def test_bad_torque_file_is_one_line_error(tmp_path, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "expected the header t,tau1,tau2,tau3" in err and "Traceback" not in err
+
+
+def test_plot_has_one_panel_per_joint_with_units():
+    """Stanford torques: six panels, τ3 in N (prismatic), the others in N m, time in s; curves = the data."""
+    import matplotlib.pyplot as plt
+
+    from eomgen.plotting import figure_joints
+
+    t = np.linspace(0, 1, 11)
+    tau = np.outer(t, np.arange(1, 7))
+    prismatic = [b.joint.type == "prismatic" for b in shipped_model("saha_stanford").bodies]
+    fig = figure_joints(t, {"tau": tau}, prismatic, "title")
+    try:
+        axes = fig.axes
+        assert len(axes) == 6
+        assert [ax.get_ylabel() for ax in axes] == [f"$\\tau_{{{j}}}$ [{'N' if j == 3 else 'N m'}]" for j in range(1, 7)]
+        assert axes[-1].get_xlabel() == "time t [s]"
+        for j, ax in enumerate(axes):
+            np.testing.assert_array_equal(ax.lines[0].get_ydata(), tau[:, j])
+    finally:
+        plt.close(fig)
+
+
+def test_plot_without_matplotlib_says_how_to_install(tmp_path, monkeypatch, capsys):
+    import sys
+
+    from eomgen.cli import main
+
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib -> ImportError
+    argv = ["simulate", str(ROOT / "robots" / "saha_one_link.yaml"), "--q0", "0.1", "--T", "0.1", "--plot", str(tmp_path / "x.png"), "--quiet"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "pip install eomgen[plot]" in err and "Traceback" not in err
+    assert not (tmp_path / "x.png").exists()
