@@ -10,7 +10,7 @@ from __future__ import annotations
 import sympy as sp
 
 from ..symbolic.derive import QUANTITIES, Derivation
-from ..symbolic.program import is_trivial
+from ..symbolic.program import cse, is_trivial
 from .routine import Argument, Output, Routine
 
 INPUT_DOCS = {
@@ -50,7 +50,7 @@ def final_cse(assignments, outputs):
     """One more CSE pass over the (already small) right-hand sides."""
     exprs = [rhs for _, rhs in assignments] + list(outputs)
     gen = sp.numbered_symbols("_c", real=True)
-    repl, reduced = sp.cse(exprs, symbols=gen, optimizations=None, order="none")
+    repl, reduced = cse(exprs, gen)  # SymEngine's C++ CSE when installed, else sympy.cse
     if not repl:
         return assignments, outputs
     # Interleave: each new subexpression is placed right before its first user.

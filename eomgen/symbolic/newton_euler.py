@@ -14,6 +14,12 @@ from .kinematics import Kinematics
 from .program import Program
 
 
+def _shorter(e):
+    """``e`` or its expansion, whichever has fewer operations (barycentric parameters cancel to a symbol)."""
+    x = sp.expand(e)
+    return x if sp.count_ops(x) < sp.count_ops(e) else e
+
+
 def origin_inertials(P: Program, model: RobotModel):
     """Per body: (m, h, I_o) with h = m c and I_o = I_c + m(|c|² 1 − c cᵀ), as temporaries."""
     out = []
@@ -23,7 +29,7 @@ def origin_inertials(P: Program, model: RobotModel):
         Ic = la.tolist(b.inertial.inertia)
         h = P.vec(la.scale(m, c))
         cc = la.dot(c, c)
-        Io = [[P.let(Ic[r][k] + m * ((cc if r == k else 0) - c[r] * c[k])) for k in range(3)] for r in range(3)]
+        Io = [[P.let(_shorter(Ic[r][k] + m * ((cc if r == k else 0) - c[r] * c[k]))) for k in range(3)] for r in range(3)]
         out.append((m, h, Io))
     return out
 

@@ -2,10 +2,15 @@
 
 Every non-trivial intermediate quantity of a recursion is replaced by a temporary symbol the moment it is
 created (as SymPyBotics does), so expressions never swell: each right-hand side stays a short sum of
-products of earlier temporaries. Identical right-hand sides are hash-consed onto one temporary.
+products of earlier temporaries. Identical right-hand sides, up to sign, are hash-consed onto one temporary
+(the sign test compares coefficient/term keys and never builds the negated expression). With
+``share_products`` the product part of every term of a sum (``x*y`` in ``0.3*x*y``) gets its own hash-consed
+temporary too, so a product repeated across right-hand sides is computed once.
 """
 
 from __future__ import annotations
+
+import re
 
 import sympy as sp
 
@@ -19,29 +24,87 @@ def is_trivial(e: sp.Expr) -> bool:
     return False
 
 
+def _keys(e):
+    """(key of e, key of −e) for the hash-consing table; structural, no sympy arithmetic."""
+    if e.is_Add:
+        items = [t.as_coeff_Mul() for t in e.args]
+        return ("+", frozenset(items)), ("+", frozenset((-c, r) for c, r in items))
+    if e.is_Mul:
+        c, r = e.as_coeff_Mul()
+        return ("*", c, r), ("*", -c, r)
+    return ("=", e), ("*", sp.S.NegativeOne, e)
+
+
+def _is_product(r) -> bool:
+    """A product of at least two non-numeric factors (worth a shared temporary)."""
+    return r.is_Mul and len(r.args) >= 2 and not r.args[0].is_Number
+
+
 class Program:
     """An append-only list of assignments ``temporary = expression``."""
+
+    share_products = False
 
     def __init__(self, prefix: str = "_x"):
         self.prefix = prefix
         self.assignments: list[tuple[sp.Symbol, sp.Expr]] = []
-        self._cache: dict[sp.Expr, sp.Symbol] = {}
+        self._cache: dict = {}
 
     def let(self, e) -> sp.Expr:
         """Return ``e`` itself if trivial, else a temporary standing for it."""
         e = sp.sympify(e)
         if is_trivial(e):
             return e
-        hit = self._cache.get(e)
+        key, neg = _keys(e)
+        hit = self._cache.get(key)
         if hit is not None:
             return hit
-        neg = self._cache.get(-e)
-        if neg is not None:
-            return -neg
+        hit = self._cache.get(neg)
+        if hit is not None:
+            return -hit
+        if self.share_products:
+            shared = self._share(e)
+            if shared is not e:
+                if is_trivial(shared):
+                    self._cache[key] = shared
+                    return shared
+                key2, neg2 = _keys(shared)
+                hit = self._cache.get(key2)
+                if hit is None:
+                    hit = self._cache.get(neg2)
+                    hit = -hit if hit is not None else None
+                if hit is not None:
+                    self._cache[key] = hit
+                    return hit
+                sym = self._new(shared, key2)
+                self._cache[key] = sym
+                return sym
+        return self._new(e, key)
+
+    def _new(self, e, key):
         sym = sp.Symbol(f"{self.prefix}{len(self.assignments)}", real=True)
         self.assignments.append((sym, e))
-        self._cache[e] = sym
+        self._cache[key] = sym
         return sym
+
+    def _share(self, e):
+        """``e`` with the product part of each of its terms replaced by a (shared) temporary."""
+        if e.is_Mul:
+            c, r = e.as_coeff_Mul()
+            if c is not sp.S.One and _is_product(r):
+                return c * self.let(r)
+            return e
+        if not e.is_Add:
+            return e
+        changed, terms = False, []
+        for t in e.args:
+            c, r = t.as_coeff_Mul()
+            if _is_product(r) and len(r.args) <= 3:
+                terms.append(c * self.let(r))
+                changed = True
+            else:
+                terms.append(t)
+        return sp.Add(*terms) if changed else e
 
     def vec(self, v):
         return [self.let(x) for x in v]
@@ -56,3 +119,38 @@ def substitute_all(assignments, exprs):
     for sym, rhs in assignments:
         full[sym] = rhs.xreplace(full)
     return [sp.sympify(e).xreplace(full) for e in exprs]
+
+
+_SE_NAME = re.compile(r"^x\d+$")
+
+
+def cse(exprs, symbols, backend: str = "auto"):
+    """``(replacements, reduced)`` as ``sympy.cse(exprs, symbols, optimizations=None, order="none")`` returns.
+
+    ``backend="symengine"`` (the default ``auto`` when the ``symengine`` package is installed and no input
+    symbol is named like its ``x<k>`` temporaries) runs SymEngine's C++ CSE and converts only the changed
+    expressions back to sympy, symbols mapped back by name with their assumptions; ``"sympy"`` is the reference.
+    """
+    exprs = [sp.sympify(e) for e in exprs]
+    se = None
+    if backend in ("auto", "symengine"):
+        try:
+            import symengine as se
+        except ImportError:
+            if backend == "symengine":
+                raise
+    names = {}
+    for e in exprs:
+        for sym in e.free_symbols:
+            names[sym.name] = sym
+    if se is None or backend == "sympy" or any(_SE_NAME.match(n) for n in names):
+        return sp.cse(exprs, symbols=symbols, optimizations=None, order="none")
+    converted = [se.sympify(e) for e in exprs]
+    se_repl, se_reduced = se.cse(converted)
+    back = {sp.Symbol(n): sym for n, sym in names.items()}
+    for s_sym, _ in se_repl:
+        back[sp.Symbol(str(s_sym))] = next(symbols)
+    repl = [(back[sp.Symbol(str(s_sym))], sp.sympify(e).xreplace(back)) for s_sym, e in se_repl]
+    reduced = [orig if new == old else sp.sympify(new).xreplace(back)
+               for orig, old, new in zip(exprs, converted, se_reduced)]
+    return repl, reduced

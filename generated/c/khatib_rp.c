@@ -44,7 +44,7 @@ void khatib_rp_coriolis_matrix(const double q[KHATIB_RP_DOF], const double qd[KH
     C[3] = 0.0;
 }
 
-/* Gravity torques g(q), n. Cost: 8 mul, 1 add, 0 div, 2 trig, 0 sqrt. */
+/* Gravity torques g(q), n. Cost: 6 mul, 1 add, 0 div, 2 trig, 0 sqrt. */
 void khatib_rp_gravity(const double q[KHATIB_RP_DOF], const double p[KHATIB_RP_NP], double g[KHATIB_RP_DOF])
 {
     const double q1 = q[0];
@@ -55,11 +55,10 @@ void khatib_rp_gravity(const double q[KHATIB_RP_DOF], const double p[KHATIB_RP_N
     const double t0 = sin(q1);
     const double t1 = -cos(q1);
     const double t2 = p_l1*p_m1;
-    const double t3 = -9.81*t1*t2;
-    const double t4 = 9.81*p_m2*t1;
+    const double t3 = p_m2*q2 + t2;
+    const double t4 = -9.81*t1*t3;
     const double t5 = 9.81*p_m2*t0;
-    const double t6 = -q2*t4 + t3;
-    g[0] = t6;
+    g[0] = t4;
     g[1] = t5;
 }
 

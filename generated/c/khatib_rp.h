@@ -69,7 +69,7 @@ void khatib_rp_coriolis_matrix(const double q[KHATIB_RP_DOF], const double qd[KH
  *   in  q[i] joint i+1 position [rad | m]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 8 mul, 1 add, 0 div, 2 trig, 0 sqrt (7 temporaries)
+ *   cost: 6 mul, 1 add, 0 div, 2 trig, 0 sqrt (6 temporaries)
  *   eomgen 0.1.0, khatib_rp.yaml sha256 7967268551333000c2c5902dc478693349a9f1f63023a461766214b361793e22
  */
 void khatib_rp_gravity(const double q[KHATIB_RP_DOF], const double p[KHATIB_RP_NP], double g[KHATIB_RP_DOF]);

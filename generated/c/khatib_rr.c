@@ -64,7 +64,7 @@ void khatib_rr_coriolis_matrix(const double q[KHATIB_RR_DOF], const double qd[KH
     C[3] = 0.0;
 }
 
-/* Gravity torques g(q), n. Cost: 18 mul, 5 add, 0 div, 4 trig, 0 sqrt. */
+/* Gravity torques g(q), n. Cost: 14 mul, 4 add, 0 div, 4 trig, 0 sqrt. */
 void khatib_rr_gravity(const double q[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double g[KHATIB_RR_DOF])
 {
     const double q1 = q[0];
@@ -79,16 +79,13 @@ void khatib_rr_gravity(const double q[KHATIB_RR_DOF], const double p[KHATIB_RR_N
     const double t3 = sin(q2);
     const double t4 = p_l1*p_m1;
     const double t5 = p_l2*p_m2;
-    const double t6 = 9.81*t0*t4;
-    const double t7 = 9.81*t0*t3 + 9.81*t1*t2;
-    const double t8 = 9.81*t0*t2 - 9.81*t1*t3;
-    const double t9 = p_m2*t7;
-    const double t10 = p_m2*t8;
-    const double t11 = t5*t8;
-    const double t12 = t10*t2 + t3*t9;
-    const double t13 = p_l1*t12 + t11 + t6;
-    g[0] = t13;
-    g[1] = t11;
+    const double t6 = 9.81*t0*t2 - 9.81*t1*t3;
+    const double t7 = p_l1*p_m2 + t2*t5 + t4;
+    const double t8 = t3*t5;
+    const double t9 = 9.81*t0*t7 - 9.81*t1*t8;
+    const double t10 = t5*t6;
+    g[0] = t9;
+    g[1] = t10;
 }
 
 /* Joint torques tau = M qdd + C qd + g, n. Cost: 28 mul, 15 add, 0 div, 4 trig, 0 sqrt. */

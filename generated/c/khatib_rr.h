@@ -71,7 +71,7 @@ void khatib_rr_coriolis_matrix(const double q[KHATIB_RR_DOF], const double qd[KH
  *   in  q[i] joint i+1 position [rad | m]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 18 mul, 5 add, 0 div, 4 trig, 0 sqrt (14 temporaries)
+ *   cost: 14 mul, 4 add, 0 div, 4 trig, 0 sqrt (11 temporaries)
  *   eomgen 0.1.0, khatib_rr.yaml sha256 8bf7a0d5c70fdd481e96fc3e66a05ad67f90c88b89f708fbec900653b73f9899
  */
 void khatib_rr_gravity(const double q[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double g[KHATIB_RR_DOF]);

@@ -20,13 +20,13 @@ void kurdila_spherical_rrp_mass_matrix(const double q[KURDILA_SPHERICAL_RRP_DOF]
     const double t0 = cos(q2);
     const double t1 = sin(q2);
     const double t2 = p_m2*((p_d_pq - p_y_qc2)*(p_d_pq - p_y_qc2));
-    const double t3 = (p_d_pq*p_d_pq);
-    const double t4 = (q3*q3);
+    const double t3 = (q3*q3);
+    const double t4 = (p_d_pq*p_d_pq);
     const double t5 = -p_m3*(-t3 - t4) + t2;
-    const double t6 = p_m3*t3 + t2;
+    const double t6 = p_m3*t4 + t2;
     const double t7 = p_d_pq*p_m3;
     const double t8 = q3*t7;
-    const double t9 = p_m3*t4;
+    const double t9 = p_m3*t3;
     const double t10 = t1*t5;
     const double t11 = t0*t6;
     const double t12 = t0*t8;
@@ -43,7 +43,7 @@ void kurdila_spherical_rrp_mass_matrix(const double q[KURDILA_SPHERICAL_RRP_DOF]
     M[8] = p_m3;
 }
 
-/* Christoffel Coriolis matrix C(q, qd), n x n; Mdot - 2C is skew. Cost: 57 mul, 27 add, 0 div, 2 trig, 0 sqrt. */
+/* Christoffel Coriolis matrix C(q, qd), n x n; Mdot - 2C is skew. Cost: 56 mul, 27 add, 0 div, 2 trig, 0 sqrt. */
 void kurdila_spherical_rrp_coriolis_matrix(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double C[KURDILA_SPHERICAL_RRP_DOF*KURDILA_SPHERICAL_RRP_DOF])
 {
     const double q2 = q[1];
@@ -73,69 +73,61 @@ void kurdila_spherical_rrp_coriolis_matrix(const double q[KURDILA_SPHERICAL_RRP_
     const double t15 = p_m3*t13 + t2;
     const double t16 = p_d_pq*p_m3;
     const double t17 = q3*t16;
-    const double t18 = 2.0*p_d_pq*t11;
-    const double t19 = 2.0*q3*t12;
+    const double t18 = 2.0*q3*t12;
+    const double t19 = 2.0*p_d_pq*t11;
     const double t20 = t18 + t19;
     const double t21 = q3*t10;
     const double t22 = p_d_pq*t10;
     const double t23 = -t22 - t6;
-    const double t24 = q3*t11;
-    const double t25 = p_d_pq*t12 + t24 + t5;
-    const double t26 = p_d_pq*t12 - t24;
-    const double t27 = t26 + t5;
-    const double t28 = t22 + t6;
-    const double t29 = t0*t21 + t1*t20;
-    const double t30 = t0*t18 + t1*t21;
-    const double t31 = t0*t30 + t1*t29;
-    const double t32 = t14*t4 + t23 - t28;
-    const double t33 = -t15*t3 + t25 + t27;
-    const double t34 = -t17*t3 + t19;
-    const double t35 = t23 + t28;
-    const double t36 = t25 - t27;
-    const double t37 = t0*t33 + t1*t32;
-    const double t38 = t0*t36 + t1*t35;
-    const double t39 = p_m3*qd2;
-    const double t40 = -p_m3*t3;
-    const double t41 = -q3*t40;
-    const double t42 = p_d_pq*t39;
-    const double t43 = q3*t39;
-    const double t44 = -2.0*t10 + t16*t4;
-    const double t45 = t0*t42 + t1*t41;
-    const double t46 = 2.0*t1*t11;
-    C[0] = t31;
-    C[1] = t37;
-    C[2] = t45;
-    C[3] = t38;
-    C[4] = t34;
-    C[5] = t43;
-    C[6] = t46;
-    C[7] = t44;
+    const double t24 = p_d_pq*t12;
+    const double t25 = q3*t11;
+    const double t26 = t24 + t25 + t5;
+    const double t27 = t24 - t25;
+    const double t28 = t27 + t5;
+    const double t29 = t22 + t6;
+    const double t30 = t0*t21 + t1*t20;
+    const double t31 = t0*t19 + t1*t21;
+    const double t32 = t0*t31 + t1*t30;
+    const double t33 = t14*t4 + t23 - t29;
+    const double t34 = -t15*t3 + t26 + t28;
+    const double t35 = -t17*t3 + t18;
+    const double t36 = t23 + t29;
+    const double t37 = t26 - t28;
+    const double t38 = t0*t34 + t1*t33;
+    const double t39 = t0*t37 + t1*t36;
+    const double t40 = p_m3*qd2;
+    const double t41 = -p_m3*t3;
+    const double t42 = -q3*t41;
+    const double t43 = p_d_pq*t40;
+    const double t44 = q3*t40;
+    const double t45 = -2.0*t10 + t16*t4;
+    const double t46 = t0*t43 + t1*t42;
+    const double t47 = 2.0*t1*t11;
+    C[0] = t32;
+    C[1] = t38;
+    C[2] = t46;
+    C[3] = t39;
+    C[4] = t35;
+    C[5] = t44;
+    C[6] = t47;
+    C[7] = t45;
     C[8] = 0.0;
 }
 
-/* Gravity torques g(q), n. Cost: 14 mul, 4 add, 0 div, 2 trig, 0 sqrt. */
+/* Gravity torques g(q), n. Cost: 5 mul, 0 add, 0 div, 2 trig, 0 sqrt. */
 void kurdila_spherical_rrp_gravity(const double q[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double g[KURDILA_SPHERICAL_RRP_DOF])
 {
     const double q2 = q[1];
     const double q3 = q[2];
-    const double p_m2 = p[1];
     const double p_m3 = p[2];
-    const double p_d_pq = p[3];
-    const double p_y_qc2 = p[4];
     const double t0 = cos(q2);
     const double t1 = sin(q2);
-    const double t2 = p_m2*(p_d_pq - p_y_qc2);
-    const double t3 = -9.81*t0*t2;
-    const double t4 = 9.81*t1*t2;
-    const double t5 = 9.81*p_m3*t1;
-    const double t6 = -9.81*p_m3*t0;
-    const double t7 = p_d_pq*t6 + t3;
-    const double t8 = p_d_pq*t5 + t4;
-    const double t9 = q3*t5;
-    const double t10 = t0*t8 + t1*t7;
-    g[0] = t10;
-    g[1] = t9;
-    g[2] = t6;
+    const double t2 = -p_m3*q3;
+    const double t3 = -9.81*t1*t2;
+    const double t4 = -9.81*p_m3*t0;
+    g[0] = 0.0;
+    g[1] = t3;
+    g[2] = t4;
 }
 
 /* Joint torques tau = M qdd + C qd + g, n. Cost: 50 mul, 26 add, 0 div, 2 trig, 0 sqrt. */

@@ -51,7 +51,7 @@ void kurdila_spherical_rrp_mass_matrix(const double q[KURDILA_SPHERICAL_RRP_DOF]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 57 mul, 27 add, 0 div, 2 trig, 0 sqrt (47 temporaries)
+ *   cost: 56 mul, 27 add, 0 div, 2 trig, 0 sqrt (48 temporaries)
  *   eomgen 0.1.0, kurdila_spherical_rrp.yaml sha256 01e6f74339b6c2670d94012208d05a39cdfd543ac8a2ee81a8fe05fc415e4bd4
  */
 void kurdila_spherical_rrp_coriolis_matrix(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double C[KURDILA_SPHERICAL_RRP_DOF*KURDILA_SPHERICAL_RRP_DOF]);
@@ -61,7 +61,7 @@ void kurdila_spherical_rrp_coriolis_matrix(const double q[KURDILA_SPHERICAL_RRP_
  *   in  q[i] joint i+1 position [rad | m]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 14 mul, 4 add, 0 div, 2 trig, 0 sqrt (11 temporaries)
+ *   cost: 5 mul, 0 add, 0 div, 2 trig, 0 sqrt (5 temporaries)
  *   eomgen 0.1.0, kurdila_spherical_rrp.yaml sha256 01e6f74339b6c2670d94012208d05a39cdfd543ac8a2ee81a8fe05fc415e4bd4
  */
 void kurdila_spherical_rrp_gravity(const double q[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double g[KURDILA_SPHERICAL_RRP_DOF]);

@@ -59,7 +59,7 @@ void kurdila_two_link_coriolis_matrix(const double q[KURDILA_TWO_LINK_DOF], cons
  *   in  q[i] joint i+1 position [rad | m]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 18 mul, 5 add, 0 div, 4 trig, 0 sqrt (14 temporaries)
+ *   cost: 14 mul, 4 add, 0 div, 4 trig, 0 sqrt (11 temporaries)
  *   eomgen 0.1.0, kurdila_two_link.yaml sha256 a21911b017be7145c82bdba5b4d90d5f86b894618cdc6245db13f7c1d9666f04
  */
 void kurdila_two_link_gravity(const double q[KURDILA_TWO_LINK_DOF], const double p[KURDILA_TWO_LINK_NP], double g[KURDILA_TWO_LINK_DOF]);

@@ -32,7 +32,7 @@ void saha_kuka_kr5_mass_matrix(const double q[SAHA_KUKA_KR5_DOF], double M[SAHA_
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 704 mul, 536 add, 0 div, 10 trig, 0 sqrt (375 temporaries)
+ *   cost: 702 mul, 535 add, 0 div, 10 trig, 0 sqrt (376 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 bf95afb91643cd15fc49736190d9e9204f79e36279662ae316248afac9a91737
  */
 void saha_kuka_kr5_coriolis_matrix(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], double C[SAHA_KUKA_KR5_DOF*SAHA_KUKA_KR5_DOF]);
@@ -41,7 +41,7 @@ void saha_kuka_kr5_coriolis_matrix(const double q[SAHA_KUKA_KR5_DOF], const doub
  * saha_kuka_kr5_gravity: Gravity torques g(q), n.
  *   in  q[i] joint i+1 position [rad | m]
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 97 mul, 56 add, 0 div, 10 trig, 0 sqrt (49 temporaries)
+ *   cost: 30 mul, 14 add, 0 div, 8 trig, 0 sqrt (21 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 bf95afb91643cd15fc49736190d9e9204f79e36279662ae316248afac9a91737
  */
 void saha_kuka_kr5_gravity(const double q[SAHA_KUKA_KR5_DOF], double g[SAHA_KUKA_KR5_DOF]);
@@ -52,7 +52,7 @@ void saha_kuka_kr5_gravity(const double q[SAHA_KUKA_KR5_DOF], double g[SAHA_KUKA
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 345 mul, 256 add, 0 div, 10 trig, 0 sqrt (143 temporaries)
+ *   cost: 344 mul, 256 add, 0 div, 10 trig, 0 sqrt (144 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 bf95afb91643cd15fc49736190d9e9204f79e36279662ae316248afac9a91737
  */
 void saha_kuka_kr5_inverse_dynamics(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], const double qdd[SAHA_KUKA_KR5_DOF], double tau[SAHA_KUKA_KR5_DOF]);
@@ -63,7 +63,7 @@ void saha_kuka_kr5_inverse_dynamics(const double q[SAHA_KUKA_KR5_DOF], const dou
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 589 mul, 412 add, 6 div, 10 trig, 0 sqrt (263 temporaries)
+ *   cost: 586 mul, 412 add, 6 div, 10 trig, 0 sqrt (266 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 bf95afb91643cd15fc49736190d9e9204f79e36279662ae316248afac9a91737
  */
 void saha_kuka_kr5_forward_dynamics(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], const double tau[SAHA_KUKA_KR5_DOF], double qdd[SAHA_KUKA_KR5_DOF]);

@@ -59,7 +59,7 @@ void saha_planar2r_coriolis_matrix(const double q[SAHA_PLANAR2R_DOF], const doub
  *   in  q[i] joint i+1 position [rad | m]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 20 mul, 5 add, 0 div, 4 trig, 0 sqrt (14 temporaries)
+ *   cost: 16 mul, 4 add, 0 div, 4 trig, 0 sqrt (11 temporaries)
  *   eomgen 0.1.0, saha_planar2r.yaml sha256 5e31a37372f41627e8a3df47d9fb4f0f8dd2fc3b0f8b0563ddb887fe29066aba
  */
 void saha_planar2r_gravity(const double q[SAHA_PLANAR2R_DOF], const double p[SAHA_PLANAR2R_NP], double g[SAHA_PLANAR2R_DOF]);

@@ -36,13 +36,13 @@ void saha_planar3r_mass_matrix(const double q[SAHA_PLANAR3R_DOF], const double p
     const double t14 = p_m3*t7 + t10 + 2.0*t13 + t8;
     const double t15 = p_m2 + p_m3;
     const double t16 = p_a2*p_m3 + t11 + t6;
-    const double t17 = t1*t12;
-    const double t18 = t0*t16 - t17;
+    const double t17 = -t1*t12;
+    const double t18 = t0*t16 + t17;
     const double t19 = p_a1*t18;
     const double t20 = t14 + t15*t4 + 2.0*t19 + t5;
     const double t21 = t14 + t19;
     const double t22 = t10 + t13;
-    const double t23 = t0*t11 - t17;
+    const double t23 = t0*t11 + t17;
     const double t24 = p_a1*t23 + t22;
     M[0] = t20;
     M[1] = t21;
@@ -100,8 +100,8 @@ void saha_planar3r_coriolis_matrix(const double q[SAHA_PLANAR3R_DOF], const doub
     const double t29 = 2.0*p_a2*t25 + t12 + t20;
     const double t30 = t0*t27 - t1*t28;
     const double t31 = 2.0*p_a1*t30 + t29;
-    const double t32 = t22*t9;
-    const double t33 = -t23*t8 + t29 - t32;
+    const double t32 = -t22*t9;
+    const double t33 = -t23*t8 + t29 + t32;
     const double t34 = t24*t9 - 2.0*t28;
     const double t35 = -t24*t8 + 2.0*t27;
     const double t36 = t0*t35 + t1*t34;
@@ -110,7 +110,7 @@ void saha_planar3r_coriolis_matrix(const double q[SAHA_PLANAR3R_DOF], const doub
     const double t39 = t2*t38;
     const double t40 = t3*t38;
     const double t41 = p_a2*t40;
-    const double t42 = t20 - t21*t8 - t32;
+    const double t42 = t20 - t21*t8 + t32;
     const double t43 = t0*t40 + t1*t39;
     const double t44 = p_a1*t43 + t41;
     C[0] = t31;
@@ -124,7 +124,7 @@ void saha_planar3r_coriolis_matrix(const double q[SAHA_PLANAR3R_DOF], const doub
     C[8] = 0.0;
 }
 
-/* Gravity torques g(q), n. Cost: 34 mul, 13 add, 0 div, 6 trig, 0 sqrt. */
+/* Gravity torques g(q), n. Cost: 31 mul, 12 add, 0 div, 6 trig, 0 sqrt. */
 void saha_planar3r_gravity(const double q[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double g[SAHA_PLANAR3R_DOF])
 {
     const double q1 = q[0];
@@ -145,26 +145,19 @@ void saha_planar3r_gravity(const double q[SAHA_PLANAR3R_DOF], const double p[SAH
     const double t6 = 0.5*p_a1*p_m1;
     const double t7 = 0.5*p_a2*p_m2;
     const double t8 = 0.5*p_a3*p_m3;
-    const double t9 = 9.81*t0*t6;
-    const double t10 = 9.81*t0*t3 + 9.81*t1*t2;
-    const double t11 = 9.81*t0*t2 - 9.81*t1*t3;
-    const double t12 = p_m2*t10;
-    const double t13 = p_m2*t11;
-    const double t14 = t11*t7;
-    const double t15 = t10*t4 + t11*t5;
-    const double t16 = -t10*t5 + t11*t4;
-    const double t17 = p_m3*t15;
-    const double t18 = p_m3*t16;
-    const double t19 = t16*t8;
-    const double t20 = t17*t4 - t18*t5;
-    const double t21 = t17*t5 + t18*t4;
-    const double t22 = t12 + t20;
-    const double t23 = t13 + t21;
-    const double t24 = p_a2*t21 + t14 + t19;
-    const double t25 = t2*t23 + t22*t3;
-    const double t26 = p_a1*t25 + t24 + t9;
-    g[0] = t26;
-    g[1] = t24;
+    const double t9 = 9.81*t0*t3 + 9.81*t1*t2;
+    const double t10 = 9.81*t0*t2 - 9.81*t1*t3;
+    const double t11 = t10*t4 - t5*t9;
+    const double t12 = p_a2*p_m3 + t4*t8 + t7;
+    const double t13 = t5*t8;
+    const double t14 = p_m2 + p_m3;
+    const double t15 = p_a1*t14 + t12*t2 - t13*t3 + t6;
+    const double t16 = t12*t3 + t13*t2;
+    const double t17 = 9.81*t0*t15 - 9.81*t1*t16;
+    const double t18 = t10*t12 - t13*t9;
+    const double t19 = t11*t8;
+    g[0] = t17;
+    g[1] = t18;
     g[2] = t19;
 }
 

@@ -63,7 +63,7 @@ void saha_planar3r_coriolis_matrix(const double q[SAHA_PLANAR3R_DOF], const doub
  *   in  q[i] joint i+1 position [rad | m]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 34 mul, 13 add, 0 div, 6 trig, 0 sqrt (27 temporaries)
+ *   cost: 31 mul, 12 add, 0 div, 6 trig, 0 sqrt (20 temporaries)
  *   eomgen 0.1.0, saha_planar3r.yaml sha256 c40513c8c86f47649f185b08fe4e81280babbe2bb72e5a6080f9086e5c126848
  */
 void saha_planar3r_gravity(const double q[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double g[SAHA_PLANAR3R_DOF]);

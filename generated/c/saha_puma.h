@@ -32,7 +32,7 @@ void saha_puma_mass_matrix(const double q[SAHA_PUMA_DOF], double M[SAHA_PUMA_DOF
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 566 mul, 386 add, 0 div, 10 trig, 0 sqrt (326 temporaries)
+ *   cost: 565 mul, 386 add, 0 div, 10 trig, 0 sqrt (327 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_coriolis_matrix(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], double C[SAHA_PUMA_DOF*SAHA_PUMA_DOF]);
@@ -41,7 +41,7 @@ void saha_puma_coriolis_matrix(const double q[SAHA_PUMA_DOF], const double qd[SA
  * saha_puma_gravity: Gravity torques g(q), n.
  *   in  q[i] joint i+1 position [rad | m]
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 83 mul, 44 add, 0 div, 10 trig, 0 sqrt (45 temporaries)
+ *   cost: 28 mul, 11 add, 0 div, 8 trig, 0 sqrt (21 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_gravity(const double q[SAHA_PUMA_DOF], double g[SAHA_PUMA_DOF]);
@@ -52,7 +52,7 @@ void saha_puma_gravity(const double q[SAHA_PUMA_DOF], double g[SAHA_PUMA_DOF]);
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 248 mul, 165 add, 0 div, 10 trig, 0 sqrt (117 temporaries)
+ *   cost: 247 mul, 165 add, 0 div, 10 trig, 0 sqrt (118 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_inverse_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double qdd[SAHA_PUMA_DOF], double tau[SAHA_PUMA_DOF]);
@@ -63,7 +63,7 @@ void saha_puma_inverse_dynamics(const double q[SAHA_PUMA_DOF], const double qd[S
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 476 mul, 294 add, 6 div, 10 trig, 0 sqrt (229 temporaries)
+ *   cost: 475 mul, 294 add, 6 div, 10 trig, 0 sqrt (230 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_forward_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double tau[SAHA_PUMA_DOF], double qdd[SAHA_PUMA_DOF]);

@@ -22,7 +22,7 @@ extern "C" {
  * saha_stanford_mass_matrix: Joint-space mass matrix M(q), n x n, symmetric positive definite.
  *   in  q[i] joint i+1 position [rad | m]
  *   out M[N*i + j] = M_ij, row-major N x N [kg m^2 | kg m | kg]
- *   cost: 91 mul, 56 add, 0 div, 8 trig, 0 sqrt (65 temporaries)
+ *   cost: 91 mul, 57 add, 0 div, 8 trig, 0 sqrt (66 temporaries)
  *   eomgen 0.1.0, saha_stanford.yaml sha256 a7893ad034a039ee27c8a778cee94d59f98ac85adf0011b9a5460b3e67116cf6
  */
 void saha_stanford_mass_matrix(const double q[SAHA_STANFORD_DOF], double M[SAHA_STANFORD_DOF*SAHA_STANFORD_DOF]);
@@ -32,7 +32,7 @@ void saha_stanford_mass_matrix(const double q[SAHA_STANFORD_DOF], double M[SAHA_
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 406 mul, 277 add, 0 div, 8 trig, 0 sqrt (265 temporaries)
+ *   cost: 404 mul, 277 add, 0 div, 8 trig, 0 sqrt (267 temporaries)
  *   eomgen 0.1.0, saha_stanford.yaml sha256 a7893ad034a039ee27c8a778cee94d59f98ac85adf0011b9a5460b3e67116cf6
  */
 void saha_stanford_coriolis_matrix(const double q[SAHA_STANFORD_DOF], const double qd[SAHA_STANFORD_DOF], double C[SAHA_STANFORD_DOF*SAHA_STANFORD_DOF]);
@@ -41,7 +41,7 @@ void saha_stanford_coriolis_matrix(const double q[SAHA_STANFORD_DOF], const doub
  * saha_stanford_gravity: Gravity torques g(q), n.
  *   in  q[i] joint i+1 position [rad | m]
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 65 mul, 34 add, 0 div, 8 trig, 0 sqrt (38 temporaries)
+ *   cost: 19 mul, 4 add, 0 div, 6 trig, 0 sqrt (14 temporaries)
  *   eomgen 0.1.0, saha_stanford.yaml sha256 a7893ad034a039ee27c8a778cee94d59f98ac85adf0011b9a5460b3e67116cf6
  */
 void saha_stanford_gravity(const double q[SAHA_STANFORD_DOF], double g[SAHA_STANFORD_DOF]);
@@ -63,7 +63,7 @@ void saha_stanford_inverse_dynamics(const double q[SAHA_STANFORD_DOF], const dou
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 378 mul, 238 add, 6 div, 8 trig, 0 sqrt (196 temporaries)
+ *   cost: 376 mul, 239 add, 6 div, 8 trig, 0 sqrt (197 temporaries)
  *   eomgen 0.1.0, saha_stanford.yaml sha256 a7893ad034a039ee27c8a778cee94d59f98ac85adf0011b9a5460b3e67116cf6
  */
 void saha_stanford_forward_dynamics(const double q[SAHA_STANFORD_DOF], const double qd[SAHA_STANFORD_DOF], const double tau[SAHA_STANFORD_DOF], double qdd[SAHA_STANFORD_DOF]);

@@ -66,7 +66,7 @@ void symbolic_planar3r_mass_matrix(const double q[SYMBOLIC_PLANAR3R_DOF], const 
     M[8] = t12;
 }
 
-/* Christoffel Coriolis matrix C(q, qd), n x n; Mdot - 2C is skew. Cost: 69 mul, 41 add, 0 div, 4 trig, 0 sqrt. */
+/* Christoffel Coriolis matrix C(q, qd), n x n; Mdot - 2C is skew. Cost: 68 mul, 44 add, 0 div, 4 trig, 0 sqrt. */
 void symbolic_planar3r_coriolis_matrix(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double C[SYMBOLIC_PLANAR3R_DOF*SYMBOLIC_PLANAR3R_DOF])
 {
     const double q2 = q[1];
@@ -102,47 +102,51 @@ void symbolic_planar3r_coriolis_matrix(const double q[SYMBOLIC_PLANAR3R_DOF], co
     const double t16 = p_l2*t8 + t11;
     const double t17 = t10*t2 + t16*t3;
     const double t18 = -t10*t3 + t16*t2;
-    const double t19 = 0.5*p_m3*t17 - 0.5*t15*t7;
-    const double t20 = p_m3*t18;
-    const double t21 = 0.5*t15*t6 + 0.5*t20;
-    const double t22 = t17*t6 + t18*t7;
-    const double t23 = t2*t6 - t3*t7;
-    const double t24 = t2*t7 + t3*t6;
-    const double t25 = p_l2*p_m3 + t23 + t4;
-    const double t26 = t24 + t5;
-    const double t27 = p_m2 + p_m3;
-    const double t28 = t19*t2 - t21*t3;
-    const double t29 = t19*t3 + t2*t21;
-    const double t30 = t12 + t28;
-    const double t31 = t13 + t29;
-    const double t32 = 2.0*p_l2*t28 + t14 + t22;
-    const double t33 = t0*t30 - t1*t31;
-    const double t34 = 2.0*p_l1*t33 + t32;
-    const double t35 = -t10*t25 - t11*t26 + t32;
-    const double t36 = t11*t27 - 2.0*t31;
-    const double t37 = -t10*t27 + 2.0*t30;
-    const double t38 = t0*t37 + t1*t36;
-    const double t39 = p_l1*t38 + t35;
-    const double t40 = t20 - 2.0*t21;
-    const double t41 = -p_m3*t17 + 2.0*t19;
-    const double t42 = t2*t40 - t3*t41;
-    const double t43 = t2*t41 + t3*t40;
-    const double t44 = p_l2*t43;
-    const double t45 = -t10*t23 - t11*t24 + t22;
-    const double t46 = t0*t43 + t1*t42;
-    const double t47 = p_l1*t46 + t44;
-    C[0] = t34;
-    C[1] = t39;
-    C[2] = t47;
-    C[3] = t32;
-    C[4] = t35;
-    C[5] = t44;
-    C[6] = t22;
-    C[7] = t45;
-    C[8] = 0.0;
+    const double t19 = p_m3*t17;
+    const double t20 = -0.5*t15*t7 + 0.5*t19;
+    const double t21 = p_m3*t18;
+    const double t22 = 0.5*t15*t6 + 0.5*t21;
+    const double t23 = t18*t7;
+    const double t24 = t17*t6;
+    const double t25 = t23 + t24;
+    const double t26 = t2*t6 - t3*t7;
+    const double t27 = t2*t7 + t3*t6;
+    const double t28 = p_l2*p_m3 + t26 + t4;
+    const double t29 = t27 + t5;
+    const double t30 = p_m2 + p_m3;
+    const double t31 = t2*t20 - t22*t3;
+    const double t32 = t2*t22 + t20*t3;
+    const double t33 = t12 + t31;
+    const double t34 = t13 + t32;
+    const double t35 = 2.0*p_l2*t31 + t14 + t25;
+    const double t36 = t0*t33 - t1*t34;
+    const double t37 = 2.0*p_l1*t36 + t35;
+    const double t38 = -t10*t28 - t11*t29 + t35;
+    const double t39 = t11*t30 - 2.0*t34;
+    const double t40 = -t10*t30 + 2.0*t33;
+    const double t41 = t0*t40 + t1*t39;
+    const double t42 = p_l1*t41 + t38;
+    const double t43 = -t23 - t24 + t25;
+    const double t44 = t21 - 2.0*t22;
+    const double t45 = -t19 + 2.0*t20;
+    const double t46 = t2*t44 - t3*t45;
+    const double t47 = t2*t45 + t3*t44;
+    const double t48 = p_l2*t47 + t43;
+    const double t49 = -t10*t26 - t11*t27 + t25;
+    const double t50 = t0*t47 + t1*t46;
+    const double t51 = p_l1*t50 + t48;
+    C[0] = t37;
+    C[1] = t42;
+    C[2] = t51;
+    C[3] = t35;
+    C[4] = t38;
+    C[5] = t48;
+    C[6] = t25;
+    C[7] = t49;
+    C[8] = t43;
 }
 
-/* Gravity torques g(q), n. Cost: 38 mul, 19 add, 0 div, 6 trig, 0 sqrt. */
+/* Gravity torques g(q), n. Cost: 36 mul, 21 add, 0 div, 6 trig, 0 sqrt. */
 void symbolic_planar3r_gravity(const double q[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double g[SYMBOLIC_PLANAR3R_DOF])
 {
     const double q1 = q[0];
@@ -172,27 +176,21 @@ void symbolic_planar3r_gravity(const double q[SYMBOLIC_PLANAR3R_DOF], const doub
     const double t9 = p_cy2*p_m2;
     const double t10 = p_m3*(p_cx3 + p_l3);
     const double t11 = p_cy3*p_m3;
-    const double t12 = 9.81*t0*t6 - 9.81*t1*t7;
-    const double t13 = 9.81*t0*t3 + 9.81*t1*t2;
-    const double t14 = 9.81*t0*t2 - 9.81*t1*t3;
-    const double t15 = p_m2*t13;
-    const double t16 = p_m2*t14;
-    const double t17 = -t13*t9 + t14*t8;
-    const double t18 = t13*t4 + t14*t5;
-    const double t19 = -t13*t5 + t14*t4;
-    const double t20 = p_m3*t18;
-    const double t21 = p_m3*t19;
-    const double t22 = t10*t19 - t11*t18;
-    const double t23 = t20*t4 - t21*t5;
-    const double t24 = t20*t5 + t21*t4;
-    const double t25 = t15 + t23;
-    const double t26 = t16 + t24;
-    const double t27 = p_l2*t24 + t17 + t22;
-    const double t28 = t2*t26 + t25*t3;
-    const double t29 = p_l1*t28 + t12 + t27;
-    g[0] = t29;
-    g[1] = t27;
-    g[2] = t22;
+    const double t12 = 9.81*t0*t3 + 9.81*t1*t2;
+    const double t13 = 9.81*t0*t2 - 9.81*t1*t3;
+    const double t14 = t12*t4 + t13*t5;
+    const double t15 = -t12*t5 + t13*t4;
+    const double t16 = p_l2*p_m3 + t10*t4 - t11*t5 + t8;
+    const double t17 = t10*t5 + t11*t4 + t9;
+    const double t18 = p_m2 + p_m3;
+    const double t19 = p_l1*t18 + t16*t2 - t17*t3 + t6;
+    const double t20 = t16*t3 + t17*t2 + t7;
+    const double t21 = 9.81*t0*t19 - 9.81*t1*t20;
+    const double t22 = -t12*t17 + t13*t16;
+    const double t23 = t10*t15 - t11*t14;
+    g[0] = t21;
+    g[1] = t22;
+    g[2] = t23;
 }
 
 /* Joint torques tau = M qdd + C qd + g, n. Cost: 66 mul, 44 add, 0 div, 6 trig, 0 sqrt. */

@@ -107,7 +107,7 @@ void symbolic_planar3r_mass_matrix(const double q[SYMBOLIC_PLANAR3R_DOF], const 
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 69 mul, 41 add, 0 div, 4 trig, 0 sqrt (48 temporaries)
+ *   cost: 68 mul, 44 add, 0 div, 4 trig, 0 sqrt (52 temporaries)
  *   eomgen 0.1.0, symbolic_planar3r.yaml sha256 c7c8e0820a2be79ad01c65a21169ff83982b17de582ac5e2f9a89f38a3acce20
  */
 void symbolic_planar3r_coriolis_matrix(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double C[SYMBOLIC_PLANAR3R_DOF*SYMBOLIC_PLANAR3R_DOF]);
@@ -117,7 +117,7 @@ void symbolic_planar3r_coriolis_matrix(const double q[SYMBOLIC_PLANAR3R_DOF], co
  *   in  q[i] joint i+1 position [rad | m]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 38 mul, 19 add, 0 div, 6 trig, 0 sqrt (30 temporaries)
+ *   cost: 36 mul, 21 add, 0 div, 6 trig, 0 sqrt (24 temporaries)
  *   eomgen 0.1.0, symbolic_planar3r.yaml sha256 c7c8e0820a2be79ad01c65a21169ff83982b17de582ac5e2f9a89f38a3acce20
  */
 void symbolic_planar3r_gravity(const double q[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double g[SYMBOLIC_PLANAR3R_DOF]);

@@ -96,7 +96,7 @@ def gravity(q, p):
     q: (..., 2) joint positions [rad | m]
     p: (..., 9) robot parameters, in the order of PARAMETERS
     returns g: (..., 2)
-    cost: 8 mul, 1 add, 0 div, 2 trig, 0 sqrt
+    cost: 6 mul, 1 add, 0 div, 2 trig, 0 sqrt
     """
     q = _arg(q, 2, "q")
     p = _arg(p, 9, "p")
@@ -115,12 +115,11 @@ def gravity(q, p):
     t0 = np.sin(q1)
     t1 = -np.cos(q1)
     t2 = l1*m1
-    t3 = -981/100*t1*t2
-    t4 = (981/100)*m2*t1
+    t3 = m2*q2 + t2
+    t4 = -981/100*t1*t3
     t5 = (981/100)*m2*t0
-    t6 = -q2*t4 + t3
     _out = np.zeros(_shape + (2,))
-    _out[..., 0] = t6
+    _out[..., 0] = t4
     _out[..., 1] = t5
     return _out
 

@@ -43,13 +43,13 @@ def mass_matrix(q, p):
     t0 = np.cos(q2)
     t1 = np.sin(q2)
     t2 = m2*(d_pq - y_qc2)**2
-    t3 = d_pq**2
-    t4 = q3**2
+    t3 = q3**2
+    t4 = d_pq**2
     t5 = -m3*(-t3 - t4) + t2
-    t6 = m3*t3 + t2
+    t6 = m3*t4 + t2
     t7 = d_pq*m3
     t8 = q3*t7
-    t9 = m3*t4
+    t9 = m3*t3
     t10 = t1*t5
     t11 = t0*t6
     t12 = t0*t8
@@ -73,7 +73,7 @@ def coriolis_matrix(q, qd, p):
     qd: (..., 3) joint velocities [rad/s | m/s]
     p: (..., 5) robot parameters, in the order of PARAMETERS
     returns C: (..., 3, 3)
-    cost: 57 mul, 27 add, 0 div, 2 trig, 0 sqrt
+    cost: 56 mul, 27 add, 0 div, 2 trig, 0 sqrt
     """
     q = _arg(q, 3, "q")
     qd = _arg(qd, 3, "qd")
@@ -108,44 +108,45 @@ def coriolis_matrix(q, qd, p):
     t15 = m3*t13 + t2
     t16 = d_pq*m3
     t17 = q3*t16
-    t18 = 2*d_pq*t11
-    t19 = 2*q3*t12
+    t18 = 2*q3*t12
+    t19 = 2*d_pq*t11
     t20 = t18 + t19
     t21 = q3*t10
     t22 = d_pq*t10
     t23 = -t22 - t6
-    t24 = q3*t11
-    t25 = d_pq*t12 + t24 + t5
-    t26 = d_pq*t12 - t24
-    t27 = t26 + t5
-    t28 = t22 + t6
-    t29 = t0*t21 + t1*t20
-    t30 = t0*t18 + t1*t21
-    t31 = t0*t30 + t1*t29
-    t32 = t14*t4 + t23 - t28
-    t33 = -t15*t3 + t25 + t27
-    t34 = -t17*t3 + t19
-    t35 = t23 + t28
-    t36 = t25 - t27
-    t37 = t0*t33 + t1*t32
-    t38 = t0*t36 + t1*t35
-    t39 = m3*qd2
-    t40 = -m3*t3
-    t41 = -q3*t40
-    t42 = d_pq*t39
-    t43 = q3*t39
-    t44 = -2*t10 + t16*t4
-    t45 = t0*t42 + t1*t41
-    t46 = 2*t1*t11
+    t24 = d_pq*t12
+    t25 = q3*t11
+    t26 = t24 + t25 + t5
+    t27 = t24 - t25
+    t28 = t27 + t5
+    t29 = t22 + t6
+    t30 = t0*t21 + t1*t20
+    t31 = t0*t19 + t1*t21
+    t32 = t0*t31 + t1*t30
+    t33 = t14*t4 + t23 - t29
+    t34 = -t15*t3 + t26 + t28
+    t35 = -t17*t3 + t18
+    t36 = t23 + t29
+    t37 = t26 - t28
+    t38 = t0*t34 + t1*t33
+    t39 = t0*t37 + t1*t36
+    t40 = m3*qd2
+    t41 = -m3*t3
+    t42 = -q3*t41
+    t43 = d_pq*t40
+    t44 = q3*t40
+    t45 = -2*t10 + t16*t4
+    t46 = t0*t43 + t1*t42
+    t47 = 2*t1*t11
     _out = np.zeros(_shape + (3, 3,))
-    _out[..., 0, 0] = t31
-    _out[..., 0, 1] = t37
-    _out[..., 0, 2] = t45
-    _out[..., 1, 0] = t38
-    _out[..., 1, 1] = t34
-    _out[..., 1, 2] = t43
-    _out[..., 2, 0] = t46
-    _out[..., 2, 1] = t44
+    _out[..., 0, 0] = t32
+    _out[..., 0, 1] = t38
+    _out[..., 0, 2] = t46
+    _out[..., 1, 0] = t39
+    _out[..., 1, 1] = t35
+    _out[..., 1, 2] = t44
+    _out[..., 2, 0] = t47
+    _out[..., 2, 1] = t45
     return _out
 
 
@@ -155,7 +156,7 @@ def gravity(q, p):
     q: (..., 3) joint positions [rad | m]
     p: (..., 5) robot parameters, in the order of PARAMETERS
     returns g: (..., 3)
-    cost: 14 mul, 4 add, 0 div, 2 trig, 0 sqrt
+    cost: 5 mul, 0 add, 0 div, 2 trig, 0 sqrt
     """
     q = _arg(q, 3, "q")
     p = _arg(p, 5, "p")
@@ -170,19 +171,12 @@ def gravity(q, p):
     y_qc2 = p[..., 4]
     t0 = np.cos(q2)
     t1 = np.sin(q2)
-    t2 = m2*(d_pq - y_qc2)
-    t3 = -981/100*t0*t2
-    t4 = (981/100)*t1*t2
-    t5 = (981/100)*m3*t1
-    t6 = -981/100*m3*t0
-    t7 = d_pq*t6 + t3
-    t8 = d_pq*t5 + t4
-    t9 = q3*t5
-    t10 = t0*t8 + t1*t7
+    t2 = -m3*q3
+    t3 = -981/100*t1*t2
+    t4 = -981/100*m3*t0
     _out = np.zeros(_shape + (3,))
-    _out[..., 0] = t10
-    _out[..., 1] = t9
-    _out[..., 2] = t6
+    _out[..., 1] = t3
+    _out[..., 2] = t4
     return _out
 
 

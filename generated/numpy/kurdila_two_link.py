@@ -105,7 +105,7 @@ def gravity(q, p):
     q: (..., 2) joint positions [rad | m]
     p: (..., 4) robot parameters, in the order of PARAMETERS
     returns g: (..., 2)
-    cost: 18 mul, 5 add, 0 div, 4 trig, 0 sqrt
+    cost: 14 mul, 4 add, 0 div, 4 trig, 0 sqrt
     """
     q = _arg(q, 2, "q")
     p = _arg(p, 4, "p")
@@ -122,17 +122,14 @@ def gravity(q, p):
     t3 = np.sin(q2)
     t4 = L1*m1
     t5 = L2*m2
-    t6 = (981/100)*t0*t4
-    t7 = (981/100)*t0*t3 + (981/100)*t1*t2
-    t8 = (981/100)*t0*t2 - 981/100*t1*t3
-    t9 = m2*t7
-    t10 = m2*t8
-    t11 = t5*t8
-    t12 = t10*t2 + t3*t9
-    t13 = L1*t12 + t11 + t6
+    t6 = (981/100)*t0*t2 - 981/100*t1*t3
+    t7 = L1*m2 + t2*t5 + t4
+    t8 = t3*t5
+    t9 = (981/100)*t0*t7 - 981/100*t1*t8
+    t10 = t5*t6
     _out = np.zeros(_shape + (2,))
-    _out[..., 0] = t13
-    _out[..., 1] = t11
+    _out[..., 0] = t9
+    _out[..., 1] = t10
     return _out
 
 

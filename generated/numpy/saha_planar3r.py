@@ -58,13 +58,13 @@ def mass_matrix(q, p):
     t14 = m3*t7 + t10 + 2*t13 + t8
     t15 = m2 + m3
     t16 = a2*m3 + t11 + t6
-    t17 = t1*t12
-    t18 = t0*t16 - t17
+    t17 = -t1*t12
+    t18 = t0*t16 + t17
     t19 = a1*t18
     t20 = t14 + t15*t4 + 2*t19 + t5
     t21 = t14 + t19
     t22 = t10 + t13
-    t23 = t0*t11 - t17
+    t23 = t0*t11 + t17
     t24 = a1*t23 + t22
     _out = np.zeros(_shape + (3, 3,))
     _out[..., 0, 0] = t20
@@ -136,8 +136,8 @@ def coriolis_matrix(q, qd, p):
     t29 = 2*a2*t25 + t12 + t20
     t30 = t0*t27 - t1*t28
     t31 = 2*a1*t30 + t29
-    t32 = t22*t9
-    t33 = -t23*t8 + t29 - t32
+    t32 = -t22*t9
+    t33 = -t23*t8 + t29 + t32
     t34 = t24*t9 - 2*t28
     t35 = -t24*t8 + 2*t27
     t36 = t0*t35 + t1*t34
@@ -146,7 +146,7 @@ def coriolis_matrix(q, qd, p):
     t39 = t2*t38
     t40 = t3*t38
     t41 = a2*t40
-    t42 = t20 - t21*t8 - t32
+    t42 = t20 - t21*t8 + t32
     t43 = t0*t40 + t1*t39
     t44 = a1*t43 + t41
     _out = np.zeros(_shape + (3, 3,))
@@ -167,7 +167,7 @@ def gravity(q, p):
     q: (..., 3) joint positions [rad | m]
     p: (..., 6) robot parameters, in the order of PARAMETERS
     returns g: (..., 3)
-    cost: 34 mul, 13 add, 0 div, 6 trig, 0 sqrt
+    cost: 31 mul, 12 add, 0 div, 6 trig, 0 sqrt
     """
     q = _arg(q, 3, "q")
     p = _arg(p, 6, "p")
@@ -190,27 +190,20 @@ def gravity(q, p):
     t6 = (1/2)*a1*m1
     t7 = (1/2)*a2*m2
     t8 = (1/2)*a3*m3
-    t9 = (981/100)*t0*t6
-    t10 = (981/100)*t0*t3 + (981/100)*t1*t2
-    t11 = (981/100)*t0*t2 - 981/100*t1*t3
-    t12 = m2*t10
-    t13 = m2*t11
-    t14 = t11*t7
-    t15 = t10*t4 + t11*t5
-    t16 = -t10*t5 + t11*t4
-    t17 = m3*t15
-    t18 = m3*t16
-    t19 = t16*t8
-    t20 = t17*t4 - t18*t5
-    t21 = t17*t5 + t18*t4
-    t22 = t12 + t20
-    t23 = t13 + t21
-    t24 = a2*t21 + t14 + t19
-    t25 = t2*t23 + t22*t3
-    t26 = a1*t25 + t24 + t9
+    t9 = (981/100)*t0*t3 + (981/100)*t1*t2
+    t10 = (981/100)*t0*t2 - 981/100*t1*t3
+    t11 = t10*t4 - t5*t9
+    t12 = a2*m3 + t4*t8 + t7
+    t13 = t5*t8
+    t14 = m2 + m3
+    t15 = a1*t14 + t12*t2 - t13*t3 + t6
+    t16 = t12*t3 + t13*t2
+    t17 = (981/100)*t0*t15 - 981/100*t1*t16
+    t18 = t10*t12 - t13*t9
+    t19 = t11*t8
     _out = np.zeros(_shape + (3,))
-    _out[..., 0] = t26
-    _out[..., 1] = t24
+    _out[..., 0] = t17
+    _out[..., 1] = t18
     _out[..., 2] = t19
     return _out
 

@@ -115,7 +115,7 @@ def coriolis_matrix(q, qd, p):
     qd: (..., 3) joint velocities [rad/s | m/s]
     p: (..., 33) robot parameters, in the order of PARAMETERS
     returns C: (..., 3, 3)
-    cost: 69 mul, 41 add, 0 div, 4 trig, 0 sqrt
+    cost: 68 mul, 44 add, 0 div, 4 trig, 0 sqrt
     """
     q = _arg(q, 3, "q")
     qd = _arg(qd, 3, "qd")
@@ -179,44 +179,49 @@ def coriolis_matrix(q, qd, p):
     t16 = l2*t8 + t11
     t17 = t10*t2 + t16*t3
     t18 = -t10*t3 + t16*t2
-    t19 = (1/2)*m3*t17 - 1/2*t15*t7
-    t20 = m3*t18
-    t21 = (1/2)*t15*t6 + (1/2)*t20
-    t22 = t17*t6 + t18*t7
-    t23 = t2*t6 - t3*t7
-    t24 = t2*t7 + t3*t6
-    t25 = l2*m3 + t23 + t4
-    t26 = t24 + t5
-    t27 = m2 + m3
-    t28 = t19*t2 - t21*t3
-    t29 = t19*t3 + t2*t21
-    t30 = t12 + t28
-    t31 = t13 + t29
-    t32 = 2*l2*t28 + t14 + t22
-    t33 = t0*t30 - t1*t31
-    t34 = 2*l1*t33 + t32
-    t35 = -t10*t25 - t11*t26 + t32
-    t36 = t11*t27 - 2*t31
-    t37 = -t10*t27 + 2*t30
-    t38 = t0*t37 + t1*t36
-    t39 = l1*t38 + t35
-    t40 = t20 - 2*t21
-    t41 = -m3*t17 + 2*t19
-    t42 = t2*t40 - t3*t41
-    t43 = t2*t41 + t3*t40
-    t44 = l2*t43
-    t45 = -t10*t23 - t11*t24 + t22
-    t46 = t0*t43 + t1*t42
-    t47 = l1*t46 + t44
+    t19 = m3*t17
+    t20 = -1/2*t15*t7 + (1/2)*t19
+    t21 = m3*t18
+    t22 = (1/2)*t15*t6 + (1/2)*t21
+    t23 = t18*t7
+    t24 = t17*t6
+    t25 = t23 + t24
+    t26 = t2*t6 - t3*t7
+    t27 = t2*t7 + t3*t6
+    t28 = l2*m3 + t26 + t4
+    t29 = t27 + t5
+    t30 = m2 + m3
+    t31 = t2*t20 - t22*t3
+    t32 = t2*t22 + t20*t3
+    t33 = t12 + t31
+    t34 = t13 + t32
+    t35 = 2*l2*t31 + t14 + t25
+    t36 = t0*t33 - t1*t34
+    t37 = 2*l1*t36 + t35
+    t38 = -t10*t28 - t11*t29 + t35
+    t39 = t11*t30 - 2*t34
+    t40 = -t10*t30 + 2*t33
+    t41 = t0*t40 + t1*t39
+    t42 = l1*t41 + t38
+    t43 = -t23 - t24 + t25
+    t44 = t21 - 2*t22
+    t45 = -t19 + 2*t20
+    t46 = t2*t44 - t3*t45
+    t47 = t2*t45 + t3*t44
+    t48 = l2*t47 + t43
+    t49 = -t10*t26 - t11*t27 + t25
+    t50 = t0*t47 + t1*t46
+    t51 = l1*t50 + t48
     _out = np.zeros(_shape + (3, 3,))
-    _out[..., 0, 0] = t34
-    _out[..., 0, 1] = t39
-    _out[..., 0, 2] = t47
-    _out[..., 1, 0] = t32
-    _out[..., 1, 1] = t35
-    _out[..., 1, 2] = t44
-    _out[..., 2, 0] = t22
-    _out[..., 2, 1] = t45
+    _out[..., 0, 0] = t37
+    _out[..., 0, 1] = t42
+    _out[..., 0, 2] = t51
+    _out[..., 1, 0] = t35
+    _out[..., 1, 1] = t38
+    _out[..., 1, 2] = t48
+    _out[..., 2, 0] = t25
+    _out[..., 2, 1] = t49
+    _out[..., 2, 2] = t43
     return _out
 
 
@@ -226,7 +231,7 @@ def gravity(q, p):
     q: (..., 3) joint positions [rad | m]
     p: (..., 33) robot parameters, in the order of PARAMETERS
     returns g: (..., 3)
-    cost: 38 mul, 19 add, 0 div, 6 trig, 0 sqrt
+    cost: 36 mul, 21 add, 0 div, 6 trig, 0 sqrt
     """
     q = _arg(q, 3, "q")
     p = _arg(p, 33, "p")
@@ -279,28 +284,22 @@ def gravity(q, p):
     t9 = cy2*m2
     t10 = m3*(cx3 + l3)
     t11 = cy3*m3
-    t12 = (981/100)*t0*t6 - 981/100*t1*t7
-    t13 = (981/100)*t0*t3 + (981/100)*t1*t2
-    t14 = (981/100)*t0*t2 - 981/100*t1*t3
-    t15 = m2*t13
-    t16 = m2*t14
-    t17 = -t13*t9 + t14*t8
-    t18 = t13*t4 + t14*t5
-    t19 = -t13*t5 + t14*t4
-    t20 = m3*t18
-    t21 = m3*t19
-    t22 = t10*t19 - t11*t18
-    t23 = t20*t4 - t21*t5
-    t24 = t20*t5 + t21*t4
-    t25 = t15 + t23
-    t26 = t16 + t24
-    t27 = l2*t24 + t17 + t22
-    t28 = t2*t26 + t25*t3
-    t29 = l1*t28 + t12 + t27
+    t12 = (981/100)*t0*t3 + (981/100)*t1*t2
+    t13 = (981/100)*t0*t2 - 981/100*t1*t3
+    t14 = t12*t4 + t13*t5
+    t15 = -t12*t5 + t13*t4
+    t16 = l2*m3 + t10*t4 - t11*t5 + t8
+    t17 = t10*t5 + t11*t4 + t9
+    t18 = m2 + m3
+    t19 = l1*t18 + t16*t2 - t17*t3 + t6
+    t20 = t16*t3 + t17*t2 + t7
+    t21 = (981/100)*t0*t19 - 981/100*t1*t20
+    t22 = -t12*t17 + t13*t16
+    t23 = t10*t15 - t11*t14
     _out = np.zeros(_shape + (3,))
-    _out[..., 0] = t29
-    _out[..., 1] = t27
-    _out[..., 2] = t22
+    _out[..., 0] = t21
+    _out[..., 1] = t22
+    _out[..., 2] = t23
     return _out
 
 
