@@ -34,7 +34,7 @@ def bench(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     cache = Config().cache
     cfg = Config(robots=[str(ROBOT)], out=out, calls=2000, inner=2, outer=3, batch=200, py_calls=50,
-                 casadi_batch=20, scaling=(2, 3), symbolic=(), memory=True, cpp=_cached_cpp(cache), cache=cache,
+                 casadi_batch=20, scaling=(2, 3), symbolic=(), levers=(), memory=True, cpp=_cached_cpp(cache), cache=cache,
                  quiet=True)
     results = run(cfg)
     return out, results

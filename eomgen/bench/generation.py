@@ -2,7 +2,8 @@
 
 Stages: ``parse`` = read the robot file into a model; ``derive`` = the incremental-CSE programs of every
 quantity (Newton–Euler path); ``simplify`` = lowering (dead code, constant folding, final CSE, renaming);
-``emit`` = rendering each available target's files. Times come from a plain run; peak memory from a
+``emit`` = rendering the C files (NumPy without the C target); the other
+targets' emit times are recorded separately (``emit_other_targets_s``), outside the total. Times come from a plain run; peak memory from a
 second run under ``tracemalloc`` (which slows Python down, so it never pollutes the times).
 """
 
@@ -23,8 +24,12 @@ STAGES = ("parse", "derive", "simplify", "emit")
 
 
 def emit_targets():
-    """Targets whose files are rendered in the ``emit`` stage (those registered in this install)."""
-    return [t for t in ("numpy", "c", "casadi") if t in TARGETS]
+    """The target of the ``emit`` stage: C when installed (what SymPyBotics' figures generate), else NumPy."""
+    return ["c"] if "c" in TARGETS else ["numpy"]
+
+
+def other_targets(main):
+    return [t for t in ("numpy", "c", "casadi") if t in TARGETS and t not in main]
 
 
 def _run_stages(load, names, targets, numeric):
@@ -63,6 +68,11 @@ def generation_profile(load, names=None, numeric=True, memory=True, targets=None
     targets = emit_targets() if targets is None else targets
     times, model, routines = _run_stages(load, names, targets, numeric)
     stages = {s: {"time_s": t} for s, t in times}
+    other = {}
+    for target in other_targets(targets):
+        t = time.perf_counter()
+        TARGETS[target].files(model, routines, Options(numeric=numeric))
+        other[target] = time.perf_counter() - t
     if memory:
         for s in STAGES:
             stages[s]["peak_mib"] = None
@@ -77,6 +87,7 @@ def generation_profile(load, names=None, numeric=True, memory=True, targets=None
         "dof": model.dof,
         "parameters": len(model.parameters),
         "targets": targets,
+        "emit_other_targets_s": other,
         "functions": names,
         "stages": stages,
         "total_s": sum(t for _, t in times),

@@ -212,6 +212,17 @@ def markdown(results: dict) -> str:
         for g in summ["goals"]:
             met = "–" if g["met"] is None else ("yes" if g["met"] else "NO")
             out.append(f"| {g['what']} | {_fmt(g['value'])} {g['unit']} | {_fmt(g['goal'])} | {met} |")
+    for lev in results.get("levers", []):
+        if lev.get("status") != "ok":
+            out += ["", f"Levers: {lev.get('status')}"]
+            continue
+        out += ["", f"## Levers, {lev['name']} (one at a time; sympy cache cleared before each)", "",
+                "| parameters | configuration | derive s | lower s | mul | add | per function (mul/add) |",
+                "|---|---|---|---|---|---|---|"]
+        for label, configs in lev["configs"].items():
+            for name, m in configs.items():
+                per = ", ".join(f"{f} {v['mul']}/{v['add']}" for f, v in m["ops"].items())
+                out.append(f"| {label} | {name} | {_fmt(m['derive_s'])} | {_fmt(m['lower_s'])} | {m['mul']} | {m['add']} | {per} |")
     sc = results.get("scaling", {})
     if sc.get("status") == "ok":
         out += ["", "## Scaling: random chains", "",

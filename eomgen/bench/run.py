@@ -30,6 +30,7 @@ from .native import Unavailable
 ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_ROBOTS = ("robots/ur5.urdf", "robots/panda_arm.urdf", "robots/saha_puma.yaml")
 SYMBOLIC_ROBOTS = ("robots/saha_puma.yaml", "robots/panda_arm.urdf")
+LEVER_ROBOTS = ("robots/saha_puma.yaml",)
 TIMED = ("inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics")
 
 
@@ -37,14 +38,15 @@ TIMED = ("inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forwa
 class Config:
     robots: list = field(default_factory=lambda: list(DEFAULT_ROBOTS))
     out: Path = Path("bench-results")
-    calls: int = 200_000
-    inner: int = 5
+    calls: int = 50_000
+    inner: int = 3
     outer: int = 7
     batch: int = 10_000
     py_calls: int = 2_000
     casadi_batch: int = 2_000
     scaling: tuple = tuple(range(2, 13))
     symbolic: tuple = SYMBOLIC_ROBOTS
+    levers: tuple = LEVER_ROBOTS
     memory: bool = True
     cpp: bool = True
     cache: Path = Path.home() / ".cache" / "eomgen-bench"
@@ -195,6 +197,20 @@ def _symbolic_section(path, cfg, log):
     return prof
 
 
+def _levers_section(path, log):
+    from .levers import levers
+
+    path = _resolve(path)
+    if not path.exists():
+        raise Unavailable(f"{path.name} not found")
+    base = load_robot(path)
+    out = {"name": base.name, "configs": {}}
+    for label, model in (("numeric", base.numeric()), ("symbolic inertials", generation.symbolic_inertials(base))):
+        log(f"{base.name}: levers ({label})")
+        out["configs"][label] = levers(model)
+    return out
+
+
 # ------------------------------------------------------------------ driver
 def run(cfg: Config) -> dict:
     t0 = time.perf_counter()
@@ -204,6 +220,7 @@ def run(cfg: Config) -> dict:
     for path in cfg.robots:
         results["robots"].append(run_robot(path, cfg, log))
     results["symbolic"] = [_status(_symbolic_section, p, cfg, log) for p in cfg.symbolic]
+    results["levers"] = [_status(_levers_section, p, log) for p in cfg.levers]
     if cfg.scaling:
         results["scaling"] = _status(lambda: {"rows": generation.scaling(cfg.scaling, memory=cfg.memory, progress=log)})
     results["summary"] = report.summary(results)
@@ -229,8 +246,8 @@ def _json_default(o):
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("robots", nargs="*", help=f"robot files (default: {' '.join(DEFAULT_ROBOTS)})")
     p.add_argument("--out", default="bench-results", help="output directory for bench.json, bench.md, scaling.png")
-    p.add_argument("--calls", type=int, default=200_000, help="calls per timed C/C++ repeat (default 200000)")
-    p.add_argument("--inner", type=int, default=5, help="repeats inside one harness run (median kept; default 5)")
+    p.add_argument("--calls", type=int, default=50_000, help="calls per timed C/C++ repeat (default 50000)")
+    p.add_argument("--inner", type=int, default=3, help="repeats inside one harness run (median kept; default 3)")
     p.add_argument("--repeats", type=int, default=7, help="interleaved outer repeats (min-max reported; default 7)")
     p.add_argument("--batch", type=int, default=10_000, help="states in the NumPy batch (default 10000)")
     p.add_argument("--py-calls", type=int, default=2_000, help="calls per repeat of Python-timed peers")
@@ -238,6 +255,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scaling", default="2-12", help="DOF range of the random-chain scaling run, e.g. 2-12, or 'none'")
     p.add_argument("--symbolic", nargs="*", default=None,
                    help=f"robots generated with all inertial parameters symbolic (default: {' '.join(SYMBOLIC_ROBOTS)})")
+    p.add_argument("--levers", nargs="*", default=None,
+                   help=f"robots for the one-lever-at-a-time measurements (default: {' '.join(LEVER_ROBOTS)})")
     p.add_argument("--no-memory", action="store_true", help="skip the tracemalloc peak-memory runs")
     p.add_argument("--no-cpp", action="store_true", help="do not build the Pinocchio C++ harness (Python timing)")
     p.add_argument("--cache", default=str(Path.home() / ".cache" / "eomgen-bench"), help="build cache of the C++ harness")
@@ -259,7 +278,7 @@ def config_from_args(args) -> Config:
         robots=list(args.robots) or list(DEFAULT_ROBOTS), out=Path(args.out), calls=args.calls, inner=args.inner,
         outer=args.repeats, batch=args.batch, py_calls=args.py_calls, casadi_batch=args.casadi_batch,
         scaling=parse_range(args.scaling), symbolic=tuple(SYMBOLIC_ROBOTS if args.symbolic is None else args.symbolic),
-        memory=not args.no_memory, cpp=not args.no_cpp, cache=Path(args.cache), seed=args.seed, quiet=args.quiet,
+        levers=tuple(LEVER_ROBOTS if args.levers is None else args.levers), memory=not args.no_memory, cpp=not args.no_cpp, cache=Path(args.cache), seed=args.seed, quiet=args.quiet,
     )
 
 
