@@ -41,6 +41,7 @@ RANDOM = [
 ]
 QUANTITIES = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics", "ee_pose", "ee_jacobian")
 MATH = {"sin", "cos", "tan", "tanh", "sqrt", "fabs", "pow"}
+FRICTION_CASE = "random_srrpr_drives"
 
 
 def random_robot_yaml(seed, convention, pattern, symbolic) -> dict:
@@ -92,6 +93,15 @@ def cases(tmp_path_factory):
         path = folder / f"{data['name']}.yaml"
         path.write_text(yaml.safe_dump(data, sort_keys=False))
         paths.append(path)
+    # Drives: rotor inertia, viscous and Coulomb friction (sign(qd) must print in the real type) and a smoothed one.
+    data = random_robot_yaml(14, "standard", "rrpr", False)
+    data["name"] = FRICTION_CASE
+    for k, link in enumerate(data["links"]):
+        link["actuator"] = {"rotor_inertia": 1e-4 * (k + 1), "gear_ratio": 20 + k}
+        link["friction"] = {"viscous": 0.1 * (k + 1), "coulomb": 0.3, **({"smoothing": 0.05} if k % 2 else {})}
+    path = folder / f"{FRICTION_CASE}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    paths.append(path)
     out = {}
     for path in paths:
         model, routines = prepare(load_robot(path))
@@ -103,7 +113,7 @@ def cases(tmp_path_factory):
     return out
 
 
-CASE_NAMES = SHIPPED + [random_robot_yaml(*s)["name"] for s in RANDOM] + ["symbolic_planar3r_numeric"]
+CASE_NAMES = SHIPPED + [random_robot_yaml(*s)["name"] for s in RANDOM] + [FRICTION_CASE, "symbolic_planar3r_numeric"]
 
 
 def _files(case, real):
@@ -332,7 +342,6 @@ def _signature(model, q, real):
 @pytest.mark.parametrize("name", SHIPPED + ["symbolic_planar3r_numeric"])
 def test_header_contract(name, real, cases, sources):
     from eomgen import __version__
-    from eomgen.emit.c_target import live
 
     case = cases[name]
     model, N = case.model, case.model.name.upper()
@@ -350,7 +359,7 @@ def test_header_contract(name, real, cases, sources):
         assert sig in h, f"missing {sig}"
         comment = h[: h.index(sig)].rsplit("/*", 1)[1]
         assert f"eomgen {__version__}" in comment and model.source_hash in comment
-        assert f"cost: {live(r).op_count()}" in comment and "row-major" in h and "[rad | m]" in comment
+        assert f"cost: {r.op_count()}" in comment and "row-major" in h and "[rad | m]" in comment
     if name.endswith("_numeric"):
         assert "p[" not in h.split("#ifndef")[1] and "baked in" in h
 

@@ -8,7 +8,6 @@ is printed as a literal of the chosen real type (``9.81`` / ``9.81f``), integer 
 
 from __future__ import annotations
 
-from dataclasses import replace
 
 import numpy as np
 import sympy as sp
@@ -17,7 +16,6 @@ from sympy.printing.precedence import PRECEDENCE
 
 from ..errors import EomgenError
 from ..ir import Routine
-from ..ir.lower import eliminate_dead
 from ..robot.model import RobotModel
 from .base import Options, Target, common_context, register, render
 
@@ -97,6 +95,12 @@ class CPrinter(C99CodePrinter):
 
     _print_sin = _print_cos = _print_tan = _print_tanh = _print_Abs = _print_Function
 
+    def _print_sign(self, expr):
+        """sign(x) in the real type (a bare comparison would be an int and trip -Wconversion)."""
+        x = self._print(expr.args[0])
+        zero, one = self.literal(0.0), self.literal(1.0)
+        return f"(({x}) > {zero} ? {one} : (({x}) < {zero} ? -{one} : {zero}))"
+
     # ------------------------------------------------------------------ arithmetic
     def _power(self, base, k: int) -> str:
         """``base**k`` for an integer k >= 1 as a parenthesised product."""
@@ -157,14 +161,7 @@ def _bound(name: str, prefix: str) -> str:
     }[name]
 
 
-def live(r: Routine) -> Routine:
-    """``r`` without temporaries no output needs (an unused local is an error under -Werror)."""
-    kept = eliminate_dead(list(r.assignments), [e for o in r.outputs for e in o.exprs])
-    return r if len(kept) == len(r.assignments) else replace(r, assignments=tuple(kept))
-
-
 def routine_context(r: Routine, model: RobotModel, printer: CPrinter, prefix: str) -> dict:
-    r = live(r)
     out = r.outputs[0]
     used = set()
     for _, rhs in r.assignments:
