@@ -1,10 +1,11 @@
 """One lever at a time: op counts and generation time of each optimisation switched off and on.
 
 Levers: the Coriolis algorithm (per-body Jacobian formula vs the body-coordinate recursion), gravity
-(RNEA with zero velocities vs composite first moments), the final CSE
-pass of lowering (none / sympy.cse / SymEngine's cse), product sharing in the incremental CSE, and the
-forward-dynamics variant (LDLᵀ vs articulated-body, chosen per robot by op count). The sympy cache is
-cleared before every configuration so that no configuration profits from another's work.
+(RNEA with zero velocities vs composite first moments), the final CSE pass of lowering (none / sympy.cse /
+SymEngine's cse), product sharing in the incremental CSE, and every algorithm variant that lowering
+chooses from by op count (forward dynamics: LDLᵀ vs articulated-body; inverse dynamics: RNEA with cross
+products vs Khalil's U matrix). The sympy cache is cleared before every configuration so that no
+configuration profits from another's work.
 """
 
 from __future__ import annotations
@@ -49,6 +50,21 @@ def _measure(model, names, cse=True):
             "mul": sum(v["mul"] for v in ops.values()), "add": sum(v["add"] for v in ops.values())}
 
 
+def _measure_variant(model, name, variant):
+    from ..ir import lower
+
+    clear_cache()
+    t0 = time.perf_counter()
+    d = derive(model)
+    d.program(name, variant)
+    t1 = time.perf_counter()
+    r = lower(d, name, variant=variant)
+    t2 = time.perf_counter()
+    c = r.op_count()
+    return {"derive_s": t1 - t0, "lower_s": t2 - t1, "ops": {name: {"mul": c.mul, "add": c.add, "total": c.total}},
+            "meta": {}, "mul": c.mul, "add": c.add}
+
+
 def levers(model, names=None) -> dict:
     names = list(names or QUANTITIES)
     out = {}
@@ -74,6 +90,10 @@ def levers(model, names=None) -> dict:
     with _patched(_lower_mod, "cse", sympy_cse):
         out["final CSE: sympy.cse"] = _measure(model, names)
     out["final CSE: SymEngine cse (default)"] = _measure(model, names)
+
+    for name in names:
+        for variant in getattr(derive(model), "variants", lambda n: ())(name):
+            out[f"{name}: {variant}"] = _measure_variant(model, name, variant)
 
     with _patched(program_mod.Program, "share_products", True):
         out["incremental CSE: + shared products"] = _measure(model, names)

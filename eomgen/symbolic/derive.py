@@ -23,7 +23,7 @@ from .gravity import gravity_torques
 from .kinematics import Kinematics
 from .lagrange import lagrange_kinematics, lagrange_terms
 from .ldlt import ldlt_solve
-from .newton_euler import crba, origin_inertials, rnea
+from .newton_euler import crba, origin_inertials, rnea, rnea_khalil
 from .program import Program
 from .simplify import closed_form
 
@@ -54,6 +54,7 @@ QUANTITIES = {
 # Algorithm variants per quantity and method; the first one is the default of ``program(name)``.
 VARIANTS = {
     ("newton_euler", "forward_dynamics"): ("ldlt", "aba"),
+    ("newton_euler", "inverse_dynamics"): ("rnea", "rnea_khalil"),
     ("lagrange", "forward_dynamics"): ("ldlt",),
 }
 
@@ -130,7 +131,10 @@ class Derivation:
         if name == "gravity":
             return [[t] for t in gravity_torques(P, model, kin, inertials)]
         if name == "inverse_dynamics":
-            tau = rnea(P, model, kin, self.qd, self.qdd, True, inertials)
+            if self._variant == "rnea_khalil":
+                tau = rnea_khalil(P, model, kin, self.qd, self.qdd, True, inertials)
+            else:
+                tau = rnea(P, model, kin, self.qd, self.qdd, True, inertials)
             return [[P.let(t + arm[i] * self.qdd[i] + fric[i])] for i, t in enumerate(tau)]
         if name == "forward_dynamics" and self._variant == "aba":
             return [[x] for x in aba(P, model, kin, self.qd, self.tau, inertials, arm, [P.let(f) for f in fric])]

@@ -34,8 +34,12 @@ def origin_inertials(P: Program, model: RobotModel):
     return out
 
 
-def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None):
-    """τ(q, q̇, q̈) as a list of expressions in ``P``'s temporaries."""
+def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None, khalil=False):
+    """τ(q, q̇, q̈) as a list of expressions in ``P``'s temporaries.
+
+    ``khalil``: form ω̇ × h + ω × (ω × h) as U h with U = [ω̇]× + ω ωᵀ − |ω|² 1 (Khalil & Kleinfinger);
+    fewer multiplications when h is dense (symbolic parameters), more for some numeric robots.
+    """
     n = model.dof
     inertials = inertials or origin_inertials(P, model)
     zero = [sp.S.Zero] * 3
@@ -57,7 +61,13 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
         wdi, ai = P.vec(wdi), P.vec(ai)
         w[i], wd[i], a[i] = wi, wdi, ai
         m, h, Io = inertials[i]
-        f[i] = P.vec(la.add(la.scale(m, ai), la.cross(wdi, h), la.cross(wi, P.vec(la.cross(wi, h)))))
+        if khalil:
+            ww = [[P.let(wi[min(r, k)] * wi[max(r, k)]) for k in range(3)] for r in range(3)]
+            w2, S = ww[0][0] + ww[1][1] + ww[2][2], la.skew(wdi)
+            U = [[S[r][k] + ww[r][k] - (w2 if r == k else 0) for k in range(3)] for r in range(3)]
+            f[i] = P.vec(la.add(la.scale(m, ai), la.matvec(U, h)))
+        else:
+            f[i] = P.vec(la.add(la.scale(m, ai), la.cross(wdi, h), la.cross(wi, P.vec(la.cross(wi, h)))))
         t[i] = P.vec(la.add(la.matvec(Io, wdi), la.cross(wi, P.vec(la.matvec(Io, wi))), la.cross(h, ai)))
     tau = [None] * n
     for i in reversed(range(n)):
@@ -70,6 +80,11 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
             f[b.parent] = P.vec(la.add(f[b.parent], fp))
             t[b.parent] = P.vec(la.add(t[b.parent], la.matvec(R, t[i]), la.cross(p, fp)))
     return tau
+
+
+def rnea_khalil(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None):
+    """:func:`rnea` with Khalil's U matrix (the ``rnea_khalil`` variant of inverse dynamics)."""
+    return rnea(P, model, kin, qd, qdd, gravity, inertials, khalil=True)
 
 
 def crba(P: Program, model: RobotModel, kin: Kinematics, inertials=None):

@@ -52,7 +52,7 @@ void saha_stanford_gravity(const double q[SAHA_STANFORD_DOF], double g[SAHA_STAN
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 191 mul, 131 add, 0 div, 8 trig, 0 sqrt (104 temporaries)
+ *   cost: 185 mul, 131 add, 0 div, 8 trig, 0 sqrt (112 temporaries)
  *   eomgen 0.1.0, saha_stanford.yaml sha256 a7893ad034a039ee27c8a778cee94d59f98ac85adf0011b9a5460b3e67116cf6
  */
 void saha_stanford_inverse_dynamics(const double q[SAHA_STANFORD_DOF], const double qd[SAHA_STANFORD_DOF], const double qdd[SAHA_STANFORD_DOF], double tau[SAHA_STANFORD_DOF]);

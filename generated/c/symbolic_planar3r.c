@@ -193,7 +193,7 @@ void symbolic_planar3r_gravity(const double q[SYMBOLIC_PLANAR3R_DOF], const doub
     g[2] = t23;
 }
 
-/* Joint torques tau = M qdd + C qd + g, n. Cost: 66 mul, 44 add, 0 div, 6 trig, 0 sqrt. */
+/* Joint torques tau = M qdd + C qd + g, n. Cost: 64 mul, 44 add, 0 div, 6 trig, 0 sqrt. */
 void symbolic_planar3r_inverse_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double qdd[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double tau[SYMBOLIC_PLANAR3R_DOF])
 {
     const double q1 = q[0];
@@ -246,33 +246,31 @@ void symbolic_planar3r_inverse_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], c
     const double t23 = qdd1 + qdd2;
     const double t24 = t2*t20 + t21*t3;
     const double t25 = t2*t21 - t20*t3;
-    const double t26 = -t12*t22;
-    const double t27 = t11*t22;
-    const double t28 = p_m2*t24 - t12*t23 - t22*t27;
-    const double t29 = p_m2*t25 + t11*t23 + t22*t26;
-    const double t30 = t11*t25 - t12*t24 + t13*t23;
-    const double t31 = p_l2*t22;
-    const double t32 = -t22*t31 + t24;
-    const double t33 = p_l2*t23 + t25;
-    const double t34 = qd3 + t22;
-    const double t35 = qdd3 + t23;
-    const double t36 = t32*t4 + t33*t5;
-    const double t37 = -t32*t5 + t33*t4;
-    const double t38 = -t16*t34;
-    const double t39 = t15*t34;
-    const double t40 = p_m3*t36 - t16*t35 - t34*t39;
-    const double t41 = p_m3*t37 + t15*t35 + t34*t38;
-    const double t42 = t15*t37 - t16*t36 + t17*t35;
-    const double t43 = t4*t40 - t41*t5;
-    const double t44 = t4*t41 + t40*t5;
-    const double t45 = t28 + t43;
-    const double t46 = t29 + t44;
-    const double t47 = p_l2*t44 + t30 + t42;
-    const double t48 = t2*t46 + t3*t45;
-    const double t49 = p_l1*t48 + t18 + t47;
-    tau[0] = t49;
-    tau[1] = t47;
-    tau[2] = t42;
+    const double t26 = (t22*t22);
+    const double t27 = p_m2*t24 - t11*t26 - t12*t23;
+    const double t28 = p_m2*t25 + t11*t23 - t12*t26;
+    const double t29 = t11*t25 - t12*t24 + t13*t23;
+    const double t30 = p_l2*t22;
+    const double t31 = -t22*t30 + t24;
+    const double t32 = p_l2*t23 + t25;
+    const double t33 = qd3 + t22;
+    const double t34 = qdd3 + t23;
+    const double t35 = t31*t4 + t32*t5;
+    const double t36 = -t31*t5 + t32*t4;
+    const double t37 = (t33*t33);
+    const double t38 = p_m3*t35 - t15*t37 - t16*t34;
+    const double t39 = p_m3*t36 + t15*t34 - t16*t37;
+    const double t40 = t15*t36 - t16*t35 + t17*t34;
+    const double t41 = t38*t4 - t39*t5;
+    const double t42 = t38*t5 + t39*t4;
+    const double t43 = t27 + t41;
+    const double t44 = t28 + t42;
+    const double t45 = p_l2*t42 + t29 + t40;
+    const double t46 = t2*t44 + t3*t43;
+    const double t47 = p_l1*t46 + t18 + t45;
+    tau[0] = t47;
+    tau[1] = t45;
+    tau[2] = t40;
 }
 
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 96 mul, 63 add, 3 div, 6 trig, 0 sqrt. */

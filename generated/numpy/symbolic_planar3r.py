@@ -311,7 +311,7 @@ def inverse_dynamics(q, qd, qdd, p):
     qdd: (..., 3) joint accelerations [rad/s^2 | m/s^2]
     p: (..., 33) robot parameters, in the order of PARAMETERS
     returns tau: (..., 3)
-    cost: 66 mul, 44 add, 0 div, 6 trig, 0 sqrt
+    cost: 64 mul, 44 add, 0 div, 6 trig, 0 sqrt
     """
     q = _arg(q, 3, "q")
     qd = _arg(qd, 3, "qd")
@@ -386,34 +386,32 @@ def inverse_dynamics(q, qd, qdd, p):
     t23 = qdd1 + qdd2
     t24 = t2*t20 + t21*t3
     t25 = t2*t21 - t20*t3
-    t26 = -t12*t22
-    t27 = t11*t22
-    t28 = m2*t24 - t12*t23 - t22*t27
-    t29 = m2*t25 + t11*t23 + t22*t26
-    t30 = t11*t25 - t12*t24 + t13*t23
-    t31 = l2*t22
-    t32 = -t22*t31 + t24
-    t33 = l2*t23 + t25
-    t34 = qd3 + t22
-    t35 = qdd3 + t23
-    t36 = t32*t4 + t33*t5
-    t37 = -t32*t5 + t33*t4
-    t38 = -t16*t34
-    t39 = t15*t34
-    t40 = m3*t36 - t16*t35 - t34*t39
-    t41 = m3*t37 + t15*t35 + t34*t38
-    t42 = t15*t37 - t16*t36 + t17*t35
-    t43 = t4*t40 - t41*t5
-    t44 = t4*t41 + t40*t5
-    t45 = t28 + t43
-    t46 = t29 + t44
-    t47 = l2*t44 + t30 + t42
-    t48 = t2*t46 + t3*t45
-    t49 = l1*t48 + t18 + t47
+    t26 = t22**2
+    t27 = m2*t24 - t11*t26 - t12*t23
+    t28 = m2*t25 + t11*t23 - t12*t26
+    t29 = t11*t25 - t12*t24 + t13*t23
+    t30 = l2*t22
+    t31 = -t22*t30 + t24
+    t32 = l2*t23 + t25
+    t33 = qd3 + t22
+    t34 = qdd3 + t23
+    t35 = t31*t4 + t32*t5
+    t36 = -t31*t5 + t32*t4
+    t37 = t33**2
+    t38 = m3*t35 - t15*t37 - t16*t34
+    t39 = m3*t36 + t15*t34 - t16*t37
+    t40 = t15*t36 - t16*t35 + t17*t34
+    t41 = t38*t4 - t39*t5
+    t42 = t38*t5 + t39*t4
+    t43 = t27 + t41
+    t44 = t28 + t42
+    t45 = l2*t42 + t29 + t40
+    t46 = t2*t44 + t3*t43
+    t47 = l1*t46 + t18 + t45
     _out = np.zeros(_shape + (3,))
-    _out[..., 0] = t49
-    _out[..., 1] = t47
-    _out[..., 2] = t42
+    _out[..., 0] = t47
+    _out[..., 1] = t45
+    _out[..., 2] = t40
     return _out
 
 
