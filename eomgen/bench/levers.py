@@ -1,7 +1,8 @@
 """One lever at a time: op counts and generation time of each optimisation switched off and on.
 
 Levers: the Coriolis algorithm (per-body Jacobian formula vs the body-coordinate recursion), gravity
-(RNEA with zero velocities vs composite first moments), the final CSE pass of lowering (none / sympy.cse /
+(RNEA with zero velocities vs composite first moments), skipping the joint rotation of axisymmetric
+composite inertias, the final CSE pass of lowering (none / sympy.cse /
 SymEngine's cse), product sharing in the incremental CSE, and every algorithm variant that lowering
 chooses from by op count (forward dynamics: LDLᵀ vs articulated-body; inverse dynamics: RNEA with cross
 products vs Khalil's U matrix). The sympy cache is cleared before every configuration so that no
@@ -84,6 +85,13 @@ def levers(model, names=None) -> dict:
     with _patched(_derive_mod, "gravity_torques", rnea_gravity):
         out["gravity: RNEA(q, 0, 0)"] = _measure(model, ["gravity"])
     out["gravity: composite first moments (default)"] = _measure(model, ["gravity"])
+
+    from ..symbolic import inertia_rotation
+
+    with _patched(inertia_rotation, "axisymmetric", lambda b, A: False):
+        out["M, C: always rotate composite inertias"] = _measure(model, ["mass_matrix", "coriolis_matrix"])
+    out["M, C: skip the rotation of inertias symmetric about the joint axis (default)"] = _measure(
+        model, ["mass_matrix", "coriolis_matrix"])
 
     out["final CSE: none"] = _measure(model, names, cse=False)
     sympy_cse = functools.partial(program_mod.cse, backend="sympy")

@@ -21,6 +21,7 @@ import sympy as sp
 
 from ..robot.model import RobotModel
 from . import linalg as la
+from .inertia_rotation import rotated_symmetric
 from .kinematics import Kinematics
 from .program import Program
 
@@ -52,17 +53,18 @@ def _inertia_apply(m, h, I, w, v):
     return la.add(la.matvec(I, w), la.cross(h, v)), la.sub(la.scale(m, v), la.cross(h, w))
 
 
-def _inertia_to_parent(P, R, p, m, h, I):
-    """(h, I) of an inertia-like quantity expressed about the parent origin in parent coordinates."""
+def _inertia_to_parent(P, kin, i, m, h, I):
+    """(h, I) of an inertia-like quantity of body i expressed about the parent origin in parent coordinates."""
+    R, p = kin.rel[i]
     Rh = P.vec(la.matvec(R, h))
-    RI = P.mat(la.matmul(R, I))
+    RIRt = rotated_symmetric(P, kin, i, I)
     Sp, Sh = la.skew(p), la.skew(Rh)
     SpSh = la.matmul(Sp, Sh)
     SpSp = la.matmul(Sp, Sp) if m != 0 else None
     out = [[None] * 3 for _ in range(3)]
     for r in range(3):
         for k in range(r, 3):
-            val = la.dot(RI[r], R[k]) - SpSh[r][k] - SpSh[k][r]
+            val = RIRt[r][k] - SpSh[r][k] - SpSh[k][r]
             if SpSp is not None:
                 val -= m * SpSp[r][k]
             out[r][k] = out[k][r] = val
@@ -143,11 +145,11 @@ def coriolis_recursive(P: Program, model: RobotModel, kin: Kinematics, qd):
         if par < 0:
             continue
         R, p = kin.rel[i]
-        h_new, I_new = _inertia_to_parent(P, R, p, mc[i], hc[i], Ic[i])
+        h_new, I_new = _inertia_to_parent(P, kin, i, mc[i], hc[i], Ic[i])
         hc[par] = P.vec(la.add(hc[par], h_new))
         Ic[par] = _sym_let(P, _sym_add(Ic[par], I_new))
         mc[par] = P.let(mc[par] + mc[i])
-        dh_new, dI_new = _inertia_to_parent(P, R, p, 0, dhc[i], dIc[i])
+        dh_new, dI_new = _inertia_to_parent(P, kin, i, 0, dhc[i], dIc[i])
         dhc[par] = P.vec(la.add(dhc[par], dh_new))
         dIc[par] = _sym_let(P, _sym_add(dIc[par], dI_new))
         n_new, f_new = _force_to_parent(P, R, p, nc[i], fc[i])

@@ -10,6 +10,7 @@ import sympy as sp
 
 from ..robot.model import RobotModel
 from . import linalg as la
+from .inertia_rotation import rotated_symmetric
 from .kinematics import Kinematics
 from .program import Program
 
@@ -100,13 +101,13 @@ def crba(P: Program, model: RobotModel, kin: Kinematics, inertials=None):
             continue
         R, p = kin.rel[i]
         h = P.vec(la.matvec(R, hc[i]))
-        RI = P.mat(la.matmul(R, Ic[i]))
+        RIRt = rotated_symmetric(P, kin, i, Ic[i])
         Sp, Sh = la.skew(p), la.skew(h)
         SpSp, SpSh = la.matmul(Sp, Sp), la.matmul(Sp, Sh)
         new_I = [[None] * 3 for _ in range(3)]
         for r in range(3):
             for k in range(r, 3):
-                val = Ic[par][r][k] + la.dot(RI[r], R[k]) - mc[i] * SpSp[r][k] - SpSh[r][k] - SpSh[k][r]
+                val = Ic[par][r][k] + RIRt[r][k] - mc[i] * SpSp[r][k] - SpSh[r][k] - SpSh[k][r]
                 new_I[r][k] = new_I[k][r] = P.let(val)
         mc[par] = P.let(mc[par] + mc[i])
         hc[par] = P.vec(la.add(hc[par], h, la.scale(mc[i], p)))

@@ -22,7 +22,7 @@ extern "C" {
  * saha_kuka_kr5_mass_matrix: Joint-space mass matrix M(q), n x n, symmetric positive definite.
  *   in  q[i] joint i+1 position [rad | m]
  *   out M[N*i + j] = M_ij, row-major N x N [kg m^2 | kg m | kg]
- *   cost: 156 mul, 111 add, 0 div, 10 trig, 0 sqrt (91 temporaries)
+ *   cost: 149 mul, 106 add, 0 div, 8 trig, 0 sqrt (86 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 bf95afb91643cd15fc49736190d9e9204f79e36279662ae316248afac9a91737
  */
 void saha_kuka_kr5_mass_matrix(const double q[SAHA_KUKA_KR5_DOF], double M[SAHA_KUKA_KR5_DOF*SAHA_KUKA_KR5_DOF]);
@@ -32,7 +32,7 @@ void saha_kuka_kr5_mass_matrix(const double q[SAHA_KUKA_KR5_DOF], double M[SAHA_
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 702 mul, 535 add, 0 div, 10 trig, 0 sqrt (376 temporaries)
+ *   cost: 695 mul, 530 add, 0 div, 10 trig, 0 sqrt (373 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 bf95afb91643cd15fc49736190d9e9204f79e36279662ae316248afac9a91737
  */
 void saha_kuka_kr5_coriolis_matrix(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], double C[SAHA_KUKA_KR5_DOF*SAHA_KUKA_KR5_DOF]);
@@ -63,7 +63,7 @@ void saha_kuka_kr5_inverse_dynamics(const double q[SAHA_KUKA_KR5_DOF], const dou
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 586 mul, 412 add, 6 div, 10 trig, 0 sqrt (266 temporaries)
+ *   cost: 580 mul, 407 add, 6 div, 10 trig, 0 sqrt (262 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 bf95afb91643cd15fc49736190d9e9204f79e36279662ae316248afac9a91737
  */
 void saha_kuka_kr5_forward_dynamics(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], const double tau[SAHA_KUKA_KR5_DOF], double qdd[SAHA_KUKA_KR5_DOF]);

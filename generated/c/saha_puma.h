@@ -22,7 +22,7 @@ extern "C" {
  * saha_puma_mass_matrix: Joint-space mass matrix M(q), n x n, symmetric positive definite.
  *   in  q[i] joint i+1 position [rad | m]
  *   out M[N*i + j] = M_ij, row-major N x N [kg m^2 | kg m | kg]
- *   cost: 132 mul, 78 add, 0 div, 10 trig, 0 sqrt (83 temporaries)
+ *   cost: 126 mul, 74 add, 0 div, 8 trig, 0 sqrt (77 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_mass_matrix(const double q[SAHA_PUMA_DOF], double M[SAHA_PUMA_DOF*SAHA_PUMA_DOF]);
@@ -32,7 +32,7 @@ void saha_puma_mass_matrix(const double q[SAHA_PUMA_DOF], double M[SAHA_PUMA_DOF
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 565 mul, 386 add, 0 div, 10 trig, 0 sqrt (327 temporaries)
+ *   cost: 559 mul, 382 add, 0 div, 10 trig, 0 sqrt (323 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_coriolis_matrix(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], double C[SAHA_PUMA_DOF*SAHA_PUMA_DOF]);
@@ -63,7 +63,7 @@ void saha_puma_inverse_dynamics(const double q[SAHA_PUMA_DOF], const double qd[S
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 475 mul, 294 add, 6 div, 10 trig, 0 sqrt (230 temporaries)
+ *   cost: 468 mul, 290 add, 6 div, 10 trig, 0 sqrt (227 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_forward_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double tau[SAHA_PUMA_DOF], double qdd[SAHA_PUMA_DOF]);
