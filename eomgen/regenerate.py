@@ -1,4 +1,4 @@
-"""Rebuild the checked-in ``generated/`` tree: C (double) and NumPy code of every robot in ``robots/*.yaml``.
+"""Rebuild the checked-in ``generated/`` tree: C (double) and NumPy code of every robot in ``robots/`` (YAML and URDF).
 
 ``expected_files(robots)`` is pure ({relative path: text}); ``regenerate(out, robots)`` writes it and removes
 stale files under ``out/c`` and ``out/numpy``. Run ``eomgen regenerate generated`` (or ``python -m
@@ -16,8 +16,12 @@ from pathlib import Path
 TARGETS = (("c", "c"), ("numpy", "numpy"))
 
 
+ROBOT_SUFFIXES = (".yaml", ".urdf")
+
+
 def robot_files(robots) -> list[Path]:
-    return sorted(Path(robots).glob("*.yaml"))
+    """Every robot description in ``robots`` (DH YAML and URDF), sorted by name."""
+    return sorted(p for p in Path(robots).iterdir() if p.suffix in ROBOT_SUFFIXES)
 
 
 def expected_files(robots="robots", progress=None) -> dict[str, str]:

@@ -1,4 +1,4 @@
-"""generated/ is never stale: regenerating C and NumPy code for every robots/*.yaml reproduces the checked-in
+"""generated/ is never stale: regenerating C and NumPy code for every robot in robots/ (YAML and URDF) reproduces the checked-in
 files byte for byte, with no file missing or left over. Fix a failure with ``eomgen regenerate generated``
 (see generated/README.md)."""
 
@@ -37,7 +37,9 @@ def test_same_file_set(expected):
 
 
 def test_every_robot_has_c_and_numpy(expected):
-    for robot in sorted((ROOT / "robots").glob("*.yaml")):
+    robots = [p for p in sorted((ROOT / "robots").iterdir()) if p.suffix in (".yaml", ".urdf")]
+    assert any(p.suffix == ".urdf" for p in robots) and any(p.suffix == ".yaml" for p in robots)
+    for robot in robots:
         from eomgen import load_robot
 
         name = load_robot(robot).name
