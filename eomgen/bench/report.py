@@ -262,14 +262,15 @@ def plot(results: dict, path: Path):
         vals = np.array([r["stages"][stage]["time_s"] for r in rows])
         a1.bar(n, vals, bottom=bottom, label=stage)
         bottom += vals
+    a1.set_xticks(n)
     a1.set_xlabel("DOF (random chain)")
     a1.set_ylabel("generation time [s]")
     a1.set_title("Generation time per stage, all functions")
     a1.legend()
     for f in _FUNCS:
         a2.plot(n, [r["ops"][f]["total"] for r in rows], marker="o", label=f)
-    a2.set_xscale("log")
     a2.set_yscale("log")
+    a2.set_xticks(n)
     a2.set_xlabel("DOF (random chain)")
     a2.set_ylabel("operations (mul+add+div+trig+sqrt)")
     a2.set_title("Operation count per function")

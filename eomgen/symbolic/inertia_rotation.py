@@ -43,3 +43,18 @@ def rotated_symmetric(P, kin, i, A):
     R = kin.rel[i][0]
     RA = P.mat(la.matmul(R, A))
     return [[la.dot(RA[r], R[k]) for k in range(3)] for r in range(3)]
+
+
+def tip_frame(kin, i, inertial):
+    """(R, p) to carry body i's wrench and motion with: the joint frame before the joint rotation (R0, p0)
+    when body i is a tip (no children) whose inertia about its origin (m, h, I_o) is symmetric about its
+    revolute coordinate joint axis (h on the axis) — its dynamics are the same in that frame and need no
+    sin/cos of q_i — else the body frame ``kin.rel[i]``."""
+    model = kin.model
+    b = model.bodies[i]
+    if any(c.parent == i for c in model.bodies) or not axisymmetric(b, inertial[2]):
+        return kin.rel[i]
+    a = _axis_index(b)
+    if any(sp.sympify(inertial[1][k]) != 0 for k in range(3) if k != a):
+        return kin.rel[i]
+    return la.tolist(b.joint.origin.R), kin.rel[i][1]

@@ -10,7 +10,7 @@ import sympy as sp
 
 from ..robot.model import RobotModel
 from . import linalg as la
-from .inertia_rotation import rotated_symmetric
+from .inertia_rotation import rotated_symmetric, tip_frame
 from .kinematics import Kinematics
 from .program import Program
 
@@ -43,11 +43,12 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
     """
     n = model.dof
     inertials = inertials or origin_inertials(P, model)
+    frames = [tip_frame(kin, i, inertials[i]) for i in range(n)]
     zero = [sp.S.Zero] * 3
     a_base = [-g for g in model.gravity] if gravity else zero
     w, wd, a, f, t = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
     for i, b in enumerate(model.bodies):
-        R, p = kin.rel[i]
+        R, p = frames[i]
         wp, wdp, ap = (w[b.parent], wd[b.parent], a[b.parent]) if b.parent >= 0 else (zero, zero, a_base)
         z = kin.axis(i)
         wi = P.vec(la.matTvec(R, wp))
@@ -76,7 +77,7 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
         z = kin.axis(i)
         tau[i] = P.let(la.dot(f[i] if kin.is_prismatic(i) else t[i], z))
         if b.parent >= 0:
-            R, p = kin.rel[i]
+            R, p = frames[i]
             fp = P.vec(la.matvec(R, f[i]))
             f[b.parent] = P.vec(la.add(f[b.parent], fp))
             t[b.parent] = P.vec(la.add(t[b.parent], la.matvec(R, t[i]), la.cross(p, fp)))

@@ -52,7 +52,7 @@ void saha_puma_gravity(const double q[SAHA_PUMA_DOF], double g[SAHA_PUMA_DOF]);
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 236 mul, 165 add, 0 div, 10 trig, 0 sqrt (131 temporaries)
+ *   cost: 214 mul, 155 add, 0 div, 8 trig, 0 sqrt (121 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_inverse_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double qdd[SAHA_PUMA_DOF], double tau[SAHA_PUMA_DOF]);
@@ -63,7 +63,7 @@ void saha_puma_inverse_dynamics(const double q[SAHA_PUMA_DOF], const double qd[S
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 468 mul, 290 add, 6 div, 10 trig, 0 sqrt (227 temporaries)
+ *   cost: 447 mul, 280 add, 6 div, 8 trig, 0 sqrt (220 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_forward_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double tau[SAHA_PUMA_DOF], double qdd[SAHA_PUMA_DOF]);
