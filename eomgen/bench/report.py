@@ -34,13 +34,14 @@ def machine() -> dict:
         gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
     except (OSError, IndexError):
         gcc = "not found"
+    from importlib import metadata
+
     versions = {}
-    for mod in ("numpy", "sympy", "casadi", "pinocchio", "adam", "symengine"):
+    for dist in ("numpy", "sympy", "symengine", "casadi", "pin", "adam-robotics", "liecasadi"):
         try:
-            m = __import__(mod)
-            versions[mod] = getattr(m, "__version__", "?")
-        except Exception:
-            versions[mod] = "not installed"
+            versions[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            versions[dist] = "not installed"
     try:
         mem = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**30
     except (ValueError, OSError, AttributeError):
