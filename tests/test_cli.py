@@ -40,20 +40,22 @@ def test_check_prints_a_table_and_passes(capsys):
 
 
 def test_check_fails_on_a_wrong_derivation(monkeypatch, capsys):
-    """The check must be able to fail: corrupt the symbolic gravity and it exits 1."""
-    import importlib
+    """The check must be able to fail: corrupt the symbolic inverse dynamics (every variant) and it exits 1."""
+    from eomgen.symbolic import Derivation
 
-    derive_mod = importlib.import_module("eomgen.symbolic.derive")
+    original = Derivation.program
 
-    original = derive_mod.rnea
+    def wrong(self, name, variant=None):
+        assignments, out = original(self, name, variant)
+        if name == "inverse_dynamics":
+            out = out.copy()
+            out[0] = out[0] * 1.001 + 1e-3
+        return assignments, out
 
-    def wrong(P, model, kin, qd, qdd, gravity=True, inertials=None):
-        tau = original(P, model, kin, qd, qdd, gravity, inertials)
-        return [tau[0] * 1.001] + tau[1:]
-
-    monkeypatch.setattr(derive_mod, "rnea", wrong)
+    monkeypatch.setattr(Derivation, "program", wrong)
     assert main(["check", str(ROOT / "robots" / "khatib_rr.yaml"), "--quiet", "--samples", "2"]) == 1
-    assert "FAIL" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "inverse_dynamics: newton_euler vs reference" in out and "FAIL" in out
 
 
 def test_info_reports_counts(capsys):
