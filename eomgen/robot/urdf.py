@@ -35,7 +35,7 @@ JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "plan
 MOVING = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}
 INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 DEFAULT_GRAVITY = (0, 0, sp.Rational("-9.81"))
-_SNAP = 1e-15  # |cos|, |sin| of an rpy angle closer than this to 0 or 1 is taken as exact
+_SNAP = 1e-10  # cos/sin of an rpy angle within this of 0 or ±1 is taken as exact (UR5: 1.57079632679 rad)
 
 
 # ---------------------------------------------------------------------------------------- parsed file

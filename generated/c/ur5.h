@@ -22,7 +22,7 @@ extern "C" {
  * ur5_mass_matrix: Joint-space mass matrix M(q), n x n, symmetric positive definite.
  *   in  q[i] joint i+1 position [rad | m]
  *   out M[N*i + j] = M_ij, row-major N x N [kg m^2 | kg m | kg]
- *   cost: 127 mul, 83 add, 0 div, 10 trig, 0 sqrt (92 temporaries)
+ *   cost: 123 mul, 79 add, 0 div, 10 trig, 0 sqrt (88 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_mass_matrix(const double q[UR5_DOF], double M[UR5_DOF*UR5_DOF]);
@@ -32,7 +32,7 @@ void ur5_mass_matrix(const double q[UR5_DOF], double M[UR5_DOF*UR5_DOF]);
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 543 mul, 370 add, 0 div, 10 trig, 0 sqrt (316 temporaries)
+ *   cost: 536 mul, 366 add, 0 div, 10 trig, 0 sqrt (314 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_coriolis_matrix(const double q[UR5_DOF], const double qd[UR5_DOF], double C[UR5_DOF*UR5_DOF]);
@@ -41,7 +41,7 @@ void ur5_coriolis_matrix(const double q[UR5_DOF], const double qd[UR5_DOF], doub
  * ur5_gravity: Gravity torques g(q), n.
  *   in  q[i] joint i+1 position [rad | m]
  *   out g[i] gravity torque/force of joint i+1 [N m | N]
- *   cost: 28 mul, 13 add, 0 div, 6 trig, 0 sqrt (19 temporaries)
+ *   cost: 24 mul, 9 add, 0 div, 6 trig, 0 sqrt (15 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_gravity(const double q[UR5_DOF], double g[UR5_DOF]);
@@ -52,7 +52,7 @@ void ur5_gravity(const double q[UR5_DOF], double g[UR5_DOF]);
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 227 mul, 154 add, 0 div, 10 trig, 0 sqrt (125 temporaries)
+ *   cost: 223 mul, 150 add, 0 div, 10 trig, 0 sqrt (121 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_inverse_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], const double qdd[UR5_DOF], double tau[UR5_DOF]);
@@ -63,7 +63,7 @@ void ur5_inverse_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], con
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 445 mul, 282 add, 6 div, 10 trig, 0 sqrt (234 temporaries)
+ *   cost: 437 mul, 278 add, 6 div, 10 trig, 0 sqrt (232 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_forward_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], const double tau[UR5_DOF], double qdd[UR5_DOF]);
@@ -72,7 +72,7 @@ void ur5_forward_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], con
  * ur5_ee_pose: End-effector pose in base coordinates, 4 x 4 homogeneous.
  *   in  q[i] joint i+1 position [rad | m]
  *   out T[4*r + c], row-major 4 x 4 homogeneous base -> end-effector transform [m]
- *   cost: 76 mul, 46 add, 0 div, 12 trig, 0 sqrt (64 temporaries)
+ *   cost: 66 mul, 36 add, 0 div, 12 trig, 0 sqrt (54 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_ee_pose(const double q[UR5_DOF], double T[16]);
@@ -81,7 +81,7 @@ void ur5_ee_pose(const double q[UR5_DOF], double T[16]);
  * ur5_ee_jacobian: Geometric end-effector Jacobian in base coordinates, 6 x n, rows [linear; angular].
  *   in  q[i] joint i+1 position [rad | m]
  *   out J[N*r + c], row-major 6 x N; rows 0-2 linear [m/s], rows 3-5 angular [rad/s] velocity, base axes
- *   cost: 79 mul, 55 add, 0 div, 10 trig, 0 sqrt (70 temporaries)
+ *   cost: 75 mul, 51 add, 0 div, 10 trig, 0 sqrt (66 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_ee_jacobian(const double q[UR5_DOF], double J[6*UR5_DOF]);
