@@ -21,6 +21,8 @@ import numpy as np
 import pytest
 import yaml
 
+from eomgen.check.checks import reference_values
+
 ROOT = Path(__file__).parents[1]
 ROBOT_FILES = sorted((ROOT / "robots").glob("*.yaml"))
 SHIPPED = [p.stem for p in ROBOT_FILES]
@@ -199,18 +201,6 @@ def _close(actual, expected, rtol, atol, what):
     assert err <= bound, f"{what}: max error {err:.3e} > {bound:.3e}\nC:\n{actual}\nreference:\n{expected}"
 
 
-def _reference_values(ref, q, qd, qdd, tau):
-    return {
-        "mass_matrix": ref.mass_matrix(q),
-        "coriolis_matrix": ref.coriolis_matrix(q, qd),
-        "gravity": ref.gravity_torque(q),
-        "inverse_dynamics": ref.rnea(q, qd, qdd),
-        "forward_dynamics": ref.forward_dynamics(q, qd, tau),
-        "ee_pose": ref.ee_pose(q),
-        "ee_jacobian": ref.ee_jacobian(q),
-    }
-
-
 def _inputs(name, q, qd, qdd, tau):
     return {"mass_matrix": (q,), "coriolis_matrix": (q, qd), "gravity": (q,), "inverse_dynamics": (q, qd, qdd),
             "forward_dynamics": (q, qd, tau), "ee_pose": (q,), "ee_jacobian": (q,)}[name]
@@ -229,7 +219,7 @@ def _agreement(case, library, real, samples, rtol, atol, seed):
         state = [rng.uniform(-1, 1, model.dof) for _ in range(4)]
         if real == "float":  # the reference sees exactly the inputs the float code sees
             state = [x.astype(np.float32).astype(np.float64) for x in state]
-        expected = _reference_values(ref, *state)
+        expected = reference_values(ref, *state)
         for name in QUANTITIES:
             got = fns(name, *_inputs(name, *state), *p).astype(np.float64)
             _close(got, expected[name], rtol, atol, f"{model.name} {name} ({real}, sample {s})")

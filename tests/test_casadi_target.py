@@ -29,6 +29,7 @@ import sympy as sp
 
 casadi = pytest.importorskip("casadi")
 
+from eomgen.check.checks import reference_values  # noqa: E402
 from eomgen.check.reference import ReferenceDynamics  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -133,18 +134,6 @@ def ref_forward(ref, q, qd, tau):
     return np.linalg.solve(ref.mass_matrix(q), tau - ref.rnea(q, qd, np.zeros(ref.n, dtype=complex)))
 
 
-def ref_values(ref, q, qd, qdd, tau):
-    return {
-        "mass_matrix": ref.mass_matrix(q),
-        "coriolis_matrix": ref.coriolis_matrix(q, qd),
-        "gravity": ref.gravity_torque(q),
-        "inverse_dynamics": ref.rnea(q, qd, qdd),
-        "forward_dynamics": ref.forward_dynamics(q, qd, tau),
-        "ee_pose": ref.ee_pose(q),
-        "ee_jacobian": ref.ee_jacobian(q),
-    }
-
-
 def states(n, rng, count=2):
     for _ in range(count):
         yield tuple(rng.uniform(-1.5, 1.5, n) for _ in range(4))
@@ -181,7 +170,7 @@ def test_values_match_reference(name):
     rng = np.random.default_rng(sum(map(ord, name)))
     p = defaults(m)
     for q, qd, qdd, tau in states(m.dof, rng):
-        expected = ref_values(ref, q, qd, qdd, tau)
+        expected = reference_values(ref, q, qd, qdd, tau)
         for quantity in QUANTITIES:
             close(call(F[quantity], *args_of(quantity, q, qd, qdd, tau, p)), expected[quantity])
 
@@ -194,7 +183,7 @@ def test_parameter_input_at_other_values(name):
     p = np.array(defaults(m)) * rng.uniform(0.8, 1.2, len(m.parameters))
     ref = ReferenceDynamics(m, p)
     for q, qd, qdd, tau in states(m.dof, rng, count=1):
-        expected = ref_values(ref, q, qd, qdd, tau)
+        expected = reference_values(ref, q, qd, qdd, tau)
         for quantity in QUANTITIES:
             close(call(F[quantity], *args_of(quantity, q, qd, qdd, tau, list(p))), expected[quantity])
 
@@ -330,7 +319,7 @@ def test_generated_c_compiles_and_matches(name, tmp_path, monkeypatch):
     rng = np.random.default_rng(5)
     p = defaults(m)
     for q, qd, qdd, tau in states(m.dof, rng, count=1):
-        expected = ref_values(ref, q, qd, qdd, tau)
+        expected = reference_values(ref, q, qd, qdd, tau)
         for quantity in QUANTITIES:
             f = F[quantity]
             args = args_of(quantity, q, qd, qdd, tau, p)
@@ -374,7 +363,7 @@ def test_generated_module_and_casadi_files(name, numeric, tmp_path):
     p = [] if numeric or not m.parameters else defaults(m)
     rng = np.random.default_rng(9)
     q, qd, qdd, tau = next(states(m.dof, rng, count=1))
-    expected = ref_values(ref, q, qd, qdd, tau)
+    expected = reference_values(ref, q, qd, qdd, tau)
     for quantity in QUANTITIES:
         from_module = getattr(module, quantity)()
         loaded = casadi.Function.load(str(tmp_path / f"{m.name}_{quantity}.casadi"))

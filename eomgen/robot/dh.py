@@ -21,6 +21,7 @@ from ..errors import ExpressionError, RobotFileError
 from .actuators import parse_drive
 from .expressions import parse_expression
 from .model import (
+    DEFAULT_GRAVITY,
     PRISMATIC,
     REVOLUTE,
     Body,
@@ -29,6 +30,7 @@ from .model import (
     Parameter,
     RobotModel,
     Transform,
+    inertia_problem,
     rot_x,
     rot_z,
     rpy,
@@ -42,7 +44,6 @@ CONVENTIONS = ("standard", "modified")
 IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 # Names the generated code or the derivation uses for its own symbols.
 RESERVED = re.compile(r"^((q|qd|qdd|tau|t|x)\d+|pi|p|q|qd|qdd|tau|np|sqrt|sin|cos|DOF|PARAMETERS)$")
-DEFAULT_GRAVITY = (0, 0, sp.Rational("-9.81"))
 
 
 class _Context:
@@ -233,21 +234,6 @@ def _check_physical(mass, inertia, defaults, ctx, label):
         raise ctx.error("the value does not evaluate to a real number with the parameter defaults", link=label, field="mass/inertia") from None
     if not np.isfinite(m) or m < 0:
         raise ctx.error(f"expected a non-negative mass, got {m}", link=label, field="mass")
-    eig = np.linalg.eigvalsh(I)
-    scale = max(1.0, float(np.abs(eig).max()))
-    tol = 1e-12 * scale
-    if eig.min() < -tol:
-        raise ctx.error(
-            f"not physical: principal moments {', '.join(f'{e:.6g}' for e in eig)} include a negative one",
-            link=label,
-            field="inertia",
-        )
-    for k in range(3):
-        others = eig.sum() - eig[k]
-        if eig[k] > others + tol:
-            raise ctx.error(
-                f"not physical: principal moment {eig[k]:.6g} exceeds the sum of the other two ({others:.6g}) "
-                "(triangle inequality)",
-                link=label,
-                field="inertia",
-            )
+    problem = inertia_problem(I)
+    if problem:
+        raise ctx.error(problem, link=label, field="inertia")

@@ -17,6 +17,7 @@ import sympy as sp
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
 JOINT_TYPES = (REVOLUTE, PRISMATIC)
+DEFAULT_GRAVITY = (0, 0, sp.Rational("-9.81"))  # base coordinates, when a description gives none
 
 
 @dataclass(frozen=True)
@@ -72,6 +73,25 @@ def rpy(xyz, angles) -> Transform:
     """URDF origin: translation, then fixed-axis roll-pitch-yaw, R = Rz(yaw) Ry(pitch) Rx(roll)."""
     r, p, y = angles
     return translation(*xyz) @ rot_z(y) @ rot_y(p) @ rot_x(r)
+
+
+def inertia_problem(I) -> str | None:
+    """Why a numeric 3x3 rotational inertia is not physical (None if it is): it must be positive
+    semi-definite and each principal moment at most the sum of the other two (triangle inequality)."""
+    import numpy as np
+
+    eig = np.linalg.eigvalsh(np.asarray(I, dtype=float))
+    tol = 1e-12 * max(1.0, float(np.abs(eig).max()))
+    if eig.min() < -tol:
+        return f"not physical: principal moments {', '.join(f'{e:.6g}' for e in eig)} include a negative one"
+    for k in range(3):
+        others = eig.sum() - eig[k]
+        if eig[k] > others + tol:
+            return (
+                f"not physical: principal moment {eig[k]:.6g} exceeds the sum of the other two ({others:.6g}) "
+                "(triangle inequality)"
+            )
+    return None
 
 
 @dataclass(frozen=True)

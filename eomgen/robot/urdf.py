@@ -24,17 +24,26 @@ import xml.parsers.expat
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import sympy as sp
 
 from ..errors import EomgenWarning, RobotFileError
 from .expressions import number
-from .model import PRISMATIC, REVOLUTE, Body, Inertial, Joint, RobotModel, Transform, translation
+from .model import (
+    DEFAULT_GRAVITY,
+    PRISMATIC,
+    REVOLUTE,
+    Body,
+    Inertial,
+    Joint,
+    RobotModel,
+    Transform,
+    inertia_problem,
+    translation,
+)
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 MOVING = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}
 INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-DEFAULT_GRAVITY = (0, 0, sp.Rational("-9.81"))
 _SNAP = 1e-10  # cos/sin of an rpy angle within this of 0 or ±1 is taken as exact (UR5: 1.57079632679 rad)
 
 
@@ -250,24 +259,10 @@ def _inertial(ctx, link_el, label) -> UrdfInertial | None:
 
 
 def _check_inertia(ctx, v, label):
-    I = np.array([[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]], [v["ixz"], v["iyz"], v["izz"]]])
-    eig = np.linalg.eigvalsh(I)
-    tol = 1e-12 * max(1.0, float(np.abs(eig).max()))
-    if eig.min() < -tol:
-        raise ctx.error(
-            f"not physical: principal moments {', '.join(f'{e:.6g}' for e in eig)} include a negative one",
-            label,
-            "inertial/inertia",
-        )
-    for k in range(3):
-        others = eig.sum() - eig[k]
-        if eig[k] > others + tol:
-            raise ctx.error(
-                f"not physical: principal moment {eig[k]:.6g} exceeds the sum of the other two ({others:.6g}) "
-                "(triangle inequality)",
-                label,
-                "inertial/inertia",
-            )
+    I = [[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]], [v["ixz"], v["iyz"], v["izz"]]]
+    problem = inertia_problem(I)
+    if problem:
+        raise ctx.error(problem, label, "inertial/inertia")
 
 
 def _check_tree(ctx, links, joints):
