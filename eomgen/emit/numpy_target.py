@@ -58,10 +58,26 @@ def routine_context(r: Routine, printer: NumPyPrinter) -> dict:
         "inputs": [
             {"name": a.name, "size": a.size, "doc": a.doc, "symbols": [str(s) for s in a.symbols]} for a in r.inputs
         ],
-        "assignments": [(str(s), printer.doprint(e)) for s, e in r.assignments],
+        "assignments": [(str(s), printer.doprint(e), dead) for (s, e), dead in zip(r.assignments, last_uses(r))],
         "output": {"name": out.name, "shape": list(out.shape), "entries": entries},
         "ops": str(r.op_count()),
     }
+
+
+def last_uses(r: Routine) -> list[list[str]]:
+    """Per assignment, the temporaries it uses for the last time (freed right after, so the working set of a
+    large batch stays small and warm in cache). Temporaries the output reads are kept."""
+    temps = {s for s, _ in r.assignments}
+    kept = set()
+    for e in r.outputs[0].exprs:
+        kept |= sp.sympify(e).free_symbols
+    seen = set(kept)
+    out = []
+    for _, rhs in reversed(r.assignments):
+        fresh = sorted((rhs.free_symbols & temps) - seen, key=lambda x: int(x.name[1:]))
+        seen |= set(fresh)
+        out.append([x.name for x in fresh])
+    return out[::-1]
 
 
 def _unravel(k, shape):

@@ -45,6 +45,7 @@ def mass_matrix(q, p):
     Izz2 = p[..., 8]
     t0 = Izz1 + l1**2*m1
     t1 = Izz2 + m2*q2**2 + t0
+    del t0
     _out = np.zeros(_shape + (2, 2,))
     _out[..., 0, 0] = t1
     _out[..., 1, 1] = m2
@@ -79,10 +80,13 @@ def coriolis_matrix(q, qd, p):
     Izz2 = p[..., 8]
     t0 = -q2*qd1
     t1 = (1/2)*m2*t0
+    del t0
     t2 = (1/2)*m2*qd2
     t3 = 2*q2*t2
+    del t2
     t4 = -m2*qd1
     t5 = -q2*t4
+    del t4
     _out = np.zeros(_shape + (2, 2,))
     _out[..., 0, 0] = t3
     _out[..., 0, 1] = t5
@@ -116,8 +120,11 @@ def gravity(q, p):
     t1 = -np.cos(q1)
     t2 = l1*m1
     t3 = m2*q2 + t2
+    del t2
     t4 = -981/100*t1*t3
+    del t1, t3
     t5 = (981/100)*m2*t0
+    del t0
     _out = np.zeros(_shape + (2,))
     _out[..., 0] = t4
     _out[..., 1] = t5
@@ -159,15 +166,23 @@ def inverse_dynamics(q, qd, qdd, p):
     t2 = l1*m1
     t3 = Izz1 + l1**2*m1
     t4 = qdd1*t3 - 981/100*t1*t2
+    del t2, t3
     t5 = -q2*qd1
     t6 = -q2*qdd1 + (981/100)*t1
+    del t1
     t7 = qd1*t5 + (981/100)*t0
+    del t0, t5
     t8 = -2*qd1*qd2 + t6
+    del t6
     t9 = qdd2 + t7
+    del t7
     t10 = m2*t8
+    del t8
     t11 = m2*t9
+    del t9
     t12 = -Izz2*qdd1
     t13 = -q2*t10 - t12 + t4
+    del t4, t10, t12
     _out = np.zeros(_shape + (2,))
     _out[..., 0] = t13
     _out[..., 1] = t11
@@ -209,19 +224,31 @@ def forward_dynamics(q, qd, tau, p):
     t2 = l1*m1
     t3 = Izz1 + l1**2*m1
     t4 = -981/100*t1*t2
+    del t2
     t5 = -q2*qd1
     t6 = qd1*t5 + (981/100)*t0
+    del t0, t5
     t7 = -2*qd1*qd2 + (981/100)*t1
+    del t1
     t8 = m2*t7
+    del t7
     t9 = m2*t6
+    del t6
     t10 = -q2*t8 + t4
+    del t4, t8
     t11 = Izz2 + m2*q2**2 + t3
+    del t3
     t12 = (1/t11)
+    del t11
     t13 = (1/m2)
     t14 = -t10 + tau1
+    del t10
     t15 = -t9 + tau2
+    del t9
     t16 = t13*t15
+    del t13, t15
     t17 = t12*t14
+    del t12, t14
     _out = np.zeros(_shape + (2,))
     _out[..., 0] = t17
     _out[..., 1] = t16

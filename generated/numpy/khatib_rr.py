@@ -50,9 +50,13 @@ def mass_matrix(q, p):
     t3 = l2*m2
     t4 = Izz2 + l2**2*m2
     t5 = t0*t3
+    del t0, t3
     t6 = l1*t5
+    del t5
     t7 = m2*t1 + t2 + t4 + 2*t6
+    del t1, t2
     t8 = t4 + t6
+    del t6
     _out = np.zeros(_shape + (2, 2,))
     _out[..., 0, 0] = t7
     _out[..., 0, 1] = t8
@@ -95,15 +99,24 @@ def coriolis_matrix(q, qd, p):
     t4 = l1*qd1
     t5 = t1*t4
     t6 = t0*t4
+    del t4
     t7 = m2*t5
     t8 = m2*t6
+    del t6
     t9 = (1/2)*t2*t3 + (1/2)*t8
+    del t3
     t10 = t2*t5
+    del t2, t5
     t11 = (1/2)*t0*t7 - t1*t9
+    del t0, t7
     t12 = 2*l1*t11 + t10
+    del t11
     t13 = t8 - 2*t9
+    del t8, t9
     t14 = t1*t13
+    del t1, t13
     t15 = l1*t14
+    del t14
     _out = np.zeros(_shape + (2, 2,))
     _out[..., 0, 0] = t12
     _out[..., 0, 1] = t15
@@ -142,9 +155,13 @@ def gravity(q, p):
     t5 = l2*m2
     t6 = (981/100)*t0*t2 - 981/100*t1*t3
     t7 = l1*m2 + t2*t5 + t4
+    del t2, t4
     t8 = t3*t5
+    del t3
     t9 = (981/100)*t0*t7 - 981/100*t1*t8
+    del t0, t1, t7, t8
     t10 = t5*t6
+    del t5, t6
     _out = np.zeros(_shape + (2,))
     _out[..., 0] = t9
     _out[..., 1] = t10
@@ -191,19 +208,27 @@ def inverse_dynamics(q, qd, qdd, p):
     t6 = l2*m2
     t7 = Izz2 + l2**2*m2
     t8 = qdd1*t5 + (981/100)*t0*t4
+    del t4, t5
     t9 = l1*qd1
     t10 = -qd1*t9 + (981/100)*t1
+    del t1, t9
     t11 = l1*qdd1 + (981/100)*t0
+    del t0
     t12 = qd1 + qd2
     t13 = qdd1 + qdd2
     t14 = t10*t2 + t11*t3
     t15 = -t10*t3 + t11*t2
+    del t10, t11
     t16 = t12*t6
     t17 = m2*t14 - t12*t16
+    del t12, t14, t16
     t18 = m2*t15 + t13*t6
     t19 = t13*t7 + t15*t6
+    del t6, t7, t13, t15
     t20 = t17*t3 + t18*t2
+    del t2, t3, t17, t18
     t21 = l1*t20 + t19 + t8
+    del t8, t20
     _out = np.zeros(_shape + (2,))
     _out[..., 0] = t21
     _out[..., 1] = t19
@@ -251,29 +276,47 @@ def forward_dynamics(q, qd, tau, p):
     t7 = l2*m2
     t8 = Izz2 + l2**2*m2
     t9 = (981/100)*t0*t4
+    del t4
     t10 = l1*qd1
     t11 = -qd1*t10 + (981/100)*t1
+    del t1, t10
     t12 = qd1 + qd2
     t13 = (981/100)*t0*t3 + t11*t2
     t14 = (981/100)*t0*t2 - t11*t3
+    del t0, t11
     t15 = t12*t7
     t16 = m2*t13 - t12*t15
+    del t12, t13, t15
     t17 = m2*t14
     t18 = t14*t7
+    del t14
     t19 = t16*t3 + t17*t2
+    del t3, t16, t17
     t20 = l1*t19 + t18 + t9
+    del t9, t19
     t21 = t2*t7
+    del t2, t7
     t22 = l1*t21
+    del t21
     t23 = m2*t5 + 2*t22 + t6 + t8
+    del t5, t6
     t24 = t22 + t8
+    del t22
     t25 = (1/t23)
     t26 = t24*t25
+    del t24
     t27 = -t23*t26**2 + t8
+    del t8, t23
     t28 = (1/t27)
+    del t27
     t29 = -t20 + tau1
+    del t20
     t30 = -t18 - t26*t29 + tau2
+    del t18
     t31 = t28*t30
+    del t28, t30
     t32 = t25*t29 - t26*t31
+    del t25, t26, t29
     _out = np.zeros(_shape + (2,))
     _out[..., 0] = t32
     _out[..., 1] = t31
@@ -309,8 +352,11 @@ def ee_pose(q, p):
     t3 = np.sin(q2)
     t4 = t0*t2 - t1*t3
     t5 = -t0*t3 - t1*t2
+    del t2, t3
     t6 = l1*t0
+    del t0
     t7 = l1*t1
+    del t1
     _out = np.zeros(_shape + (4, 4,))
     _out[..., 0, 0] = t4
     _out[..., 0, 1] = t5
@@ -349,7 +395,9 @@ def ee_jacobian(q, p):
     t0 = np.cos(q1)
     t1 = np.sin(q1)
     t2 = l1*t0
+    del t0
     t3 = l1*t1
+    del t1
     _out = np.zeros(_shape + (6, 2,))
     _out[..., 0, 0] = -t3
     _out[..., 1, 0] = t2

@@ -47,14 +47,21 @@ def mass_matrix(q, p):
     t4 = d_pq**2
     t5 = -m3*(-t3 - t4) + t2
     t6 = m3*t4 + t2
+    del t2, t4
     t7 = d_pq*m3
     t8 = q3*t7
     t9 = m3*t3
+    del t3
     t10 = t1*t5
+    del t5
     t11 = t0*t6
+    del t6
     t12 = t0*t8
+    del t8
     t13 = t0*t11 + t1*t10
+    del t0, t10, t11
     t14 = t1*t7
+    del t1, t7
     _out = np.zeros(_shape + (3, 3,))
     _out[..., 0, 0] = t13
     _out[..., 0, 1] = t12
@@ -101,11 +108,15 @@ def coriolis_matrix(q, qd, p):
     t8 = -q3*t3
     t9 = d_pq*t3 + qd3
     t10 = (1/2)*m3*t7
+    del t7
     t11 = (1/2)*m3*t8
+    del t8
     t12 = (1/2)*m3*t9
+    del t9
     t13 = d_pq**2
     t14 = -m3*(-q3**2 - t13) + t2
     t15 = m3*t13 + t2
+    del t2, t13
     t16 = d_pq*m3
     t17 = q3*t16
     t18 = 2*q3*t12
@@ -115,29 +126,49 @@ def coriolis_matrix(q, qd, p):
     t22 = d_pq*t10
     t23 = -t22 - t6
     t24 = d_pq*t12
+    del t12
     t25 = q3*t11
     t26 = t24 + t25 + t5
     t27 = t24 - t25
+    del t24, t25
     t28 = t27 + t5
+    del t5, t27
     t29 = t22 + t6
+    del t6, t22
     t30 = t0*t21 + t1*t20
+    del t20
     t31 = t0*t19 + t1*t21
+    del t19, t21
     t32 = t0*t31 + t1*t30
+    del t30, t31
     t33 = t14*t4 + t23 - t29
+    del t14
     t34 = -t15*t3 + t26 + t28
+    del t15
     t35 = -t17*t3 + t18
+    del t17, t18
     t36 = t23 + t29
+    del t23, t29
     t37 = t26 - t28
+    del t26, t28
     t38 = t0*t34 + t1*t33
+    del t33, t34
     t39 = t0*t37 + t1*t36
+    del t36, t37
     t40 = m3*qd2
     t41 = -m3*t3
+    del t3
     t42 = -q3*t41
+    del t41
     t43 = d_pq*t40
     t44 = q3*t40
+    del t40
     t45 = -2*t10 + t16*t4
+    del t4, t10, t16
     t46 = t0*t43 + t1*t42
+    del t0, t42, t43
     t47 = 2*t1*t11
+    del t1, t11
     _out = np.zeros(_shape + (3, 3,))
     _out[..., 0, 0] = t32
     _out[..., 0, 1] = t38
@@ -173,7 +204,9 @@ def gravity(q, p):
     t1 = np.sin(q2)
     t2 = -m3*q3
     t3 = -981/100*t1*t2
+    del t1, t2
     t4 = -981/100*m3*t0
+    del t0
     _out = np.zeros(_shape + (3,))
     _out[..., 1] = t3
     _out[..., 2] = t4
@@ -214,6 +247,7 @@ def inverse_dynamics(q, qd, qdd, p):
     t2 = d_pq - y_qc2
     t3 = m2*t2
     t4 = m2*t2**2
+    del t2
     t5 = qd1*t1
     t6 = qd1*t0
     t7 = qd2*t6 + qdd1*t1
@@ -222,23 +256,38 @@ def inverse_dynamics(q, qd, qdd, p):
     t10 = t4*t6
     t11 = -qd2*t10 - 981/100*t0*t3 + t4*t7
     t12 = qd2*t9 + (981/100)*t1*t3 + t4*t8
+    del t3, t4
     t13 = t10*t5 - t6*t9
+    del t9, t10
     t14 = d_pq*t6 + q3*qd2
     t15 = -d_pq*t5
     t16 = -q3*t5
     t17 = d_pq*t8 + q3*qdd2 - qd2*t15 + (981/100)*t1 + t16*t6
+    del t8
     t18 = -d_pq*t7 + qd2*t14 + (981/100)*t0 - t16*t5
+    del t16
     t19 = -q3*t7 - t14*t6 + t15*t5
+    del t6, t7, t14, t15
     t20 = 2*qd2*qd3 + t17
+    del t17
     t21 = -2*qd3*t5 + t19
+    del t5, t19
     t22 = qdd3 - t18
+    del t18
     t23 = m3*t20
+    del t20
     t24 = m3*t21
+    del t21
     t25 = m3*t22
+    del t22
     t26 = d_pq*t25 - q3*t24 + t11
+    del t11, t24
     t27 = d_pq*t23 + t12
+    del t12
     t28 = q3*t23 + t13
+    del t13, t23
     t29 = t0*t27 + t1*t26
+    del t0, t1, t26, t27
     _out = np.zeros(_shape + (3,))
     _out[..., 0] = t29
     _out[..., 1] = t28
@@ -280,6 +329,7 @@ def forward_dynamics(q, qd, tau, p):
     t2 = d_pq - y_qc2
     t3 = m2*t2
     t4 = m2*t2**2
+    del t2
     t5 = qd1*t1
     t6 = qd1*t0
     t7 = qd2*t6
@@ -289,10 +339,12 @@ def forward_dynamics(q, qd, tau, p):
     t11 = -qd2*t10
     t12 = qd2*t9
     t13 = t10*t5 - t6*t9
+    del t9, t10
     t14 = d_pq*t6 + q3*qd2
     t15 = -q3*t5
     t16 = d_pq*t5
     t17 = qd3 + t16
+    del t16
     t18 = qd2*qd3
     t19 = -qd3*t5
     t20 = m3*t14
@@ -300,16 +352,23 @@ def forward_dynamics(q, qd, tau, p):
     t22 = m3*t17
     t23 = t15*t22 - t17*t21
     t24 = -t14*t22 + t17*t20
+    del t17
     t25 = t14*t21 - t15*t20
+    del t14, t15
     t26 = qd2*t22 + t21*t6
     t27 = -t20*t6 - t22*t5
+    del t6, t22
     t28 = -qd2*t20 + t21*t5
+    del t5, t20, t21
     t29 = (1/m3)
     t30 = -t28 + tau3
     t31 = m3*t29
     t32 = m3*t18 + t26
+    del t18, t26
     t33 = m3*t19 + t27
+    del t19, t27
     t34 = t28 + t30*t31
+    del t28, t31
     t35 = -m3*q3
     t36 = d_pq*m3
     t37 = -q3*t35
@@ -317,35 +376,62 @@ def forward_dynamics(q, qd, tau, p):
     t39 = q3*t36
     t40 = t37 + t4
     t41 = t38 + t4
+    del t4, t38
     t42 = t3 + t36
+    del t36
     t43 = d_pq*t34 - q3*t33 + t23
+    del t23, t33, t34
     t44 = d_pq*t32 - t25
+    del t25
     t45 = q3*t32 + t24
+    del t24, t32
     t46 = t11 + t43
+    del t11, t43
     t47 = t12 + t44
+    del t12, t44
     t48 = t13 + t45
+    del t13, t45
     t49 = (1/t37)
+    del t37
     t50 = -t48 + tau2
+    del t48
     t51 = t39*t49
     t52 = -t39*t51 + t41
+    del t41
     t53 = t35*t51 + t42
+    del t42
     t54 = t40*t7 + t46
+    del t46
     t55 = t47 + t50*t51 + t52*t8
+    del t47, t51
     t56 = t0**2*t52 + t1**2*t40
+    del t40, t52
     t57 = t0*t53
+    del t53
     t58 = -t1*t3
+    del t3
     t59 = t0*t58 + t1*t57
+    del t57, t58
     t60 = t0*t55 + t1*t54
+    del t54, t55
     t61 = (1/t56)
+    del t56
     t62 = -t60 + tau1
+    del t60
     t63 = t61*(-981/100*t59 + t62)
+    del t59, t61, t62
     t64 = t1*t63
     t65 = t0*t63
     t66 = t64 + t7
+    del t7, t64
     t67 = t65 + t8
+    del t8, t65
     t68 = t49*((981/100)*t1*t35 - t39*t67 + t50)
+    del t1, t35, t39, t49, t50, t67
     t69 = d_pq*t66 - 981/100*t0
+    del t0, t66
     t70 = t29*(-m3*t69 + t30)
+    del t29, t30, t69
     _out = np.zeros(_shape + (3,))
     _out[..., 0] = t63
     _out[..., 1] = t68
@@ -424,11 +510,13 @@ def ee_jacobian(q, p):
     t3 = np.sin(q2)
     t4 = -t0*t3
     t5 = -t1*t3
+    del t3
     t6 = d_pq*t1 - q3*t4
     t7 = -d_pq*t0 - q3*t5
     t8 = -q3*t2
     t9 = -t0*t8
     t10 = -t1*t8
+    del t8
     t11 = t0*t6 + t1*t7
     _out = np.zeros(_shape + (6, 3,))
     _out[..., 0, 0] = -t7

@@ -79,6 +79,7 @@ def gravity(q, p):
     t0 = np.sin(q1)
     t1 = (1/2)*a*m
     t2 = (981/100)*t0*t1
+    del t0, t1
     _out = np.zeros(_shape + (1,))
     _out[..., 0] = t2
     return _out
@@ -108,6 +109,7 @@ def inverse_dynamics(q, qd, qdd, p):
     t1 = (1/2)*a*m
     t2 = (1/3)*a**2*m
     t3 = qdd1*t2 + (981/100)*t0*t1
+    del t0, t1, t2
     _out = np.zeros(_shape + (1,))
     _out[..., 0] = t3
     return _out
@@ -137,9 +139,13 @@ def forward_dynamics(q, qd, tau, p):
     t1 = (1/2)*a*m
     t2 = (1/3)*a**2*m
     t3 = (981/100)*t0*t1
+    del t0, t1
     t4 = (1/t2)
+    del t2
     t5 = -t3 + tau1
+    del t3
     t6 = t4*t5
+    del t4, t5
     _out = np.zeros(_shape + (1,))
     _out[..., 0] = t6
     return _out
@@ -192,7 +198,9 @@ def ee_jacobian(q, p):
     t0 = np.cos(q1)
     t1 = np.sin(q1)
     t2 = a*t0
+    del t0
     t3 = a*t1
+    del t1
     _out = np.zeros(_shape + (6, 1,))
     _out[..., 0, 0] = -t3
     _out[..., 1, 0] = t2

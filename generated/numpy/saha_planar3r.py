@@ -53,19 +53,31 @@ def mass_matrix(q, p):
     t9 = (1/2)*a3*m3
     t10 = (1/3)*a3**2*m3
     t11 = t2*t9
+    del t2
     t12 = t3*t9
+    del t3, t9
     t13 = a2*t11
     t14 = m3*t7 + t10 + 2*t13 + t8
+    del t7, t8
     t15 = m2 + m3
     t16 = a2*m3 + t11 + t6
+    del t6
     t17 = -t1*t12
+    del t1, t12
     t18 = t0*t16 + t17
+    del t16
     t19 = a1*t18
+    del t18
     t20 = t14 + t15*t4 + 2*t19 + t5
+    del t4, t5, t15
     t21 = t14 + t19
+    del t19
     t22 = t10 + t13
+    del t13
     t23 = t0*t11 + t17
+    del t0, t11, t17
     t24 = a1*t23 + t22
+    del t23
     _out = np.zeros(_shape + (3, 3,))
     _out[..., 0, 0] = t20
     _out[..., 0, 1] = t21
@@ -114,41 +126,66 @@ def coriolis_matrix(q, qd, p):
     t7 = a1*qd1
     t8 = t1*t7
     t9 = t0*t7
+    del t7
     t10 = (1/2)*m2*t8
     t11 = (1/2)*m2*t9 + (1/2)*t4*t6
     t12 = t4*t8
     t13 = qd3 + t6
     t14 = a2*t6 + t9
+    del t6
     t15 = t14*t3 + t2*t8
     t16 = t14*t2 - t3*t8
+    del t14
     t17 = m3*t15
     t18 = m3*t16
+    del t16
     t19 = (1/2)*t13*t5 + (1/2)*t18
+    del t13
     t20 = t15*t5
+    del t15
     t21 = t2*t5
     t22 = t3*t5
+    del t5
     t23 = a2*m3 + t21 + t4
+    del t4
     t24 = m2 + m3
     t25 = (1/2)*t17*t2 - t19*t3
     t26 = (1/2)*t17*t3 + t19*t2
+    del t17
     t27 = t10 + t25
+    del t10
     t28 = t11 + t26
+    del t11, t26
     t29 = 2*a2*t25 + t12 + t20
+    del t12, t25
     t30 = t0*t27 - t1*t28
     t31 = 2*a1*t30 + t29
+    del t30
     t32 = -t22*t9
+    del t22
     t33 = -t23*t8 + t29 + t32
+    del t23
     t34 = t24*t9 - 2*t28
+    del t9, t28
     t35 = -t24*t8 + 2*t27
+    del t24, t27
     t36 = t0*t35 + t1*t34
+    del t34, t35
     t37 = a1*t36 + t33
+    del t36
     t38 = t18 - 2*t19
+    del t18, t19
     t39 = t2*t38
+    del t2
     t40 = t3*t38
+    del t3, t38
     t41 = a2*t40
     t42 = t20 - t21*t8 + t32
+    del t8, t21, t32
     t43 = t0*t40 + t1*t39
+    del t0, t1, t39, t40
     t44 = a1*t43 + t41
+    del t43
     _out = np.zeros(_shape + (3, 3,))
     _out[..., 0, 0] = t31
     _out[..., 0, 1] = t37
@@ -194,13 +231,20 @@ def gravity(q, p):
     t10 = (981/100)*t0*t2 - 981/100*t1*t3
     t11 = t10*t4 - t5*t9
     t12 = a2*m3 + t4*t8 + t7
+    del t4, t7
     t13 = t5*t8
+    del t5
     t14 = m2 + m3
     t15 = a1*t14 + t12*t2 - t13*t3 + t6
+    del t6, t14
     t16 = t12*t3 + t13*t2
+    del t2, t3
     t17 = (981/100)*t0*t15 - 981/100*t1*t16
+    del t0, t1, t15, t16
     t18 = t10*t12 - t13*t9
+    del t9, t10, t12, t13
     t19 = t11*t8
+    del t8, t11
     _out = np.zeros(_shape + (3,))
     _out[..., 0] = t17
     _out[..., 1] = t18
@@ -251,35 +295,54 @@ def inverse_dynamics(q, qd, qdd, p):
     t10 = (1/2)*a3*m3
     t11 = (1/3)*a3**2*m3
     t12 = qdd1*t7 + (981/100)*t0*t6
+    del t6, t7
     t13 = a1*qd1
     t14 = -qd1*t13 + (981/100)*t1
+    del t1, t13
     t15 = a1*qdd1 + (981/100)*t0
+    del t0
     t16 = qd1 + qd2
     t17 = qdd1 + qdd2
     t18 = t14*t2 + t15*t3
     t19 = -t14*t3 + t15*t2
+    del t14, t15
     t20 = t16*t8
     t21 = m2*t18 - t16*t20
+    del t20
     t22 = m2*t19 + t17*t8
     t23 = t17*t9 + t19*t8
+    del t8, t9
     t24 = a2*t16
     t25 = -t16*t24 + t18
+    del t18, t24
     t26 = a2*t17 + t19
+    del t19
     t27 = qd3 + t16
+    del t16
     t28 = qdd3 + t17
+    del t17
     t29 = t25*t4 + t26*t5
     t30 = -t25*t5 + t26*t4
+    del t25, t26
     t31 = t10*t27
     t32 = m3*t29 - t27*t31
+    del t27, t29, t31
     t33 = m3*t30 + t10*t28
     t34 = t10*t30 + t11*t28
+    del t10, t11, t28, t30
     t35 = t32*t4 - t33*t5
     t36 = t32*t5 + t33*t4
+    del t4, t5, t32, t33
     t37 = t21 + t35
+    del t21, t35
     t38 = t22 + t36
+    del t22
     t39 = a2*t36 + t23 + t34
+    del t23, t36
     t40 = t2*t38 + t3*t37
+    del t2, t3, t37, t38
     t41 = a1*t40 + t12 + t39
+    del t12, t40
     _out = np.zeros(_shape + (3,))
     _out[..., 0] = t41
     _out[..., 1] = t39
@@ -332,59 +395,98 @@ def forward_dynamics(q, qd, tau, p):
     t12 = (1/2)*a3*m3
     t13 = (1/3)*a3**2*m3
     t14 = (981/100)*t0*t6
+    del t6
     t15 = a1*qd1
     t16 = -qd1*t15 + (981/100)*t1
+    del t1, t15
     t17 = qd1 + qd2
     t18 = (981/100)*t0*t3 + t16*t2
     t19 = (981/100)*t0*t2 - t16*t3
+    del t0, t16
     t20 = t17*t9
     t21 = m2*t18 - t17*t20
+    del t20
     t22 = m2*t19
     t23 = t19*t9
     t24 = a2*t17
     t25 = -t17*t24 + t18
+    del t18, t24
     t26 = qd3 + t17
+    del t17
     t27 = t19*t5 + t25*t4
     t28 = t19*t4 - t25*t5
+    del t19, t25
     t29 = t12*t26
     t30 = m3*t27 - t26*t29
+    del t26, t27, t29
     t31 = m3*t28
     t32 = t12*t28
+    del t28
     t33 = t30*t4 - t31*t5
     t34 = t30*t5 + t31*t4
+    del t30, t31
     t35 = t21 + t33
+    del t21, t33
     t36 = t22 + t34
+    del t22
     t37 = a2*t34 + t23 + t32
+    del t23, t34
     t38 = t2*t36 + t3*t35
+    del t35, t36
     t39 = a1*t38 + t14 + t37
+    del t14, t38
     t40 = t12*t4
+    del t4
     t41 = t12*t5
+    del t5, t12
     t42 = a2*t40
     t43 = m3*t10 + t11 + t13 + 2*t42
+    del t10, t11
     t44 = m2 + m3
     t45 = a2*m3 + t40 + t9
+    del t9
     t46 = -t3*t41
+    del t3, t41
     t47 = t2*t45 + t46
+    del t45
     t48 = a1*t47
+    del t47
     t49 = t43 + t44*t7 + 2*t48 + t8
+    del t7, t8, t44
     t50 = t43 + t48
+    del t48
     t51 = t13 + t42
+    del t42
     t52 = t2*t40 + t46
+    del t2, t40, t46
     t53 = a1*t52 + t51
+    del t52
     t54 = (1/t49)
     t55 = t50*t54
+    del t50
     t56 = t53*t54
+    del t53
     t57 = t43 - t49*t55**2
+    del t43
     t58 = (1/t57)
     t59 = t58*(-t49*t55*t56 + t51)
+    del t51
     t60 = t13 - t49*t56**2 - t57*t59**2
+    del t13, t49, t57
     t61 = (1/t60)
+    del t60
     t62 = -t39 + tau1
+    del t39
     t63 = -t37 - t55*t62 + tau2
+    del t37
     t64 = -t32 - t56*t62 - t59*t63 + tau3
+    del t32
     t65 = t61*t64
+    del t61, t64
     t66 = t58*t63 - t59*t65
+    del t58, t59, t63
     t67 = t54*t62 - t55*t66 - t56*t65
+    del t54, t55, t56, t62
     _out = np.zeros(_shape + (3,))
     _out[..., 0] = t67
     _out[..., 1] = t66
@@ -420,14 +522,22 @@ def ee_pose(q, p):
     t5 = np.sin(q3)
     t6 = t0*t2 - t1*t3
     t7 = -t0*t3 - t1*t2
+    del t2, t3
     t8 = a1*t0
+    del t0
     t9 = a1*t1
+    del t1
     t10 = t4*t6 + t5*t7
     t11 = t4*t7 - t5*t6
+    del t4, t5
     t12 = a2*t6 + t8
+    del t6, t8
     t13 = -a2*t7 + t9
+    del t7, t9
     t14 = a3*t10 + t12
+    del t12
     t15 = -a3*t11 + t13
+    del t13
     _out = np.zeros(_shape + (4, 4,))
     _out[..., 0, 0] = t10
     _out[..., 0, 1] = t11
@@ -468,18 +578,30 @@ def ee_jacobian(q, p):
     t5 = np.sin(q3)
     t6 = t0*t2 - t1*t3
     t7 = -t0*t3 - t1*t2
+    del t2, t3
     t8 = a1*t0
+    del t0
     t9 = a1*t1
+    del t1
     t10 = t4*t6 + t5*t7
     t11 = t4*t7 - t5*t6
+    del t4, t5
     t12 = a2*t6 + t8
+    del t6
     t13 = -a2*t7 + t9
+    del t7
     t14 = a3*t10 + t12
+    del t10
     t15 = -a3*t11 + t13
+    del t11
     t16 = -t15 + t9
+    del t9
     t17 = t14 - t8
+    del t8
     t18 = t13 - t15
+    del t13
     t19 = -t12 + t14
+    del t12
     _out = np.zeros(_shape + (6, 3,))
     _out[..., 0, 0] = -t15
     _out[..., 0, 1] = t16

@@ -77,24 +77,37 @@ def mass_matrix(q, p):
     t6 = m2*t5
     t7 = cy2*m2
     t8 = Izz2 + m2*(cy2**2 + t5**2)
+    del t5
     t9 = cx3 + l3
     t10 = m3*t9
     t11 = cy3*m3
     t12 = Izz3 + m3*(cy3**2 + t9**2)
+    del t9
     t13 = t10*t2 - t11*t3
     t14 = t10*t3 + t11*t2
+    del t2, t3, t10, t11
     t15 = l2*t13
     t16 = l2**2*m3 + t12 + 2*t15 + t8
+    del t8
     t17 = m2 + m3
     t18 = l2*m3 + t13 + t6
+    del t6
     t19 = t14 + t7
+    del t7
     t20 = t0*t18 - t1*t19
+    del t18, t19
     t21 = l1*t20
+    del t20
     t22 = l1**2*t17 + t16 + 2*t21 + t4
+    del t4, t17
     t23 = t16 + t21
+    del t21
     t24 = t12 + t15
+    del t15
     t25 = t0*t13 - t1*t14
+    del t0, t1, t13, t14
     t26 = l1*t25 + t24
+    del t25
     _out = np.zeros(_shape + (3, 3,))
     _out[..., 0, 0] = t22
     _out[..., 0, 1] = t23
@@ -172,46 +185,71 @@ def coriolis_matrix(q, qd, p):
     t9 = l1*qd1
     t10 = t1*t9
     t11 = t0*t9
+    del t9
     t12 = (1/2)*m2*t10 - 1/2*t5*t8
     t13 = (1/2)*m2*t11 + (1/2)*t4*t8
     t14 = t10*t4 + t11*t5
     t15 = qd3 + t8
     t16 = l2*t8 + t11
+    del t8
     t17 = t10*t2 + t16*t3
     t18 = -t10*t3 + t16*t2
+    del t16
     t19 = m3*t17
     t20 = -1/2*t15*t7 + (1/2)*t19
     t21 = m3*t18
     t22 = (1/2)*t15*t6 + (1/2)*t21
+    del t15
     t23 = t18*t7
+    del t18
     t24 = t17*t6
+    del t17
     t25 = t23 + t24
     t26 = t2*t6 - t3*t7
     t27 = t2*t7 + t3*t6
+    del t6, t7
     t28 = l2*m3 + t26 + t4
+    del t4
     t29 = t27 + t5
+    del t5
     t30 = m2 + m3
     t31 = t2*t20 - t22*t3
     t32 = t2*t22 + t20*t3
     t33 = t12 + t31
+    del t12
     t34 = t13 + t32
+    del t13, t32
     t35 = 2*l2*t31 + t14 + t25
+    del t14, t31
     t36 = t0*t33 - t1*t34
     t37 = 2*l1*t36 + t35
+    del t36
     t38 = -t10*t28 - t11*t29 + t35
+    del t28, t29
     t39 = t11*t30 - 2*t34
+    del t34
     t40 = -t10*t30 + 2*t33
+    del t30, t33
     t41 = t0*t40 + t1*t39
+    del t39, t40
     t42 = l1*t41 + t38
+    del t41
     t43 = -t23 - t24 + t25
+    del t23, t24
     t44 = t21 - 2*t22
+    del t21, t22
     t45 = -t19 + 2*t20
+    del t19, t20
     t46 = t2*t44 - t3*t45
     t47 = t2*t45 + t3*t44
+    del t2, t3, t44, t45
     t48 = l2*t47 + t43
     t49 = -t10*t26 - t11*t27 + t25
+    del t10, t11, t26, t27
     t50 = t0*t47 + t1*t46
+    del t0, t1, t46, t47
     t51 = l1*t50 + t48
+    del t50
     _out = np.zeros(_shape + (3, 3,))
     _out[..., 0, 0] = t37
     _out[..., 0, 1] = t42
@@ -289,13 +327,20 @@ def gravity(q, p):
     t14 = t12*t4 + t13*t5
     t15 = -t12*t5 + t13*t4
     t16 = l2*m3 + t10*t4 - t11*t5 + t8
+    del t8
     t17 = t10*t5 + t11*t4 + t9
+    del t4, t5, t9
     t18 = m2 + m3
     t19 = l1*t18 + t16*t2 - t17*t3 + t6
+    del t6, t18
     t20 = t16*t3 + t17*t2 + t7
+    del t2, t3, t7
     t21 = (981/100)*t0*t19 - 981/100*t1*t20
+    del t0, t1, t19, t20
     t22 = -t12*t17 + t13*t16
+    del t12, t13, t16, t17
     t23 = t10*t15 - t11*t14
+    del t10, t11, t14, t15
     _out = np.zeros(_shape + (3,))
     _out[..., 0] = t21
     _out[..., 1] = t22
@@ -370,44 +415,67 @@ def inverse_dynamics(q, qd, qdd, p):
     t7 = m1*t6
     t8 = cy1*m1
     t9 = Izz1 + m1*(cy1**2 + t6**2)
+    del t6
     t10 = cx2 + l2
     t11 = m2*t10
     t12 = cy2*m2
     t13 = Izz2 + m2*(cy2**2 + t10**2)
+    del t10
     t14 = cx3 + l3
     t15 = m3*t14
     t16 = cy3*m3
     t17 = Izz3 + m3*(cy3**2 + t14**2)
+    del t14
     t18 = qdd1*t9 + (981/100)*t0*t7 - 981/100*t1*t8
+    del t7, t8, t9
     t19 = l1*qd1
     t20 = -qd1*t19 + (981/100)*t1
+    del t1, t19
     t21 = l1*qdd1 + (981/100)*t0
+    del t0
     t22 = qd1 + qd2
     t23 = qdd1 + qdd2
     t24 = t2*t20 + t21*t3
     t25 = t2*t21 - t20*t3
+    del t20, t21
     t26 = t22**2
     t27 = m2*t24 - t11*t26 - t12*t23
     t28 = m2*t25 + t11*t23 - t12*t26
+    del t26
     t29 = t11*t25 - t12*t24 + t13*t23
+    del t11, t12, t13
     t30 = l2*t22
     t31 = -t22*t30 + t24
+    del t24, t30
     t32 = l2*t23 + t25
+    del t25
     t33 = qd3 + t22
+    del t22
     t34 = qdd3 + t23
+    del t23
     t35 = t31*t4 + t32*t5
     t36 = -t31*t5 + t32*t4
+    del t31, t32
     t37 = t33**2
+    del t33
     t38 = m3*t35 - t15*t37 - t16*t34
     t39 = m3*t36 + t15*t34 - t16*t37
+    del t37
     t40 = t15*t36 - t16*t35 + t17*t34
+    del t15, t16, t17, t34, t35, t36
     t41 = t38*t4 - t39*t5
     t42 = t38*t5 + t39*t4
+    del t4, t5, t38, t39
     t43 = t27 + t41
+    del t27, t41
     t44 = t28 + t42
+    del t28
     t45 = l2*t42 + t29 + t40
+    del t29, t42
     t46 = t2*t44 + t3*t43
+    del t2, t3, t43, t44
     t47 = l1*t46 + t18 + t45
+    del t18, t46
     _out = np.zeros(_shape + (3,))
     _out[..., 0] = t47
     _out[..., 1] = t45
@@ -482,70 +550,113 @@ def forward_dynamics(q, qd, tau, p):
     t7 = m1*t6
     t8 = cy1*m1
     t9 = Izz1 + m1*(cy1**2 + t6**2)
+    del t6
     t10 = cx2 + l2
     t11 = m2*t10
     t12 = cy2*m2
     t13 = Izz2 + m2*(cy2**2 + t10**2)
+    del t10
     t14 = cx3 + l3
     t15 = m3*t14
     t16 = cy3*m3
     t17 = Izz3 + m3*(cy3**2 + t14**2)
+    del t14
     t18 = (981/100)*t0*t7 - 981/100*t1*t8
+    del t7, t8
     t19 = l1*qd1
     t20 = -qd1*t19 + (981/100)*t1
+    del t1, t19
     t21 = qd1 + qd2
     t22 = (981/100)*t0*t3 + t2*t20
     t23 = (981/100)*t0*t2 - t20*t3
+    del t0, t20
     t24 = -t12*t21
     t25 = t11*t21
     t26 = m2*t22 - t21*t25
+    del t25
     t27 = m2*t23 + t21*t24
+    del t24
     t28 = t11*t23 - t12*t22
     t29 = l2*t21
     t30 = -t21*t29 + t22
+    del t22, t29
     t31 = qd3 + t21
+    del t21
     t32 = t23*t5 + t30*t4
     t33 = t23*t4 - t30*t5
+    del t23, t30
     t34 = -t16*t31
     t35 = t15*t31
     t36 = m3*t32 - t31*t35
+    del t35
     t37 = m3*t33 + t31*t34
+    del t31, t34
     t38 = t15*t33 - t16*t32
+    del t32, t33
     t39 = t36*t4 - t37*t5
     t40 = t36*t5 + t37*t4
+    del t36, t37
     t41 = t26 + t39
+    del t26, t39
     t42 = t27 + t40
+    del t27
     t43 = l2*t40 + t28 + t38
+    del t28, t40
     t44 = t2*t42 + t3*t41
+    del t41, t42
     t45 = l1*t44 + t18 + t43
+    del t18, t44
     t46 = t15*t4 - t16*t5
     t47 = t15*t5 + t16*t4
+    del t4, t5, t15, t16
     t48 = l2*t46
     t49 = l2**2*m3 + t13 + t17 + 2*t48
+    del t13
     t50 = m2 + m3
     t51 = l2*m3 + t11 + t46
+    del t11
     t52 = t12 + t47
+    del t12
     t53 = t2*t51 - t3*t52
+    del t51, t52
     t54 = l1*t53
+    del t53
     t55 = l1**2*t50 + t49 + 2*t54 + t9
+    del t9, t50
     t56 = t49 + t54
+    del t54
     t57 = t17 + t48
+    del t48
     t58 = t2*t46 - t3*t47
+    del t2, t3, t46, t47
     t59 = l1*t58 + t57
+    del t58
     t60 = (1/t55)
     t61 = t56*t60
+    del t56
     t62 = t59*t60
+    del t59
     t63 = t49 - t55*t61**2
+    del t49
     t64 = (1/t63)
     t65 = t64*(-t55*t61*t62 + t57)
+    del t57
     t66 = t17 - t55*t62**2 - t63*t65**2
+    del t17, t55, t63
     t67 = (1/t66)
+    del t66
     t68 = -t45 + tau1
+    del t45
     t69 = -t43 - t61*t68 + tau2
+    del t43
     t70 = -t38 - t62*t68 - t65*t69 + tau3
+    del t38
     t71 = t67*t70
+    del t67, t70
     t72 = t64*t69 - t65*t71
+    del t64, t65, t69
     t73 = t60*t68 - t61*t72 - t62*t71
+    del t60, t61, t62, t68
     _out = np.zeros(_shape + (3,))
     _out[..., 0] = t73
     _out[..., 1] = t72
@@ -608,14 +719,22 @@ def ee_pose(q, p):
     t5 = np.sin(q3)
     t6 = t0*t2 - t1*t3
     t7 = -t0*t3 - t1*t2
+    del t2, t3
     t8 = l1*t0
+    del t0
     t9 = l1*t1
+    del t1
     t10 = t4*t6 + t5*t7
     t11 = t4*t7 - t5*t6
+    del t4, t5
     t12 = l2*t6 + t8
+    del t6, t8
     t13 = -l2*t7 + t9
+    del t7, t9
     t14 = l3*t10 + t12
+    del t12
     t15 = -l3*t11 + t13
+    del t13
     _out = np.zeros(_shape + (4, 4,))
     _out[..., 0, 0] = t10
     _out[..., 0, 1] = t11
@@ -683,18 +802,30 @@ def ee_jacobian(q, p):
     t5 = np.sin(q3)
     t6 = t0*t2 - t1*t3
     t7 = -t0*t3 - t1*t2
+    del t2, t3
     t8 = l1*t0
+    del t0
     t9 = l1*t1
+    del t1
     t10 = t4*t6 + t5*t7
     t11 = t4*t7 - t5*t6
+    del t4, t5
     t12 = l2*t6 + t8
+    del t6
     t13 = -l2*t7 + t9
+    del t7
     t14 = l3*t10 + t12
+    del t10
     t15 = -l3*t11 + t13
+    del t11
     t16 = -t15 + t9
+    del t9
     t17 = t14 - t8
+    del t8
     t18 = t13 - t15
+    del t13
     t19 = -t12 + t14
+    del t12
     _out = np.zeros(_shape + (6, 3,))
     _out[..., 0, 0] = -t15
     _out[..., 0, 1] = t16
