@@ -112,7 +112,7 @@ def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progres
     M = call(gen, "mass_matrix", q, qd, qdd, tau, p)
     results.append(CheckResult("M symmetric", max(rel_error(m, m.T) for m in M), 1e-12))
     min_eig = min(np.linalg.eigvalsh(m).min() / max(1.0, np.abs(m).max()) for m in M)
-    results.append(CheckResult("M positive definite (-min relative eigenvalue)", -min_eig, -1e-14))
+    results.append(CheckResult("M positive definite (error = -smallest eigenvalue / max|M|)", -min_eig, -1e-14))
 
     h = 1e-6
     skew_err, power_err = 0.0, 0.0
