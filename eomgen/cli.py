@@ -1,4 +1,4 @@
-"""The ``eomgen`` command line: generate, check, info, torques, simulate.
+"""The ``eomgen`` command line: generate, check, info, convert, torques, simulate, regenerate, bench.
 
 Every user-facing error is an :class:`EomgenError` and is printed as one line on stderr with a non-zero
 exit status; no traceback reaches the user.
