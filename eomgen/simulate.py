@@ -176,12 +176,9 @@ def generated_module(model: RobotModel, names=("forward_dynamics", "mass_matrix"
     ``names`` (cached per model and names)."""
     key = (model, tuple(names))
     if key not in _MODULES:
-        from .emit.base import TARGETS, Options, prepare
-        from .emit.numpy_target import load_module
+        from .emit.numpy_target import numpy_module
 
-        numeric, routines = prepare(model, numeric=True, names=list(names))
-        (text,) = TARGETS["numpy"].files(numeric, routines, Options(numeric=True)).values()
-        _MODULES[key] = load_module(text, f"{model.name}_simulation")
+        _MODULES[key] = numpy_module(model, numeric=True, names=list(names))
     return _MODULES[key]
 
 

@@ -22,12 +22,10 @@ def shipped_model(name: str):
 @functools.lru_cache(maxsize=None)
 def generated_numpy(name: str, numeric: bool = False):
     """(model, module) of a shipped robot's generated NumPy code (parameters symbolic unless numeric)."""
-    from eomgen.emit import Options, generate
-    from eomgen.emit.numpy_target import load_module
+    from eomgen.emit.numpy_target import numpy_module
 
     model = shipped_model(name)
-    (text,) = generate(model, "numpy", Options(numeric=numeric)).values()
-    return model, load_module(text, f"{name}_{numeric}")
+    return model, numpy_module(model, numeric=numeric)
 
 
 @pytest.fixture

@@ -12,11 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..emit.base import Options, TARGETS, prepare
-from ..emit.numpy_target import load_module
-from ..ir import lower_all
+from ..emit.numpy_target import numpy_module
 from ..robot.model import RobotModel
-from ..symbolic import QUANTITIES, derive
+from ..symbolic import QUANTITIES
 from .reference import ReferenceDynamics
 
 TOL = 1e-9  # relative, exact paths
@@ -67,25 +65,14 @@ def call(module, name, q, qd, qdd, tau, p=()):
     return getattr(module, name)(*(args[k] for k in inputs), *extra)
 
 
-def numpy_module(model: RobotModel, method="newton_euler", progress=None):
-    """The generated NumPy module (as a module object) for ``model`` by ``method``."""
-    if method == "newton_euler":
-        model_used, routines = prepare(model, numeric=False, progress=progress)
-    else:
-        model_used = model
-        routines = lower_all(derive(model, method, progress=progress))
-    (text,) = TARGETS["numpy"].files(model_used, routines, Options()).values()
-    return load_module(text, f"{model.name}_{method}")
-
-
 def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progress=None) -> list[CheckResult]:
     n = model.dof
     p = np.array([float(par.default) for par in model.parameters])
     ref = ReferenceDynamics(model)
     q, qd, qdd, tau = random_states(n, samples, seed)
-    paths = {"newton_euler": numpy_module(model, "newton_euler", progress)}
+    paths = {"newton_euler": numpy_module(model, "newton_euler", progress=progress)}
     if n <= lagrange_max_dof:
-        paths["lagrange"] = numpy_module(model, "lagrange", progress)
+        paths["lagrange"] = numpy_module(model, "lagrange", progress=progress)
     if progress:
         progress("compare")
     results = []

@@ -19,7 +19,8 @@ import numpy as np
 
 from ..errors import EomgenError
 from ..robot.model import RobotModel
-from .checks import TOL, CheckResult, call, numpy_module, random_states, rel_error
+from ..emit.numpy_target import numpy_module
+from .checks import TOL, CheckResult, call, random_states, rel_error
 
 INSTALL_HINT = (
     "the Pinocchio cross-check is optional and Pinocchio is not installed; install it with "
@@ -132,8 +133,7 @@ LABELS = {
 def run_pinocchio_checks(model: RobotModel, base=None, tip=None, samples=5, seed=0, progress=None) -> list[CheckResult]:
     pin = import_pinocchio()
     pmodel, frame = pinocchio_model(model, base, tip)
-    numeric = model.numeric()
-    module = numpy_module(numeric, "newton_euler", progress)
+    module = numpy_module(model, numeric=True, progress=progress)
     if progress:
         progress("compare with Pinocchio")
     q, qd, qdd, tau = random_states(model.dof, samples, seed)

@@ -95,6 +95,17 @@ def load_module(text: str, name: str):
     return module
 
 
+def numpy_module(model: RobotModel, method: str = "newton_euler", numeric: bool = False, names=None, progress=None):
+    """The generated NumPy code of ``model`` (derived by ``method``; only ``names`` if given) as a module object."""
+    from ..ir import lower_all
+    from ..symbolic import derive
+
+    model_used = model.numeric() if numeric else model
+    routines = lower_all(derive(model_used, method, progress=progress), names)
+    (text,) = NumPyTarget().files(model_used, routines, Options(numeric=numeric)).values()
+    return load_module(text, f"{model.name}_{method}")
+
+
 class NumPyTarget(Target):
     name = "numpy"
 

@@ -75,7 +75,6 @@ class Derivation:
         self._programs: dict[str, tuple[list, sp.Matrix]] = {}
         self._closed: dict[str, sp.Matrix] = {}
         self._lagrange_cache = None
-        self._variant = None
         self._progress = progress or (lambda stage: None)
 
     @property
@@ -98,8 +97,7 @@ class Derivation:
         if key not in self._programs:
             self._progress(f"derive {name} ({self.method}{', ' + variant if variant else ''})")
             P = Program()
-            self._variant = variant
-            out = getattr(self, f"_{self.method}")(P, name)
+            out = getattr(self, f"_{self.method}")(P, name, variant)
             self._programs[key] = (P.assignments, sp.Matrix(out))
         return self._programs[key]
 
@@ -113,7 +111,7 @@ class Derivation:
         return self._closed[key]
 
     # ------------------------------------------------------------------ recursive path
-    def _newton_euler(self, P: Program, name: str):
+    def _newton_euler(self, P: Program, name: str, variant: str | None):
         model, n = self.model, self.model.dof
         kin = Kinematics(P, model, self.q)
         zeros = [sp.S.Zero] * n
@@ -131,12 +129,12 @@ class Derivation:
         if name == "gravity":
             return [[t] for t in gravity_torques(P, model, kin, inertials)]
         if name == "inverse_dynamics":
-            if self._variant == "rnea_khalil":
+            if variant == "rnea_khalil":
                 tau = rnea_khalil(P, model, kin, self.qd, self.qdd, True, inertials)
             else:
                 tau = rnea(P, model, kin, self.qd, self.qdd, True, inertials)
             return [[P.let(t + arm[i] * self.qdd[i] + fric[i])] for i, t in enumerate(tau)]
-        if name == "forward_dynamics" and self._variant == "aba":
+        if name == "forward_dynamics" and variant == "aba":
             return [[x] for x in aba(P, model, kin, self.qd, self.tau, inertials, arm, [P.let(f) for f in fric])]
         if name == "forward_dynamics":
             h = [P.let(t + fric[i]) for i, t in enumerate(rnea(P, model, kin, self.qd, zeros, True, inertials))]
@@ -167,7 +165,7 @@ class Derivation:
             self._lagrange_cache = lagrange_terms(self.model, self.q, self.qd)
         return self._lagrange_cache
 
-    def _lagrange(self, P: Program, name: str):
+    def _lagrange(self, P: Program, name: str, variant: str | None):
         if name in ("ee_pose", "ee_jacobian"):
             T, J = lagrange_kinematics(self.model, self.q)
             return T if name == "ee_pose" else J
