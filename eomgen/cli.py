@@ -43,7 +43,7 @@ def cmd_generate(args) -> int:
     progress = Progress(args.quiet)
     model = _load(args)
     progress(f"loaded {model.name}: {model.dof} DOF, {len(model.parameters)} parameters")
-    files = generate(model, args.target, Options(numeric=args.numeric, real=args.real), progress=progress)
+    files = generate(model, args.target, Options(numeric=args.numeric, real=args.real, trig=args.trig), progress=progress)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     for name, text in sorted(files.items()):
@@ -171,6 +171,9 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--out", required=True, help="output directory (created if missing)")
     g.add_argument("--numeric", action="store_true", help="bake the parameter defaults into the code")
     g.add_argument("--real", choices=("double", "float"), default="double", help="floating-point type (C target)")
+    g.add_argument("--trig", choices=("poly", "libm"), default="poly",
+                   help="C target: sin/cos of all joint angles in one vectorisable polynomial loop (poly, default; "
+                        "libm beyond |q| >= 1e5) or one <math.h> call each (libm)")
     g.set_defaults(func=cmd_generate)
 
     c = robot_command("check", "Cross-check every derivation path against the numeric reference.")

@@ -48,6 +48,7 @@ def test_outputs_written(bench):
     assert {"cpu", "cores", "gcc", "versions"} <= set(data["machine"])
     md = (out / "bench.md").read_text()
     assert "| robot | quantity | peer |" in md and "## Scaling: random chains" in md
+    assert "`--trig poly` (default) against `--trig libm`" in md  # both C trig modes timed side by side
     assert (out / "scaling.png").stat().st_size > 1000
 
 

@@ -357,23 +357,36 @@ def test_header_contract(name, real, cases, sources):
 @pytest.mark.parametrize("real", ["double", "float"])
 @pytest.mark.parametrize("name", SHIPPED)
 def test_body_rules(name, real, cases, sources):
-    """Straight-line bodies: only math.h, no static state, no loops/branches/calls between functions,
-    every sin/cos evaluated once per call, every output entry written once."""
+    """Straight-line bodies: only math.h, no static state, no loops/branches/calls between functions
+    except the one static sin/cos helper (its loops are fixed-length), every sin/cos evaluated once per
+    call, every output entry written once."""
     case = cases[name]
     model = case.model
     c = sources[real][name][f"{model.name}.c"]
     assert re.findall(r"#include\s*(\S+)", c) == [f'"{model.name}.h"', "<math.h>"]
     code = re.sub(r"/\*.*?\*/", "", c, flags=re.S)
+    allowed = MATH if real == "double" else {f"{f}f" for f in MATH}
+    helper = f"{model.name}_sincos"
+    m = re.search(rf"\nstatic void {helper}\(.*?\n\}}\n", code, re.S)
+    if m:  # the helper: loops over its n angles, libm for out-of-range ones, nothing else
+        body = m.group(0)
+        assert set(re.findall(r"\b([A-Za-z_]\w*)\s*\(", body)) - {helper, "int", real, "for", "if", "defined"} <= allowed
+        for word in ("while", "goto", "malloc", "extern", "switch"):
+            assert not re.search(rf"\b{word}\b", body), word
+        code = code.replace(body, "\n")
     for word in ("static", "for", "while", "if", "goto", "malloc", "extern", "switch", "return"):
         assert not re.search(rf"\b{word}\b", code), word
-    calls = set(re.findall(r"\b([A-Za-z_]\w*)\s*\(", code)) - {f"{model.name}_{q}" for q in QUANTITIES} - {"void"}
-    allowed = MATH if real == "double" else {f"{f}f" for f in MATH}
+    calls = set(re.findall(r"\b([A-Za-z_]\w*)\s*\(", code)) - {f"{model.name}_{q}" for q in QUANTITIES} - {"void", helper}
     assert calls <= allowed, calls
     bodies = re.findall(r"\n\{\n(.*?)\n\}\n", code, re.S)
     assert len(bodies) == len(QUANTITIES)
     for body, r in zip(bodies, case.routines):
         trig = re.findall(r"\b(?:sin|cos)f?\([^()]*\)", body)
         assert len(trig) == len(set(trig)), f"{r.name}: repeated {sorted(t for t in trig if trig.count(t) > 1)}"
+        angles = re.findall(r"trig_x\[\d+\] = \{ (.*) \};", body)
+        assert len(angles) <= 1 and len(re.findall(rf"\b{helper}\(", body)) == len(angles), r.name
+        if angles:  # each angle once, and every sin/cos read from the helper's output
+            assert not trig and len(set(angles[0].split(", "))) == len(angles[0].split(", ")), r.name
         out = r.outputs[0]
         writes = re.findall(rf"^    {out.name}\[(\d+)\] = ", body, re.M)
         assert sorted(map(int, writes)) == list(range(out.size)), r.name

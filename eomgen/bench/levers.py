@@ -3,7 +3,8 @@
 Levers: the Coriolis algorithm (per-body Jacobian formula vs the body-coordinate recursion), gravity
 (RNEA with zero velocities vs composite first moments), skipping the joint rotation of axisymmetric
 composite inertias, the final CSE pass of lowering (none / sympy.cse /
-SymEngine's cse), product sharing in the incremental CSE, and every algorithm variant that lowering
+SymEngine's cse), regrouping the inertial parameters onto the parents, factoring shared coefficients out of
+sums, product sharing in the incremental CSE, and every algorithm variant that lowering
 chooses from by op count (forward dynamics: LDLᵀ vs articulated-body; inverse dynamics: RNEA with cross
 products vs Khalil's U matrix). The sympy cache is cleared before every configuration so that no
 configuration profits from another's work.
@@ -36,14 +37,14 @@ def _patched(obj, name, value):
         setattr(obj, name, old)
 
 
-def _measure(model, names, cse=True):
+def _measure(model, names, cse=True, factor=True):
     clear_cache()
     t0 = time.perf_counter()
     d = derive(model)
     for n in names:
         d.program(n)
     t1 = time.perf_counter()
-    routines = lower_all(d, names, cse=cse)
+    routines = lower_all(d, names, cse=cse, factor=factor)
     t2 = time.perf_counter()
     ops = {r.name: {"mul": r.op_count().mul, "add": r.op_count().add, "total": r.op_count().total} for r in routines}
     meta = {r.name: {k: str(v) for k, v in r.meta.items()} for r in routines if r.meta}
@@ -102,6 +103,15 @@ def levers(model, names=None) -> dict:
     for name in names:
         for variant in getattr(derive(model), "variants", lambda n: ())(name):
             out[f"{name}: {variant}"] = _measure_variant(model, name, variant)
+
+    from ..symbolic import regroup
+
+    with _patched(regroup, "ENABLED", False):
+        out["inertial parameters: as given"] = _measure(model, names)
+    out["inertial parameters: regrouped onto the parents (default)"] = _measure(model, names)
+
+    out["coefficient factoring: off"] = _measure(model, names, factor=False)
+    out["coefficient factoring: c·a + c·b → c·(a + b) (default)"] = _measure(model, names)
 
     with _patched(program_mod.Program, "share_products", True):
         out["incremental CSE: + shared products"] = _measure(model, names)

@@ -207,6 +207,18 @@ def markdown(results: dict) -> str:
     for s in results.get("symbolic", []):
         if s.get("status") == "ok":
             out.append(f"| {s['name']} (symbolic) | " + " | ".join(f"{s['ops'][f]['mul']}/{s['ops'][f]['add']}" for f in _FUNCS) + " |")
+    trig_rows = []
+    for r in results.get("robots", []):
+        c = r.get("c", {})
+        if c.get("status") == "ok" and c.get("per_call_ns_trig_libm"):
+            for f in _FUNCS:
+                st = ratio_stats(c["per_call_ns"].get(f), c["per_call_ns_trig_libm"].get(f))
+                if st:
+                    trig_rows.append(f"| {r['name']} | {f} | {_fmt(st['ours_value'])} | {_fmt(st['peer_value'])} | "
+                                     f"{_fmt(st['ratio'])} ({_fmt(st['min'])}–{_fmt(st['max'])}) |")
+    if trig_rows:
+        out += ["", "## Generated C: `--trig poly` (default) against `--trig libm`, ns/call, interleaved", "",
+                "| robot | function | poly ns | libm ns | poly/libm median (min–max) |", "|---|---|---|---|---|", *trig_rows]
     summ = results.get("summary", {})
     if summ.get("goals"):
         out += ["", "## Other goals", "", "| what | value | goal | met |", "|---|---|---|---|"]

@@ -75,18 +75,22 @@ def _resolve(path) -> Path:
 
 
 # ------------------------------------------------------------------ sections
-def section_c(model, routines, files, states, work: Path, cfg: Config, pin_exe, pin_model_file) -> dict:
+def section_c(model, routines, files, states, work: Path, cfg: Config, pin_exe, pin_model_file, files_libm=None) -> dict:
+    """Generated C (default ``--trig poly``), the same with ``--trig libm``, and Pinocchio C++, interleaved."""
     if "c" not in TARGETS:
         raise Unavailable("the C target (eomgen.emit.c_target) is not installed")
     exe = native.build_c_harness(model, routines, files, work / "c")
     sfile = work / "states.txt"
     native.write_states(sfile, states)
     runners = {"c": lambda: native.run_c(exe, sfile, cfg.calls, cfg.inner)}
+    if files_libm:
+        exe_libm = native.build_c_harness(model, routines, files_libm, work / "c_libm")
+        runners["c_libm"] = lambda: native.run_c(exe_libm, sfile, cfg.calls, cfg.inner)
     if pin_exe is not None:
         runners["pinocchio"] = lambda: native.run_pinocchio(pin_exe, pin_model_file, sfile, cfg.calls, cfg.inner)
     res = native.interleaved(runners, cfg.outer)
-    return {"per_call_ns": res["c"], "pinocchio_cpp_ns": res.get("pinocchio"), "compiler": "gcc -O3",
-            "calls": cfg.calls, "inner_repeats": cfg.inner, "outer_repeats": cfg.outer}
+    return {"per_call_ns": res["c"], "per_call_ns_trig_libm": res.get("c_libm"), "pinocchio_cpp_ns": res.get("pinocchio"),
+            "compiler": "gcc -O3", "calls": cfg.calls, "inner_repeats": cfg.inner, "outer_repeats": cfg.outer}
 
 
 def run_robot(path, cfg: Config, log) -> dict:
@@ -128,8 +132,9 @@ def run_robot(path, cfg: Config, log) -> dict:
         entry["pinocchio_cpp"] = f"not available: {exc}"
 
     files = TARGETS["c"].files(numeric, routines, Options(numeric=True)) if "c" in TARGETS else {}
+    files_libm = TARGETS["c"].files(numeric, routines, Options(numeric=True, trig="libm")) if "c" in TARGETS else {}
     log(f"{model.name}: generated C timing" + (" (interleaved with Pinocchio C++)" if pin_exe else ""))
-    entry["c"] = _status(section_c, numeric, routines, files, states, work, cfg, pin_exe, pin_model_file)
+    entry["c"] = _status(section_c, numeric, routines, files, states, work, cfg, pin_exe, pin_model_file, files_libm)
     # Pinocchio timing: C++ numbers from the interleaved run, else C++ alone, else Python
     pin_sec = {"status": "not available: pinocchio not importable"}
     if pm is not None:

@@ -55,6 +55,9 @@ def render(template: str, **context) -> str:
 class Options:
     numeric: bool = False
     real: str = "double"
+    trig: str = "poly"
+    """C target: ``poly`` evaluates each function's sin/cos in one vectorisable polynomial loop (libm beyond
+    its range), ``libm`` calls sin/cos of <math.h> for each."""
 
 
 class Target:

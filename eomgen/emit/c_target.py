@@ -20,6 +20,7 @@ from ..robot.model import RobotModel
 from .base import Options, Target, common_context, register, render
 
 REALS = ("double", "float")
+TRIGS = ("poly", "libm")
 
 # Layout and unit notes per argument name, stamped into the header comments.
 LAYOUTS = {
@@ -161,7 +162,34 @@ def _bound(name: str, prefix: str) -> str:
     }[name]
 
 
-def routine_context(r: Routine, model: RobotModel, printer: CPrinter, prefix: str) -> dict:
+def trig_arguments(r: Routine) -> list:
+    """Distinct arguments of the sin/cos in ``r`` that depend on the inputs only, in order of first use."""
+    inputs = {s for a in r.inputs for s in a.symbols}
+    args, seen = [], set()
+    for e in [rhs for _, rhs in r.assignments] + list(r.outputs[0].exprs):
+        for f in sorted(sp.sympify(e).atoms(sp.sin, sp.cos), key=sp.default_sort_key):
+            x = f.args[0]
+            if x not in seen and x.free_symbols <= inputs:
+                seen.add(x)
+                args.append(x)
+    return args
+
+
+def _batched_trig(r: Routine, printer: CPrinter):
+    """(printer, arguments, substitution) that read sin/cos from the ``trig_sin``/``trig_cos`` arrays."""
+    args = trig_arguments(r)
+    if not args:
+        return printer, [], {}
+    names = dict(printer.names)
+    subs = {}
+    for k, x in enumerate(args):
+        s, c = sp.Symbol(f"_trig_sin{k}", real=True), sp.Symbol(f"_trig_cos{k}", real=True)
+        names[s], names[c] = f"trig_sin[{k}]", f"trig_cos[{k}]"
+        subs[sp.sin(x)], subs[sp.cos(x)] = s, c
+    return CPrinter(printer.real, names), [printer.doprint(x) for x in args], subs
+
+
+def routine_context(r: Routine, model: RobotModel, printer: CPrinter, prefix: str, trig: str = "poly") -> dict:
     out = r.outputs[0]
     used = set()
     for _, rhs in r.assignments:
@@ -177,12 +205,15 @@ def routine_context(r: Routine, model: RobotModel, printer: CPrinter, prefix: st
             unpack.extend(loads)
         else:
             unused.append(a.name)
+    trig_args, subs = [], {}
+    if trig == "poly":
+        printer, trig_args, subs = _batched_trig(r, printer)
     key = f"{out.name}_out" if out.name in ("tau", "qdd") else out.name
     output = {
         "decl": f"{real} {out.name}[{_bound(key, prefix)}]",
         "name": out.name,
         "layout": LAYOUTS[key],
-        "entries": [(k, printer.doprint(sp.sympify(e))) for k, e in enumerate(out.exprs)],
+        "entries": [(k, printer.doprint(sp.sympify(e).xreplace(subs))) for k, e in enumerate(out.exprs)],
     }
     return {
         "name": r.name,
@@ -193,16 +224,20 @@ def routine_context(r: Routine, model: RobotModel, printer: CPrinter, prefix: st
         "signature": ", ".join([a["decl"] for a in inputs] + [output["decl"]]),
         "unused": unused,
         "unpack": unpack,
-        "assignments": [(printer.doprint(s), printer.doprint(e)) for s, e in r.assignments],
+        "trig": trig_args,
+        "assignments": [(printer.doprint(s), printer.doprint(e.xreplace(subs))) for s, e in r.assignments],
         "ops": str(r.op_count()),
         "temps": len(r.assignments),
     }
 
 
 def context(model: RobotModel, routines: list[Routine], options: Options) -> dict:
+    if options.trig not in TRIGS:
+        raise EomgenError(f"--trig: expected one of {', '.join(TRIGS)}, got {options.trig!r}")
     prefix = macro_prefix(model)
     names = {p.symbol: f"p_{p.name}" for p in model.parameters}
     printer = CPrinter(options.real, names)
+    functions = [routine_context(r, model, printer, prefix, options.trig) for r in routines]
     ctx = common_context(model, routines)
     ctx.update(
         real=options.real,
@@ -215,7 +250,9 @@ def context(model: RobotModel, routines: list[Routine], options: Options) -> dic
             {"index": k, "name": p.name, "local": names[p.symbol], "default": printer.literal(float(p.default))}
             for k, p in enumerate(model.parameters)
         ],
-        functions=[routine_context(r, model, printer, prefix) for r in routines],
+        functions=functions,
+        sincos=f"{model.name}_sincos" if any(f["trig"] for f in functions) else "",
+        trig=options.trig,
     )
     return ctx
 

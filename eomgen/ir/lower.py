@@ -96,6 +96,49 @@ def fold_constants(assignments, outputs):
     return [(s, fold(r)) for s, r in assignments], [fold(e) for e in outputs]
 
 
+def factor_coefficients(assignments, outputs):
+    """c·a + c·b + ... → c·(a + b + ...): in every sum, terms sharing a numeric coefficient (up to sign)
+    are added first, in a new temporary, and multiplied once (sympy would distribute c over the sum again,
+    so the sum gets a name of its own)."""
+    gen = sp.numbered_symbols("_f", real=True)
+    new = []
+    uses: dict = {}
+    for e in [rhs for _, rhs in assignments] + list(outputs):
+        for x in sp.sympify(e).free_symbols:
+            uses[x] = uses.get(x, 0) + 1
+
+    def factor(e, users=1):
+        e = sp.sympify(e)
+        if not e.is_Add:
+            return e
+        groups: dict = {}
+        for term in e.args:
+            coeff, rest = term.as_coeff_Mul()
+            if coeff.is_Number and abs(coeff) != 1 and rest != 1:
+                groups.setdefault(abs(coeff), []).append((sp.sign(coeff), rest))
+        kept, changed = [], False
+        factored = {c: terms for c, terms in groups.items() if len(terms) > 1}
+        if users > 1 and len(factored) == 1 and sum(map(len, factored.values())) == len(e.args):
+            # c·s alone would be inlined into each of its users (one product each): no gain
+            return e
+        for term in e.args:
+            coeff, _ = term.as_coeff_Mul()
+            if not (coeff.is_Number and abs(coeff) in factored):
+                kept.append(term)
+        for c in sorted(factored, key=lambda x: (float(x), str(x))):
+            sym = next(gen)
+            new.append((sym, sp.Add(*[sign * rest for sign, rest in factored[c]])))
+            kept.append(c * sym)
+            changed = True
+        return sp.Add(*kept) if changed else e
+
+    for sym, rhs in assignments:
+        rhs = factor(rhs, uses.get(sym, 0))
+        new.append((sym, rhs))
+    outs = [factor(e) for e in outputs]
+    return new, outs
+
+
 def rename(assignments, outputs, prefix="t"):
     """Rename temporaries to t0, t1, ... in order; trivial ones (numbers, a number times a symbol) are inlined."""
     mapping = {}
@@ -111,7 +154,7 @@ def rename(assignments, outputs, prefix="t"):
     return new, [sp.sympify(e).xreplace(mapping) for e in outputs]
 
 
-def lower(derivation: Derivation, name: str, cse: bool = True, variant: str | None = None) -> Routine:
+def lower(derivation: Derivation, name: str, cse: bool = True, variant: str | None = None, factor: bool = True) -> Routine:
     """The routine of quantity ``name`` of ``derivation``.
 
     For a quantity with algorithm variants (e.g. forward dynamics by LDLᵀ or by the articulated-body
@@ -120,7 +163,7 @@ def lower(derivation: Derivation, name: str, cse: bool = True, variant: str | No
     """
     options = derivation.variants(name)
     if variant is None and len(options) > 1:
-        candidates = [lower(derivation, name, cse, v) for v in options]
+        candidates = [lower(derivation, name, cse, v, factor) for v in options]
         counts = {r.meta["variant"]: r.op_count() for r in candidates}
         best = min(candidates, key=lambda r: counts[r.meta["variant"]].total)
         best.meta["variant_ops"] = counts
@@ -133,6 +176,8 @@ def lower(derivation: Derivation, name: str, cse: bool = True, variant: str | No
     if cse:
         assignments, flat = final_cse(assignments, flat)
         assignments = eliminate_dead(assignments, flat)
+    if factor:
+        assignments, flat = factor_coefficients(assignments, flat)
     # Inlining trivial temporaries can cancel terms (a - a -> 0) and leave others unused: prune, then name.
     assignments, flat = rename(assignments, flat, prefix="_r")
     assignments = eliminate_dead(assignments, flat)
@@ -150,5 +195,5 @@ def lower(derivation: Derivation, name: str, cse: bool = True, variant: str | No
     return routine
 
 
-def lower_all(derivation: Derivation, names=None, cse: bool = True) -> list[Routine]:
-    return [lower(derivation, n, cse=cse) for n in (names or QUANTITIES)]
+def lower_all(derivation: Derivation, names=None, cse: bool = True, factor: bool = True) -> list[Routine]:
+    return [lower(derivation, n, cse=cse, factor=factor) for n in (names or QUANTITIES)]

@@ -10,6 +10,7 @@ import sympy as sp
 
 from ..robot.model import RobotModel
 from . import linalg as la
+from . import regroup
 from .inertia_rotation import rotated_symmetric, tip_frame
 from .kinematics import Kinematics
 from .program import Program
@@ -22,17 +23,19 @@ def _shorter(e):
 
 
 def origin_inertials(P: Program, model: RobotModel):
-    """Per body: (m, h, I_o) with h = m c and I_o = I_c + m(|c|² 1 − c cᵀ), as temporaries."""
-    out = []
+    """Per body: (m, h, I_o) with h = m c and I_o = I_c + m(|c|² 1 − c cᵀ), as temporaries; regrouped
+    (:mod:`.regroup`: same joint-space dynamics, sparser parameters) when they are all numbers."""
+    raw = []
     for b in model.bodies:
-        m = P.let(b.inertial.mass)
+        m = sp.sympify(b.inertial.mass)
         c = la.tolist(b.inertial.com)
         Ic = la.tolist(b.inertial.inertia)
-        h = P.vec(la.scale(m, c))
         cc = la.dot(c, c)
-        Io = [[P.let(_shorter(Ic[r][k] + m * ((cc if r == k else 0) - c[r] * c[k]))) for k in range(3)] for r in range(3)]
-        out.append((m, h, Io))
-    return out
+        Io = [[_shorter(Ic[r][k] + m * ((cc if r == k else 0) - c[r] * c[k])) for k in range(3)] for r in range(3)]
+        raw.append((m, la.scale(m, c), Io))
+    if regroup.applicable(model):
+        raw = regroup.regroup(model, raw)
+    return [(P.let(m), P.vec(h), P.mat(Io)) for m, h, Io in raw]
 
 
 def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None, khalil=False):

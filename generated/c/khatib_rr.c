@@ -8,6 +8,54 @@
 
 #include <math.h>
 
+/*
+ * sin and cos of n angles at once (--trig poly): Cody-Waite reduction by pi/2 and minimax polynomials
+ * on [-pi/4, pi/4], in one branch-free loop that compilers vectorise. If any |x[i]| >= 1.0e5 (or is
+ * not finite), all n go through <math.h> instead. Absolute error against the exact values: below
+ * 2.3e-16, one unit in the last place of 1 (coefficients of fdlibm's __kernel_sin/__kernel_cos,
+ * Sun Microsystems, freely redistributable).
+ * Rounding to the nearest quadrant adds and subtracts 1.5 * 2^52, which needs IEEE arithmetic in
+ * the declared type; under -ffast-math or wider evaluation a slower integer rounding is used (and, as
+ * -ffast-math may reassociate the reduction, the error is then a few units in the last place of |x|).
+ */
+static void khatib_rr_sincos(const double *x, double *s, double *c, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!(fabs(x[i]) < 1.0e5)) {
+            for (i = 0; i < n; ++i) {
+                s[i] = sin(x[i]);
+                c[i] = cos(x[i]);
+            }
+            return;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        const double t = x[i] * 0.63661977236758134308;
+#if defined(__FAST_MATH__) || defined(_M_FP_FAST) || (defined(__FLT_EVAL_METHOD__) && __FLT_EVAL_METHOD__ != 0)
+        const int k = (int)(t + 65536.5) - 65536;
+        const double kf = (double)k;
+#else
+        const double kf = (t + 6755399441055744.0) - 6755399441055744.0;
+        const int k = (int)kf;
+#endif
+        const double r = ((x[i] - kf * 1.57079632673412561417) - kf * 6.07710050630396597660e-11) - kf * 2.02226624879595063154e-21;
+        const double z = r * r, z2 = z * z;
+        const double ps = (-1.66666666666666324348e-01 + z * 8.33333333332248946124e-03)
+                          + z2 * ((-1.98412698298579493134e-04 + z * 2.75573137070700676789e-06)
+                                  + z2 * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10));
+        const double pc = (4.16666666666666019037e-02 + z * -1.38888888888741095749e-03)
+                          + z2 * ((2.48015872894767294178e-05 + z * -2.75573143513906633035e-07)
+                                  + z2 * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
+        const double sp = r + r * z * ps;
+        const double hz = 0.5 * z, w = 1.0 - hz;
+        const double cp = w + (((1.0 - w) - hz) + z2 * pc);
+        const double odd = (double)(k & 1), even = 1.0 - odd;
+        s[i] = (1.0 - (double)(k & 2)) * (odd * cp + even * sp);
+        c[i] = (1.0 - (double)((k + 1) & 2)) * (odd * sp + even * cp);
+    }
+}
+
 /* Joint-space mass matrix M(q), n x n, symmetric positive definite. Cost: 9 mul, 6 add, 0 div, 1 trig, 0 sqrt. */
 void khatib_rr_mass_matrix(const double q[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double M[KHATIB_RR_DOF*KHATIB_RR_DOF])
 {
@@ -18,7 +66,10 @@ void khatib_rr_mass_matrix(const double q[KHATIB_RR_DOF], const double p[KHATIB_
     const double p_l2 = p[3];
     const double p_Izz1 = p[6];
     const double p_Izz2 = p[9];
-    const double t0 = cos(q2);
+    const double trig_x[1] = { q2 };
+    double trig_sin[1], trig_cos[1];
+    khatib_rr_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_cos[0];
     const double t1 = (p_l1*p_l1);
     const double t2 = p_Izz1 + p_m1*t1;
     const double t3 = p_l2*p_m2;
@@ -42,8 +93,11 @@ void khatib_rr_coriolis_matrix(const double q[KHATIB_RR_DOF], const double qd[KH
     const double p_m2 = p[1];
     const double p_l1 = p[2];
     const double p_l2 = p[3];
-    const double t0 = cos(q2);
-    const double t1 = sin(q2);
+    const double trig_x[1] = { q2 };
+    double trig_sin[1], trig_cos[1];
+    khatib_rr_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
     const double t2 = p_l2*p_m2;
     const double t3 = qd1 + qd2;
     const double t4 = p_l1*qd1;
@@ -73,10 +127,13 @@ void khatib_rr_gravity(const double q[KHATIB_RR_DOF], const double p[KHATIB_RR_N
     const double p_m2 = p[1];
     const double p_l1 = p[2];
     const double p_l2 = p[3];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    khatib_rr_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = p_l1*p_m1;
     const double t5 = p_l2*p_m2;
     const double t6 = 9.81*t0*t2 - 9.81*t1*t3;
@@ -103,10 +160,13 @@ void khatib_rr_inverse_dynamics(const double q[KHATIB_RR_DOF], const double qd[K
     const double p_l2 = p[3];
     const double p_Izz1 = p[6];
     const double p_Izz2 = p[9];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    khatib_rr_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = p_l1*p_m1;
     const double t5 = p_Izz1 + (p_l1*p_l1)*p_m1;
     const double t6 = p_l2*p_m2;
@@ -144,10 +204,13 @@ void khatib_rr_forward_dynamics(const double q[KHATIB_RR_DOF], const double qd[K
     const double p_l2 = p[3];
     const double p_Izz1 = p[6];
     const double p_Izz2 = p[9];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    khatib_rr_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = p_l1*p_m1;
     const double t5 = (p_l1*p_l1);
     const double t6 = p_Izz1 + p_m1*t5;
@@ -187,10 +250,13 @@ void khatib_rr_ee_pose(const double q[KHATIB_RR_DOF], const double p[KHATIB_RR_N
     const double q1 = q[0];
     const double q2 = q[1];
     const double p_l1 = p[2];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    khatib_rr_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = t0*t2 - t1*t3;
     const double t5 = -t0*t3 - t1*t2;
     const double t6 = p_l1*t0;
@@ -218,8 +284,11 @@ void khatib_rr_ee_jacobian(const double q[KHATIB_RR_DOF], const double p[KHATIB_
 {
     const double q1 = q[0];
     const double p_l1 = p[2];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
+    const double trig_x[1] = { q1 };
+    double trig_sin[1], trig_cos[1];
+    khatib_rr_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
     const double t2 = p_l1*t0;
     const double t3 = p_l1*t1;
     J[0] = -t3;

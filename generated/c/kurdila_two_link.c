@@ -8,6 +8,54 @@
 
 #include <math.h>
 
+/*
+ * sin and cos of n angles at once (--trig poly): Cody-Waite reduction by pi/2 and minimax polynomials
+ * on [-pi/4, pi/4], in one branch-free loop that compilers vectorise. If any |x[i]| >= 1.0e5 (or is
+ * not finite), all n go through <math.h> instead. Absolute error against the exact values: below
+ * 2.3e-16, one unit in the last place of 1 (coefficients of fdlibm's __kernel_sin/__kernel_cos,
+ * Sun Microsystems, freely redistributable).
+ * Rounding to the nearest quadrant adds and subtracts 1.5 * 2^52, which needs IEEE arithmetic in
+ * the declared type; under -ffast-math or wider evaluation a slower integer rounding is used (and, as
+ * -ffast-math may reassociate the reduction, the error is then a few units in the last place of |x|).
+ */
+static void kurdila_two_link_sincos(const double *x, double *s, double *c, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!(fabs(x[i]) < 1.0e5)) {
+            for (i = 0; i < n; ++i) {
+                s[i] = sin(x[i]);
+                c[i] = cos(x[i]);
+            }
+            return;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        const double t = x[i] * 0.63661977236758134308;
+#if defined(__FAST_MATH__) || defined(_M_FP_FAST) || (defined(__FLT_EVAL_METHOD__) && __FLT_EVAL_METHOD__ != 0)
+        const int k = (int)(t + 65536.5) - 65536;
+        const double kf = (double)k;
+#else
+        const double kf = (t + 6755399441055744.0) - 6755399441055744.0;
+        const int k = (int)kf;
+#endif
+        const double r = ((x[i] - kf * 1.57079632673412561417) - kf * 6.07710050630396597660e-11) - kf * 2.02226624879595063154e-21;
+        const double z = r * r, z2 = z * z;
+        const double ps = (-1.66666666666666324348e-01 + z * 8.33333333332248946124e-03)
+                          + z2 * ((-1.98412698298579493134e-04 + z * 2.75573137070700676789e-06)
+                                  + z2 * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10));
+        const double pc = (4.16666666666666019037e-02 + z * -1.38888888888741095749e-03)
+                          + z2 * ((2.48015872894767294178e-05 + z * -2.75573143513906633035e-07)
+                                  + z2 * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
+        const double sp = r + r * z * ps;
+        const double hz = 0.5 * z, w = 1.0 - hz;
+        const double cp = w + (((1.0 - w) - hz) + z2 * pc);
+        const double odd = (double)(k & 1), even = 1.0 - odd;
+        s[i] = (1.0 - (double)(k & 2)) * (odd * cp + even * sp);
+        c[i] = (1.0 - (double)((k + 1) & 2)) * (odd * sp + even * cp);
+    }
+}
+
 /* Joint-space mass matrix M(q), n x n, symmetric positive definite. Cost: 9 mul, 4 add, 0 div, 1 trig, 0 sqrt. */
 void kurdila_two_link_mass_matrix(const double q[KURDILA_TWO_LINK_DOF], const double p[KURDILA_TWO_LINK_NP], double M[KURDILA_TWO_LINK_DOF*KURDILA_TWO_LINK_DOF])
 {
@@ -16,7 +64,10 @@ void kurdila_two_link_mass_matrix(const double q[KURDILA_TWO_LINK_DOF], const do
     const double p_m2 = p[1];
     const double p_L1 = p[2];
     const double p_L2 = p[3];
-    const double t0 = cos(q2);
+    const double trig_x[1] = { q2 };
+    double trig_sin[1], trig_cos[1];
+    kurdila_two_link_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_cos[0];
     const double t1 = (p_L1*p_L1);
     const double t2 = p_m1*t1;
     const double t3 = p_L2*p_m2;
@@ -40,8 +91,11 @@ void kurdila_two_link_coriolis_matrix(const double q[KURDILA_TWO_LINK_DOF], cons
     const double p_m2 = p[1];
     const double p_L1 = p[2];
     const double p_L2 = p[3];
-    const double t0 = cos(q2);
-    const double t1 = sin(q2);
+    const double trig_x[1] = { q2 };
+    double trig_sin[1], trig_cos[1];
+    kurdila_two_link_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
     const double t2 = p_L2*p_m2;
     const double t3 = qd1 + qd2;
     const double t4 = p_L1*qd1;
@@ -71,10 +125,13 @@ void kurdila_two_link_gravity(const double q[KURDILA_TWO_LINK_DOF], const double
     const double p_m2 = p[1];
     const double p_L1 = p[2];
     const double p_L2 = p[3];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    kurdila_two_link_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = p_L1*p_m1;
     const double t5 = p_L2*p_m2;
     const double t6 = 9.81*t0*t2 - 9.81*t1*t3;
@@ -99,10 +156,13 @@ void kurdila_two_link_inverse_dynamics(const double q[KURDILA_TWO_LINK_DOF], con
     const double p_m2 = p[1];
     const double p_L1 = p[2];
     const double p_L2 = p[3];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    kurdila_two_link_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = p_L1*p_m1;
     const double t5 = (p_L1*p_L1)*p_m1;
     const double t6 = p_L2*p_m2;
@@ -138,10 +198,13 @@ void kurdila_two_link_forward_dynamics(const double q[KURDILA_TWO_LINK_DOF], con
     const double p_m2 = p[1];
     const double p_L1 = p[2];
     const double p_L2 = p[3];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    kurdila_two_link_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = p_L1*p_m1;
     const double t5 = (p_L1*p_L1);
     const double t6 = p_m1*t5;
@@ -182,10 +245,13 @@ void kurdila_two_link_ee_pose(const double q[KURDILA_TWO_LINK_DOF], const double
     const double q2 = q[1];
     const double p_L1 = p[2];
     const double p_L2 = p[3];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    kurdila_two_link_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = t0*t2 - t1*t3;
     const double t5 = -t0*t3 - t1*t2;
     const double t6 = p_L1*t0;
@@ -217,10 +283,13 @@ void kurdila_two_link_ee_jacobian(const double q[KURDILA_TWO_LINK_DOF], const do
     const double q2 = q[1];
     const double p_L1 = p[2];
     const double p_L2 = p[3];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    kurdila_two_link_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = t0*t2 - t1*t3;
     const double t5 = -t0*t3 - t1*t2;
     const double t6 = p_L1*t0;

@@ -8,6 +8,54 @@
 
 #include <math.h>
 
+/*
+ * sin and cos of n angles at once (--trig poly): Cody-Waite reduction by pi/2 and minimax polynomials
+ * on [-pi/4, pi/4], in one branch-free loop that compilers vectorise. If any |x[i]| >= 1.0e5 (or is
+ * not finite), all n go through <math.h> instead. Absolute error against the exact values: below
+ * 2.3e-16, one unit in the last place of 1 (coefficients of fdlibm's __kernel_sin/__kernel_cos,
+ * Sun Microsystems, freely redistributable).
+ * Rounding to the nearest quadrant adds and subtracts 1.5 * 2^52, which needs IEEE arithmetic in
+ * the declared type; under -ffast-math or wider evaluation a slower integer rounding is used (and, as
+ * -ffast-math may reassociate the reduction, the error is then a few units in the last place of |x|).
+ */
+static void saha_one_link_sincos(const double *x, double *s, double *c, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!(fabs(x[i]) < 1.0e5)) {
+            for (i = 0; i < n; ++i) {
+                s[i] = sin(x[i]);
+                c[i] = cos(x[i]);
+            }
+            return;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        const double t = x[i] * 0.63661977236758134308;
+#if defined(__FAST_MATH__) || defined(_M_FP_FAST) || (defined(__FLT_EVAL_METHOD__) && __FLT_EVAL_METHOD__ != 0)
+        const int k = (int)(t + 65536.5) - 65536;
+        const double kf = (double)k;
+#else
+        const double kf = (t + 6755399441055744.0) - 6755399441055744.0;
+        const int k = (int)kf;
+#endif
+        const double r = ((x[i] - kf * 1.57079632673412561417) - kf * 6.07710050630396597660e-11) - kf * 2.02226624879595063154e-21;
+        const double z = r * r, z2 = z * z;
+        const double ps = (-1.66666666666666324348e-01 + z * 8.33333333332248946124e-03)
+                          + z2 * ((-1.98412698298579493134e-04 + z * 2.75573137070700676789e-06)
+                                  + z2 * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10));
+        const double pc = (4.16666666666666019037e-02 + z * -1.38888888888741095749e-03)
+                          + z2 * ((2.48015872894767294178e-05 + z * -2.75573143513906633035e-07)
+                                  + z2 * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
+        const double sp = r + r * z * ps;
+        const double hz = 0.5 * z, w = 1.0 - hz;
+        const double cp = w + (((1.0 - w) - hz) + z2 * pc);
+        const double odd = (double)(k & 1), even = 1.0 - odd;
+        s[i] = (1.0 - (double)(k & 2)) * (odd * cp + even * sp);
+        c[i] = (1.0 - (double)((k + 1) & 2)) * (odd * sp + even * cp);
+    }
+}
+
 /* Joint-space mass matrix M(q), n x n, symmetric positive definite. Cost: 3 mul, 0 add, 0 div, 0 trig, 0 sqrt. */
 void saha_one_link_mass_matrix(const double q[SAHA_ONE_LINK_DOF], const double p[SAHA_ONE_LINK_NP], double M[SAHA_ONE_LINK_DOF*SAHA_ONE_LINK_DOF])
 {
@@ -33,7 +81,10 @@ void saha_one_link_gravity(const double q[SAHA_ONE_LINK_DOF], const double p[SAH
     const double q1 = q[0];
     const double p_a = p[0];
     const double p_m = p[1];
-    const double t0 = sin(q1);
+    const double trig_x[1] = { q1 };
+    double trig_sin[1], trig_cos[1];
+    saha_one_link_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_sin[0];
     const double t1 = 0.5*p_a*p_m;
     const double t2 = 9.81*t0*t1;
     g[0] = t2;
@@ -47,7 +98,10 @@ void saha_one_link_inverse_dynamics(const double q[SAHA_ONE_LINK_DOF], const dou
     const double qdd1 = qdd[0];
     const double p_a = p[0];
     const double p_m = p[1];
-    const double t0 = sin(q1);
+    const double trig_x[1] = { q1 };
+    double trig_sin[1], trig_cos[1];
+    saha_one_link_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_sin[0];
     const double t1 = 0.5*p_a*p_m;
     const double t2 = 0.3333333333333333*(p_a*p_a)*p_m;
     const double t3 = qdd1*t2 + 9.81*t0*t1;
@@ -62,7 +116,10 @@ void saha_one_link_forward_dynamics(const double q[SAHA_ONE_LINK_DOF], const dou
     const double tau1 = tau[0];
     const double p_a = p[0];
     const double p_m = p[1];
-    const double t0 = sin(q1);
+    const double trig_x[1] = { q1 };
+    double trig_sin[1], trig_cos[1];
+    saha_one_link_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_sin[0];
     const double t1 = 0.5*p_a*p_m;
     const double t2 = 0.3333333333333333*(p_a*p_a)*p_m;
     const double t3 = 9.81*t0*t1;
@@ -77,8 +134,11 @@ void saha_one_link_ee_pose(const double q[SAHA_ONE_LINK_DOF], const double p[SAH
 {
     const double q1 = q[0];
     const double p_a = p[0];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
+    const double trig_x[1] = { q1 };
+    double trig_sin[1], trig_cos[1];
+    saha_one_link_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
     const double t2 = p_a*t0;
     const double t3 = p_a*t1;
     T[0] = t0;
@@ -104,8 +164,11 @@ void saha_one_link_ee_jacobian(const double q[SAHA_ONE_LINK_DOF], const double p
 {
     const double q1 = q[0];
     const double p_a = p[0];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
+    const double trig_x[1] = { q1 };
+    double trig_sin[1], trig_cos[1];
+    saha_one_link_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
     const double t2 = p_a*t0;
     const double t3 = p_a*t1;
     J[0] = -t3;

@@ -8,6 +8,54 @@
 
 #include <math.h>
 
+/*
+ * sin and cos of n angles at once (--trig poly): Cody-Waite reduction by pi/2 and minimax polynomials
+ * on [-pi/4, pi/4], in one branch-free loop that compilers vectorise. If any |x[i]| >= 1.0e5 (or is
+ * not finite), all n go through <math.h> instead. Absolute error against the exact values: below
+ * 2.3e-16, one unit in the last place of 1 (coefficients of fdlibm's __kernel_sin/__kernel_cos,
+ * Sun Microsystems, freely redistributable).
+ * Rounding to the nearest quadrant adds and subtracts 1.5 * 2^52, which needs IEEE arithmetic in
+ * the declared type; under -ffast-math or wider evaluation a slower integer rounding is used (and, as
+ * -ffast-math may reassociate the reduction, the error is then a few units in the last place of |x|).
+ */
+static void symbolic_planar3r_sincos(const double *x, double *s, double *c, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!(fabs(x[i]) < 1.0e5)) {
+            for (i = 0; i < n; ++i) {
+                s[i] = sin(x[i]);
+                c[i] = cos(x[i]);
+            }
+            return;
+        }
+    }
+    for (i = 0; i < n; ++i) {
+        const double t = x[i] * 0.63661977236758134308;
+#if defined(__FAST_MATH__) || defined(_M_FP_FAST) || (defined(__FLT_EVAL_METHOD__) && __FLT_EVAL_METHOD__ != 0)
+        const int k = (int)(t + 65536.5) - 65536;
+        const double kf = (double)k;
+#else
+        const double kf = (t + 6755399441055744.0) - 6755399441055744.0;
+        const int k = (int)kf;
+#endif
+        const double r = ((x[i] - kf * 1.57079632673412561417) - kf * 6.07710050630396597660e-11) - kf * 2.02226624879595063154e-21;
+        const double z = r * r, z2 = z * z;
+        const double ps = (-1.66666666666666324348e-01 + z * 8.33333333332248946124e-03)
+                          + z2 * ((-1.98412698298579493134e-04 + z * 2.75573137070700676789e-06)
+                                  + z2 * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10));
+        const double pc = (4.16666666666666019037e-02 + z * -1.38888888888741095749e-03)
+                          + z2 * ((2.48015872894767294178e-05 + z * -2.75573143513906633035e-07)
+                                  + z2 * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11));
+        const double sp = r + r * z * ps;
+        const double hz = 0.5 * z, w = 1.0 - hz;
+        const double cp = w + (((1.0 - w) - hz) + z2 * pc);
+        const double odd = (double)(k & 1), even = 1.0 - odd;
+        s[i] = (1.0 - (double)(k & 2)) * (odd * cp + even * sp);
+        c[i] = (1.0 - (double)((k + 1) & 2)) * (odd * sp + even * cp);
+    }
+}
+
 /* Joint-space mass matrix M(q), n x n, symmetric positive definite. Cost: 31 mul, 26 add, 0 div, 4 trig, 0 sqrt. */
 void symbolic_planar3r_mass_matrix(const double q[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double M[SYMBOLIC_PLANAR3R_DOF*SYMBOLIC_PLANAR3R_DOF])
 {
@@ -28,10 +76,13 @@ void symbolic_planar3r_mass_matrix(const double q[SYMBOLIC_PLANAR3R_DOF], const 
     const double p_Izz1 = p[17];
     const double p_Izz2 = p[23];
     const double p_Izz3 = p[29];
-    const double t0 = cos(q2);
-    const double t1 = sin(q2);
-    const double t2 = cos(q3);
-    const double t3 = sin(q3);
+    const double trig_x[2] = { q2, q3 };
+    double trig_sin[2], trig_cos[2];
+    symbolic_planar3r_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = p_Izz1 + p_m1*((p_cy1*p_cy1) + ((p_cx1 + p_l1)*(p_cx1 + p_l1)));
     const double t5 = p_cx2 + p_l2;
     const double t6 = p_m2*t5;
@@ -83,10 +134,13 @@ void symbolic_planar3r_coriolis_matrix(const double q[SYMBOLIC_PLANAR3R_DOF], co
     const double p_cy2 = p[10];
     const double p_cx3 = p[12];
     const double p_cy3 = p[13];
-    const double t0 = cos(q2);
-    const double t1 = sin(q2);
-    const double t2 = cos(q3);
-    const double t3 = sin(q3);
+    const double trig_x[2] = { q2, q3 };
+    double trig_sin[2], trig_cos[2];
+    symbolic_planar3r_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
     const double t4 = p_m2*(p_cx2 + p_l2);
     const double t5 = p_cy2*p_m2;
     const double t6 = p_m3*(p_cx3 + p_l3);
@@ -146,7 +200,7 @@ void symbolic_planar3r_coriolis_matrix(const double q[SYMBOLIC_PLANAR3R_DOF], co
     C[8] = t43;
 }
 
-/* Gravity torques g(q), n. Cost: 36 mul, 21 add, 0 div, 6 trig, 0 sqrt. */
+/* Gravity torques g(q), n. Cost: 35 mul, 21 add, 0 div, 6 trig, 0 sqrt. */
 void symbolic_planar3r_gravity(const double q[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double g[SYMBOLIC_PLANAR3R_DOF])
 {
     const double q1 = q[0];
@@ -164,12 +218,15 @@ void symbolic_planar3r_gravity(const double q[SYMBOLIC_PLANAR3R_DOF], const doub
     const double p_cy2 = p[10];
     const double p_cx3 = p[12];
     const double p_cy3 = p[13];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
-    const double t4 = cos(q3);
-    const double t5 = sin(q3);
+    const double trig_x[3] = { q1, q2, q3 };
+    double trig_sin[3], trig_cos[3];
+    symbolic_planar3r_sincos(trig_x, trig_sin, trig_cos, 3);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
+    const double t4 = trig_cos[2];
+    const double t5 = trig_sin[2];
     const double t6 = p_m1*(p_cx1 + p_l1);
     const double t7 = p_cy1*p_m1;
     const double t8 = p_m2*(p_cx2 + p_l2);
@@ -185,10 +242,10 @@ void symbolic_planar3r_gravity(const double q[SYMBOLIC_PLANAR3R_DOF], const doub
     const double t18 = p_m2 + p_m3;
     const double t19 = p_l1*t18 + t16*t2 - t17*t3 + t6;
     const double t20 = t16*t3 + t17*t2 + t7;
-    const double t21 = 9.81*t0*t19 - 9.81*t1*t20;
+    const double t21 = t0*t19 - t1*t20;
     const double t22 = -t12*t17 + t13*t16;
     const double t23 = t10*t15 - t11*t14;
-    g[0] = t21;
+    g[0] = 9.81*t21;
     g[1] = t22;
     g[2] = t23;
 }
@@ -220,12 +277,15 @@ void symbolic_planar3r_inverse_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], c
     const double p_Izz1 = p[17];
     const double p_Izz2 = p[23];
     const double p_Izz3 = p[29];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
-    const double t4 = cos(q3);
-    const double t5 = sin(q3);
+    const double trig_x[3] = { q1, q2, q3 };
+    double trig_sin[3], trig_cos[3];
+    symbolic_planar3r_sincos(trig_x, trig_sin, trig_cos, 3);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
+    const double t4 = trig_cos[2];
+    const double t5 = trig_sin[2];
     const double t6 = p_cx1 + p_l1;
     const double t7 = p_m1*t6;
     const double t8 = p_cy1*p_m1;
@@ -300,12 +360,15 @@ void symbolic_planar3r_forward_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], c
     const double p_Izz1 = p[17];
     const double p_Izz2 = p[23];
     const double p_Izz3 = p[29];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
-    const double t4 = cos(q3);
-    const double t5 = sin(q3);
+    const double trig_x[3] = { q1, q2, q3 };
+    double trig_sin[3], trig_cos[3];
+    symbolic_planar3r_sincos(trig_x, trig_sin, trig_cos, 3);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
+    const double t4 = trig_cos[2];
+    const double t5 = trig_sin[2];
     const double t6 = p_cx1 + p_l1;
     const double t7 = p_m1*t6;
     const double t8 = p_cy1*p_m1;
@@ -388,12 +451,15 @@ void symbolic_planar3r_ee_pose(const double q[SYMBOLIC_PLANAR3R_DOF], const doub
     const double p_l1 = p[0];
     const double p_l2 = p[1];
     const double p_l3 = p[2];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
-    const double t4 = cos(q3);
-    const double t5 = sin(q3);
+    const double trig_x[3] = { q1, q2, q3 };
+    double trig_sin[3], trig_cos[3];
+    symbolic_planar3r_sincos(trig_x, trig_sin, trig_cos, 3);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
+    const double t4 = trig_cos[2];
+    const double t5 = trig_sin[2];
     const double t6 = t0*t2 - t1*t3;
     const double t7 = -t0*t3 - t1*t2;
     const double t8 = p_l1*t0;
@@ -431,12 +497,15 @@ void symbolic_planar3r_ee_jacobian(const double q[SYMBOLIC_PLANAR3R_DOF], const 
     const double p_l1 = p[0];
     const double p_l2 = p[1];
     const double p_l3 = p[2];
-    const double t0 = cos(q1);
-    const double t1 = sin(q1);
-    const double t2 = cos(q2);
-    const double t3 = sin(q2);
-    const double t4 = cos(q3);
-    const double t5 = sin(q3);
+    const double trig_x[3] = { q1, q2, q3 };
+    double trig_sin[3], trig_cos[3];
+    symbolic_planar3r_sincos(trig_x, trig_sin, trig_cos, 3);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
+    const double t4 = trig_cos[2];
+    const double t5 = trig_sin[2];
     const double t6 = t0*t2 - t1*t3;
     const double t7 = -t0*t3 - t1*t2;
     const double t8 = p_l1*t0;

@@ -204,7 +204,7 @@ def gravity(q, p):
     q: (..., 3) joint positions [rad | m]
     p: (..., 6) robot parameters, in the order of PARAMETERS
     returns g: (..., 3)
-    cost: 31 mul, 12 add, 0 div, 6 trig, 0 sqrt
+    cost: 30 mul, 12 add, 0 div, 6 trig, 0 sqrt
     """
     q = _arg(q, 3, "q")
     p = _arg(p, 6, "p")
@@ -239,14 +239,14 @@ def gravity(q, p):
     del t6, t14
     t16 = t12*t3 + t13*t2
     del t2, t3
-    t17 = (981/100)*t0*t15 - 981/100*t1*t16
+    t17 = t0*t15 - t1*t16
     del t0, t1, t15, t16
     t18 = t10*t12 - t13*t9
     del t9, t10, t12, t13
     t19 = t11*t8
     del t8, t11
     _out = np.zeros(_shape + (3,))
-    _out[..., 0] = t17
+    _out[..., 0] = (981/100)*t17
     _out[..., 1] = t18
     _out[..., 2] = t19
     return _out

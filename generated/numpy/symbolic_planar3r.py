@@ -269,7 +269,7 @@ def gravity(q, p):
     q: (..., 3) joint positions [rad | m]
     p: (..., 33) robot parameters, in the order of PARAMETERS
     returns g: (..., 3)
-    cost: 36 mul, 21 add, 0 div, 6 trig, 0 sqrt
+    cost: 35 mul, 21 add, 0 div, 6 trig, 0 sqrt
     """
     q = _arg(q, 3, "q")
     p = _arg(p, 33, "p")
@@ -335,14 +335,14 @@ def gravity(q, p):
     del t6, t18
     t20 = t16*t3 + t17*t2 + t7
     del t2, t3, t7
-    t21 = (981/100)*t0*t19 - 981/100*t1*t20
+    t21 = t0*t19 - t1*t20
     del t0, t1, t19, t20
     t22 = -t12*t17 + t13*t16
     del t12, t13, t16, t17
     t23 = t10*t15 - t11*t14
     del t10, t11, t14, t15
     _out = np.zeros(_shape + (3,))
-    _out[..., 0] = t21
+    _out[..., 0] = (981/100)*t21
     _out[..., 1] = t22
     _out[..., 2] = t23
     return _out

@@ -1,0 +1,120 @@
+"""Regrouped inertial parameters: give each body's share that its own joint cannot move to its parent.
+
+The joint-space dynamics (M, C, g, τ, forward dynamics) depend on the inertial parameters only through
+fewer combinations than the 10 per body (Khalil & Gautier's *base* inertial parameters). The first-order
+grouping rules follow from one observation: the part of body i's spatial inertia (m, h = m c, I_o about
+the body origin) that is invariant under body i's own joint motion moves exactly as if it were fixed to
+the parent, so it can be added to the parent's inertia through the fixed joint transform:
+
+- revolute joint about axis a: all of the mass (placed on the axis), the first moment along a, and an
+  inertia α(1 − a aᵀ) with no part about a (α = the second diagonal entry perpendicular to a for a
+  coordinate axis, so that entry becomes 0; 0 for an oblique axis). Body i keeps
+  (0, h − (h·a) a, I_o − α(1 − a aᵀ)).
+- prismatic joint: the whole rotational inertia I_o; body i keeps (m, h, 0).
+
+Bodies on the fixed base hand their share to the base, where it does nothing; for them only the terms
+their own torque sees survive (revolute: aᵀ I_o a about the axis and, when gravity is not along the axis,
+the first moment perpendicular to it; prismatic: the mass). Kinetic and potential energy as functions of
+(q, q̇) are unchanged (the latter up to a constant), so every emitted quantity is exactly the same, while
+the parameters become sparser: no m·v̇ force for most bodies, zero inertia entries, fewer products.
+Link wrenches are not invariant; eomgen emits none.
+
+Applied when the inertial data and joint transforms are numbers (``--numeric``, or a robot without
+symbolic parameters): with symbolic parameters the grouped sums would cost operations of their own.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from ..robot.model import PRISMATIC, RobotModel
+from . import linalg as la
+
+ENABLED = True
+"""Module switch (the benchmark's lever table turns it off to measure it)."""
+
+
+def applicable(model: RobotModel) -> bool:
+    """True when regrouping is exact arithmetic on numbers (no symbols in inertials, origins, axes, gravity)."""
+    if not ENABLED:
+        return False
+    parts = [model.gravity]
+    for b in model.bodies:
+        j, I = b.joint, b.inertial
+        parts += [j.origin.R, j.origin.p, j.axis, sp.ImmutableMatrix([I.mass]), I.com, I.inertia]
+    return not any(m.free_symbols for m in parts)
+
+
+def _axis_index(a):
+    nz = [k for k, x in enumerate(a) if x != 0]
+    return nz[0] if len(nz) == 1 else None
+
+
+def _invariant_part(b, m, h, I):
+    """(m', h', I') of body b's inertia that its own joint motion leaves unchanged (body coordinates)."""
+    zero3 = [[sp.S.Zero] * 3 for _ in range(3)]
+    if b.joint.type == PRISMATIC:
+        return sp.S.Zero, [sp.S.Zero] * 3, [list(row) for row in I]
+    a = [sp.sympify(x) for x in la.tolist(b.joint.axis)]
+    k = _axis_index(a)
+    if k is None:
+        alpha = sp.S.Zero
+    else:
+        perp = [x for x in range(3) if x != k]
+        alpha = I[perp[1]][perp[1]]
+    ha = la.dot(h, a)
+    Ip = [[alpha * ((1 if r == c else 0) - a[r] * a[c]) for c in range(3)] for r in range(3)] if alpha != 0 else zero3
+    return m, la.scale(ha, a), Ip
+
+
+def _to_parent(R, p, m, h, I):
+    """Spatial inertia (m, h, I_o) given in a frame F, expressed in the parent frame (x_parent = R x_F + p)."""
+    Rh = la.matvec(R, h)
+    RIRt = la.matmul(R, la.matmul(I, la.transpose(R)))
+    P_, H = la.skew(p), la.skew(Rh)
+    PP, PH, HP = la.matmul(P_, P_), la.matmul(P_, H), la.matmul(H, P_)
+    I_parent = [[RIRt[r][c] - m * PP[r][c] - PH[r][c] - HP[r][c] for c in range(3)] for r in range(3)]
+    return m, la.add(Rh, la.scale(m, p)), I_parent
+
+
+def _root_part(b, gravity, m, h, I):
+    """What of a body on the fixed base its own joint torque sees."""
+    zero = [sp.S.Zero] * 3
+    zero3 = [[sp.S.Zero] * 3 for _ in range(3)]
+    a = [sp.sympify(x) for x in la.tolist(b.joint.axis)]
+    if b.joint.type == PRISMATIC:
+        return m, zero, zero3
+    Izz = la.dot(a, la.matvec(I, a))
+    I_axis = [[Izz * a[r] * a[c] for c in range(3)] for r in range(3)]
+    # gravity in joint (= body, up to the rotation about a) coordinates; the torque sees a·(h × (−g)).
+    g = la.matTvec(la.tolist(b.joint.origin.R), la.tolist(gravity))
+    ha = la.dot(h, a)
+    h_perp = [h[k] - ha * a[k] for k in range(3)]
+    if all(sp.sympify(x) == 0 for x in la.cross(g, a)):
+        h_perp = zero
+    return sp.S.Zero, h_perp, I_axis
+
+
+def regroup(model: RobotModel, inertials):
+    """Regrouped per-body (m, h, I_o) (plain sympy numbers, body coordinates), tip to base."""
+    out = [(sp.sympify(m), [sp.sympify(x) for x in h], [[sp.sympify(x) for x in row] for row in I]) for m, h, I in inertials]
+    for i in range(model.dof - 1, -1, -1):
+        b = model.bodies[i]
+        m, h, I = out[i]
+        if b.parent < 0:
+            out[i] = _root_part(b, model.gravity, m, h, I)
+            continue
+        mi, hi, Ii = _invariant_part(b, m, h, I)
+        out[i] = (m - mi, la.sub(h, hi), [[I[r][c] - Ii[r][c] for c in range(3)] for r in range(3)])
+        R0, p0 = la.tolist(b.joint.origin.R), la.tolist(b.joint.origin.p)
+        mp, hp, Ip = _to_parent(R0, p0, mi, hi, Ii)
+        M, H, J = out[b.parent]
+        out[b.parent] = (M + mp, la.add(H, hp), [[J[r][c] + Ip[r][c] for c in range(3)] for r in range(3)])
+    scale = max([abs(float(x)) for m, h, I in inertials for x in [m, *h, *(y for row in I for y in row)]] + [1.0])
+
+    def clean(x):
+        # round-off of the float sums (entries that cancel) back to exact zero
+        x = sp.sympify(x)
+        return sp.S.Zero if x.is_Float and abs(x) < 1e-14 * scale else x
+
+    return [(clean(m), [clean(x) for x in h], [[clean(x) for x in row] for row in I]) for m, h, I in out]

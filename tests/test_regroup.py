@@ -1,0 +1,120 @@
+"""Regrouped inertial parameters (eomgen.symbolic.regroup) and coefficient factoring in lowering.
+
+Regrouping changes the per-body inertias the recursions run on but must leave every joint-space quantity
+unchanged: the generated code is compared with the numeric reference built from the *original* model
+(random robots with prismatic and oblique joints, gravity along and across the first axis). The
+structure tests check that the parameters really became sparser, and the op-count tests that both
+passes pay for themselves on the shipped robots.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from eomgen.check.checks import call, random_states, reference_values, rel_error
+from eomgen.check.reference import ReferenceDynamics
+from eomgen.emit.numpy_target import numpy_module
+from eomgen.ir import lower
+from eomgen.ir.lower import factor_coefficients
+from eomgen.ir.routine import count_ops
+from eomgen.robot import load_robot
+from eomgen.robot.random_robot import random_dh_robot
+from eomgen.symbolic import derive, regroup
+from eomgen.symbolic.newton_euler import origin_inertials
+from eomgen.symbolic.program import Program
+from eomgen.symbolic import QUANTITIES
+
+ROBOTS = Path(__file__).resolve().parents[1] / "robots"
+
+
+def _compare(model, samples=3, seed=1):
+    mod = numpy_module(model, "newton_euler")
+    ref = ReferenceDynamics(model)
+    q, qd, qdd, tau = random_states(model.dof, samples, seed)
+    for s in range(samples):
+        expected = reference_values(ref, q[s], qd[s], qdd[s], tau[s])
+        for name in QUANTITIES:
+            got = call(mod, name, q[s], qd[s], qdd[s], tau[s])
+            assert rel_error(got, expected[name]) < 1e-10, (name, model.name)
+
+
+@pytest.mark.parametrize("gravity", [(0, 0, -9.81), (3.0, -9.0, 1.5)])
+@pytest.mark.parametrize("seed,dof,convention,prismatic", [(3, 5, "standard", 0.3), (11, 4, "modified", 0.6), (7, 6, "modified", 0.0)])
+def test_regrouped_dynamics_equal_reference(seed, dof, convention, prismatic, gravity):
+    """Gravity across the first axis keeps the first body's perpendicular first moment (else it is dropped)."""
+    model = replace(random_dh_robot(seed, dof, convention, prismatic), gravity=sp.ImmutableMatrix(gravity))
+    assert regroup.applicable(model)
+    _compare(model)
+
+
+def test_oblique_axes_equal_reference(tmp_path):
+    """URDF joints about oblique axes: only mass and the first moment along the axis move (α = 0)."""
+    links, joints = ['<link name="base"/>'], []
+    axes = ["0.6 0 0.8", "0 1 0", "0.48 0.6 0.64", "1 0 0"]
+    for k, axis in enumerate(axes, start=1):
+        parent = "base" if k == 1 else f"l{k - 1}"
+        links.append(
+            f'<link name="l{k}"><inertial><origin xyz="0.05 {0.02 * k} -0.1" rpy="0.1 0.2 0.3"/><mass value="{1.0 + k}"/>'
+            f'<inertia ixx="0.03" ixy="0.001" ixz="-0.002" iyy="0.04" iyz="0.003" izz="0.05"/></inertial></link>'
+        )
+        kind = "prismatic" if k == 3 else "revolute"
+        joints.append(
+            f'<joint name="j{k}" type="{kind}"><parent link="{parent}"/><child link="l{k}"/>'
+            f'<origin xyz="0.1 0.2 {0.3 * k}" rpy="0.4 -0.2 0.7"/><axis xyz="{axis}"/>'
+            f'<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        )
+    path = tmp_path / "oblique.urdf"
+    path.write_text(f'<robot name="oblique">{"".join(links + joints)}</robot>')
+    _compare(load_robot(path))
+
+
+def test_parameters_become_sparser():
+    """PUMA (gravity along joint 1): the first body keeps only I_zz, the others lose their mass and one
+    diagonal inertia entry to the parent."""
+    model = load_robot(ROBOTS / "saha_puma.yaml").numeric()
+    inertials = origin_inertials(Program(), model)
+    m1, h1, I1 = inertials[0]
+    assert m1 == 0 and all(x == 0 for x in h1)
+    assert [[I1[r][c] != 0 for c in range(3)] for r in range(3)] == [[False] * 3, [False] * 3, [False, False, True]]
+    for b, (m, h, I) in zip(model.bodies[1:], inertials[1:]):
+        k = [abs(float(x)) for x in b.joint.axis].index(1.0)
+        assert m == 0 and h[k] == 0, b.name
+        assert I[[x for x in range(3) if x != k][1]][[x for x in range(3) if x != k][1]] == 0, b.name
+
+
+def _ops(model, name, enabled, factor=True):
+    old = regroup.ENABLED
+    regroup.ENABLED = enabled
+    try:
+        return lower(derive(model), name, factor=factor).op_count().total
+    finally:
+        regroup.ENABLED = old
+
+
+@pytest.mark.parametrize("robot", ["saha_puma.yaml", "ur5.urdf"])
+def test_regrouping_and_factoring_pay(robot):
+    model = load_robot(ROBOTS / robot).numeric()
+    for name in ("inverse_dynamics", "coriolis_matrix", "mass_matrix"):
+        assert _ops(model, name, True) <= _ops(model, name, False), name
+    assert _ops(model, "inverse_dynamics", True) < 0.9 * _ops(model, "inverse_dynamics", False, factor=False)
+
+
+def test_factor_coefficients():
+    a, b, c, d, t = sp.symbols("a b c d t", real=True)
+    rhs = sp.Float(0.25) * a * b - sp.Float(0.25) * c + 3 * d + 3 * a + c * d
+    (assignments, outputs) = factor_coefficients([(t, rhs)], [t * a])
+    assert sum(count_ops(e).mul for _, e in assignments) == count_ops(rhs).mul - 2  # 0.25·(ab − c) + 3·(d + a) + cd
+    values = {a: 0.3, b: -1.7, c: 2.2, d: 0.9}
+    env = dict(values)
+    for sym, e in assignments:
+        env[sym] = float(e.subs(env))
+    assert np.isclose(env[t], float(rhs.subs(values)), rtol=1e-15)
+    # a sum that is all one coefficient, used twice, stays as it is (c·s would be inlined into both users)
+    u = sp.Symbol("u", real=True)
+    (assignments, _) = factor_coefficients([(u, 2 * a + 2 * b)], [u * c, u * d])
+    assert assignments == [(u, 2 * a + 2 * b)]
