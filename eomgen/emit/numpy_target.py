@@ -1,4 +1,9 @@
-"""NumPy emitter: a module of vectorised functions (any leading batch shape, no Python loop over states)."""
+"""NumPy emitter: a module of vectorised functions (any leading batch shape, no Python loop over states).
+
+Every routine is printed twice from the same straight line of assignments: for one state (inputs of shape
+(n,), or any leading shape of size 1) as the readable expressions themselves, on NumPy scalars; for a batch
+as the kernel of :mod:`.numpy_kernel` (one ufunc call per operation into a reused workspace row).
+"""
 
 from __future__ import annotations
 
@@ -8,6 +13,7 @@ from sympy.printing.pycode import PythonCodePrinter
 from ..ir import Routine
 from ..robot.model import RobotModel
 from .base import Options, Target, common_context, register, render
+from .numpy_kernel import Kernel, element
 
 
 class NumPyPrinter(PythonCodePrinter):
@@ -45,45 +51,38 @@ class NumPyPrinter(PythonCodePrinter):
         return repr(float(expr))
 
 
+# ------------------------------------------------------------------ template context
 def routine_context(r: Routine, printer: NumPyPrinter) -> dict:
     out = r.outputs[0]
     entries = []
     for k, e in enumerate(out.exprs):
         if e != 0:
-            idx = ", ".join(str(i) for i in _unravel(k, out.shape))
-            entries.append((idx, printer.doprint(e)))
+            entries.append((element(k, out.shape), printer.doprint(e)))
+    kernel = Kernel(r)
     return {
         "name": r.name,
         "doc": r.doc,
         "inputs": [
             {"name": a.name, "size": a.size, "doc": a.doc, "symbols": [str(s) for s in a.symbols]} for a in r.inputs
         ],
-        "assignments": [(str(s), printer.doprint(e), dead) for (s, e), dead in zip(r.assignments, last_uses(r))],
-        "output": {"name": out.name, "shape": list(out.shape), "entries": entries},
+        "assignments": [(str(s), printer.doprint(e)) for s, e in r.assignments],
+        "output": {"name": out.name, "shape": list(out.shape), "entries": entries, "dense": len(entries) == len(out.exprs),
+                   "axes": "0, -1" if len(out.shape) == 1 else "(0, 1), (-2, -1)"},
         "ops": str(r.op_count()),
+        "rows": kernel.size,
+        "row_names": _row_names(kernel.size),
+        "kernel": kernel.lines(r.inputs),
     }
 
 
-def last_uses(r: Routine) -> list[list[str]]:
-    """Per assignment, the temporaries it uses for the last time (freed right after, so the working set of a
-    large batch stays small and warm in cache). Temporaries the output reads are kept."""
-    temps = {s for s, _ in r.assignments}
-    kept = set()
-    for e in r.outputs[0].exprs:
-        kept |= sp.sympify(e).free_symbols
-    seen = set(kept)
-    out = []
-    for _, rhs in reversed(r.assignments):
-        fresh = sorted((rhs.free_symbols & temps) - seen, key=lambda x: int(x.name[1:]))
-        seen |= set(fresh)
-        out.append([x.name for x in fresh])
-    return out[::-1]
-
-
-def _unravel(k, shape):
-    if len(shape) == 1:
-        return (k,)
-    return (k // shape[1], k % shape[1])
+def _row_names(k, per_line=12) -> list[str]:
+    """``(w0, w1, ...) = _w`` over several lines."""
+    names = [f"w{i}," for i in range(k)]
+    chunks = [" ".join(names[i : i + per_line]) for i in range(0, k, per_line)]
+    chunks[0] = "(" + chunks[0]
+    chunks[1:] = [" " + c for c in chunks[1:]]
+    chunks[-1] += ") = _w"
+    return chunks
 
 
 def load_module(text: str, name: str):

@@ -126,17 +126,51 @@ def factor_coefficients(assignments, outputs):
             if not (coeff.is_Number and abs(coeff) in factored):
                 kept.append(term)
         for c in sorted(factored, key=lambda x: (float(x), str(x))):
-            sym = next(gen)
-            new.append((sym, sp.Add(*[sign * rest for sign, rest in factored[c]])))
-            kept.append(c * sym)
+            kept.append(c * named(sp.Add(*[sign * rest for sign, rest in factored[c]])))
             changed = True
         return sp.Add(*kept) if changed else e
 
+    known: dict = {}  # sum -> temporary defined so far (the same sum factored out twice is added once)
+
+    def named(total):
+        if total in known:
+            return known[total]
+        if -total in known:
+            return -known[-total]
+        sym = next(gen)
+        new.append((sym, total))
+        known[total] = sym
+        return sym
+
     for sym, rhs in assignments:
         rhs = factor(rhs, uses.get(sym, 0))
+        if rhs.is_Add:
+            if rhs in known:  # an alias, inlined by rename()
+                rhs = known[rhs]
+            elif -rhs in known:
+                rhs = -known[-rhs]
+            else:
+                known[rhs] = sym
         new.append((sym, rhs))
     outs = [factor(e) for e in outputs]
     return new, outs
+
+
+def merge_duplicates(assignments, outputs):
+    """A temporary equal to an earlier one (or to its negation) becomes an alias of it; inlining trivial
+    temporaries can make two right-hand sides identical after the CSE passes have run."""
+    known, mapping, new = {}, {}, []
+    for sym, rhs in assignments:
+        rhs = rhs.xreplace(mapping)
+        if rhs in known:
+            mapping[sym] = known[rhs]
+            continue
+        if -rhs in known:
+            mapping[sym] = -known[-rhs]
+            continue
+        known[rhs] = sym
+        new.append((sym, rhs))
+    return new, [sp.sympify(e).xreplace(mapping) for e in outputs]
 
 
 def rename(assignments, outputs, prefix="t"):
@@ -180,6 +214,7 @@ def lower(derivation: Derivation, name: str, cse: bool = True, variant: str | No
         assignments, flat = factor_coefficients(assignments, flat)
     # Inlining trivial temporaries can cancel terms (a - a -> 0) and leave others unused: prune, then name.
     assignments, flat = rename(assignments, flat, prefix="_r")
+    assignments, flat = merge_duplicates(assignments, flat)
     assignments = eliminate_dead(assignments, flat)
     assignments, flat = rename(assignments, flat)
     model = derivation.model

@@ -94,7 +94,7 @@ void kurdila_spherical_rrp_mass_matrix(const double q[KURDILA_SPHERICAL_RRP_DOF]
     M[8] = p_m3;
 }
 
-/* Christoffel Coriolis matrix C(q, qd), n x n; Mdot - 2C is skew. Cost: 56 mul, 27 add, 0 div, 2 trig, 0 sqrt. */
+/* Christoffel Coriolis matrix C(q, qd), n x n; Mdot - 2C is skew. Cost: 56 mul, 23 add, 0 div, 2 trig, 0 sqrt. */
 void kurdila_spherical_rrp_coriolis_matrix(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double C[KURDILA_SPHERICAL_RRP_DOF*KURDILA_SPHERICAL_RRP_DOF])
 {
     const double q2 = q[1];
@@ -138,33 +138,31 @@ void kurdila_spherical_rrp_coriolis_matrix(const double q[KURDILA_SPHERICAL_RRP_
     const double t26 = t24 + t25 + t5;
     const double t27 = t24 - t25;
     const double t28 = t27 + t5;
-    const double t29 = t22 + t6;
-    const double t30 = t0*t21 + t1*t20;
-    const double t31 = t0*t19 + t1*t21;
-    const double t32 = t0*t31 + t1*t30;
-    const double t33 = t14*t4 + t23 - t29;
-    const double t34 = -t15*t3 + t26 + t28;
-    const double t35 = -t17*t3 + t18;
-    const double t36 = t23 + t29;
-    const double t37 = t26 - t28;
-    const double t38 = t0*t34 + t1*t33;
-    const double t39 = t0*t37 + t1*t36;
-    const double t40 = p_m3*qd2;
-    const double t41 = -p_m3*t3;
-    const double t42 = -q3*t41;
-    const double t43 = p_d_pq*t40;
-    const double t44 = q3*t40;
-    const double t45 = -2.0*t10 + t16*t4;
-    const double t46 = t0*t43 + t1*t42;
-    const double t47 = 2.0*t1*t11;
-    C[0] = t32;
-    C[1] = t38;
-    C[2] = t46;
-    C[3] = t39;
-    C[4] = t35;
-    C[5] = t44;
-    C[6] = t47;
-    C[7] = t45;
+    const double t29 = t0*t21 + t1*t20;
+    const double t30 = t0*t19 + t1*t21;
+    const double t31 = t0*t30 + t1*t29;
+    const double t32 = t14*t4 + 2.0*t23;
+    const double t33 = -t15*t3 + t26 + t28;
+    const double t34 = -t17*t3 + t18;
+    const double t35 = t26 - t28;
+    const double t36 = t0*t33 + t1*t32;
+    const double t37 = t0*t35;
+    const double t38 = p_m3*qd2;
+    const double t39 = -p_m3*t3;
+    const double t40 = -q3*t39;
+    const double t41 = p_d_pq*t38;
+    const double t42 = q3*t38;
+    const double t43 = -2.0*t10 + t16*t4;
+    const double t44 = t0*t41 + t1*t40;
+    const double t45 = 2.0*t1*t11;
+    C[0] = t31;
+    C[1] = t36;
+    C[2] = t44;
+    C[3] = t37;
+    C[4] = t34;
+    C[5] = t42;
+    C[6] = t45;
+    C[7] = t43;
     C[8] = 0.0;
 }
 

@@ -52,7 +52,7 @@ void kurdila_spherical_rrp_mass_matrix(const double q[KURDILA_SPHERICAL_RRP_DOF]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 56 mul, 27 add, 0 div, 2 trig, 0 sqrt (48 temporaries)
+ *   cost: 56 mul, 23 add, 0 div, 2 trig, 0 sqrt (46 temporaries)
  *   eomgen 0.1.0, kurdila_spherical_rrp.yaml sha256 01e6f74339b6c2670d94012208d05a39cdfd543ac8a2ee81a8fe05fc415e4bd4
  */
 void kurdila_spherical_rrp_coriolis_matrix(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double C[KURDILA_SPHERICAL_RRP_DOF*KURDILA_SPHERICAL_RRP_DOF]);

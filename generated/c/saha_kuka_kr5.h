@@ -53,7 +53,7 @@ void saha_kuka_kr5_gravity(const double q[SAHA_KUKA_KR5_DOF], double g[SAHA_KUKA
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 239 mul, 189 add, 0 div, 8 trig, 0 sqrt (146 temporaries)
+ *   cost: 239 mul, 187 add, 0 div, 8 trig, 0 sqrt (144 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 bf95afb91643cd15fc49736190d9e9204f79e36279662ae316248afac9a91737
  */
 void saha_kuka_kr5_inverse_dynamics(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], const double qdd[SAHA_KUKA_KR5_DOF], double tau[SAHA_KUKA_KR5_DOF]);
@@ -64,7 +64,7 @@ void saha_kuka_kr5_inverse_dynamics(const double q[SAHA_KUKA_KR5_DOF], const dou
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 484 mul, 334 add, 6 div, 8 trig, 0 sqrt (245 temporaries)
+ *   cost: 484 mul, 333 add, 6 div, 8 trig, 0 sqrt (244 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 bf95afb91643cd15fc49736190d9e9204f79e36279662ae316248afac9a91737
  */
 void saha_kuka_kr5_forward_dynamics(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], const double tau[SAHA_KUKA_KR5_DOF], double qdd[SAHA_KUKA_KR5_DOF]);

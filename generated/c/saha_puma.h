@@ -23,7 +23,7 @@ extern "C" {
  * saha_puma_mass_matrix: Joint-space mass matrix M(q), n x n, symmetric positive definite.
  *   in  q[i] joint i+1 position [rad | m]
  *   out M[N*i + j] = M_ij, row-major N x N [kg m^2 | kg m | kg]
- *   cost: 126 mul, 72 add, 0 div, 8 trig, 0 sqrt (76 temporaries)
+ *   cost: 125 mul, 71 add, 0 div, 8 trig, 0 sqrt (75 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_mass_matrix(const double q[SAHA_PUMA_DOF], double M[SAHA_PUMA_DOF*SAHA_PUMA_DOF]);
@@ -33,7 +33,7 @@ void saha_puma_mass_matrix(const double q[SAHA_PUMA_DOF], double M[SAHA_PUMA_DOF
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 477 mul, 310 add, 0 div, 10 trig, 0 sqrt (265 temporaries)
+ *   cost: 476 mul, 309 add, 0 div, 10 trig, 0 sqrt (264 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_coriolis_matrix(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], double C[SAHA_PUMA_DOF*SAHA_PUMA_DOF]);
@@ -53,7 +53,7 @@ void saha_puma_gravity(const double q[SAHA_PUMA_DOF], double g[SAHA_PUMA_DOF]);
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 175 mul, 130 add, 0 div, 8 trig, 0 sqrt (120 temporaries)
+ *   cost: 175 mul, 126 add, 0 div, 8 trig, 0 sqrt (116 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_inverse_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double qdd[SAHA_PUMA_DOF], double tau[SAHA_PUMA_DOF]);
@@ -64,7 +64,7 @@ void saha_puma_inverse_dynamics(const double q[SAHA_PUMA_DOF], const double qd[S
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 413 mul, 252 add, 6 div, 8 trig, 0 sqrt (209 temporaries)
+ *   cost: 412 mul, 250 add, 6 div, 8 trig, 0 sqrt (207 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
  */
 void saha_puma_forward_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double tau[SAHA_PUMA_DOF], double qdd[SAHA_PUMA_DOF]);

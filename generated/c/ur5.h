@@ -23,7 +23,7 @@ extern "C" {
  * ur5_mass_matrix: Joint-space mass matrix M(q), n x n, symmetric positive definite.
  *   in  q[i] joint i+1 position [rad | m]
  *   out M[N*i + j] = M_ij, row-major N x N [kg m^2 | kg m | kg]
- *   cost: 120 mul, 73 add, 0 div, 10 trig, 0 sqrt (82 temporaries)
+ *   cost: 119 mul, 72 add, 0 div, 10 trig, 0 sqrt (81 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_mass_matrix(const double q[UR5_DOF], double M[UR5_DOF*UR5_DOF]);
@@ -33,7 +33,7 @@ void ur5_mass_matrix(const double q[UR5_DOF], double M[UR5_DOF*UR5_DOF]);
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 458 mul, 302 add, 0 div, 10 trig, 0 sqrt (270 temporaries)
+ *   cost: 457 mul, 301 add, 0 div, 10 trig, 0 sqrt (269 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_coriolis_matrix(const double q[UR5_DOF], const double qd[UR5_DOF], double C[UR5_DOF*UR5_DOF]);
@@ -53,7 +53,7 @@ void ur5_gravity(const double q[UR5_DOF], double g[UR5_DOF]);
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 183 mul, 135 add, 0 div, 10 trig, 0 sqrt (123 temporaries)
+ *   cost: 183 mul, 130 add, 0 div, 10 trig, 0 sqrt (118 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_inverse_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], const double qdd[UR5_DOF], double tau[UR5_DOF]);
@@ -64,7 +64,7 @@ void ur5_inverse_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], con
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 396 mul, 252 add, 6 div, 10 trig, 0 sqrt (221 temporaries)
+ *   cost: 395 mul, 249 add, 6 div, 10 trig, 0 sqrt (218 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_forward_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], const double tau[UR5_DOF], double qdd[UR5_DOF]);
