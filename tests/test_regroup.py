@@ -118,3 +118,13 @@ def test_factor_coefficients():
     u = sp.Symbol("u", real=True)
     (assignments, _) = factor_coefficients([(u, 2 * a + 2 * b)], [u * c, u * d])
     assert assignments == [(u, 2 * a + 2 * b)]
+
+
+def test_regrouped_values_stay_numbers():
+    """DH rotations are exact constant expressions (cos(43/200), ...): carried down a 9-DOF chain they must be
+    evaluated on the way, or the base body's inertia grows into a huge expression tree (the scaling run
+    once slowed from seconds to minutes that way)."""
+    model = random_dh_robot(5, 9, "standard", 0.2)
+    for m, h, I in origin_inertials(Program(), model):
+        for x in [m, *h, *(y for row in I for y in row)]:
+            assert sp.sympify(x).is_Number, x

@@ -87,7 +87,7 @@ def _root_part(b, gravity, m, h, I):
     Izz = la.dot(a, la.matvec(I, a))
     I_axis = [[Izz * a[r] * a[c] for c in range(3)] for r in range(3)]
     # gravity in joint (= body, up to the rotation about a) coordinates; the torque sees a·(h × (−g)).
-    g = la.matTvec(la.tolist(b.joint.origin.R), la.tolist(gravity))
+    g = _nums(la.matTvec(_nums(la.tolist(b.joint.origin.R)), _nums(la.tolist(gravity))))
     ha = la.dot(h, a)
     h_perp = [h[k] - ha * a[k] for k in range(3)]
     if all(sp.sympify(x) == 0 for x in la.cross(g, a)):
@@ -95,9 +95,21 @@ def _root_part(b, gravity, m, h, I):
     return sp.S.Zero, h_perp, I_axis
 
 
+def _num(x):
+    """A number to compute with: rationals stay exact (structural zeros cancel), any other constant
+    expression (cos(43/200), sqrt(2)/2, ...) is evaluated, so sums carried down a long chain stay numbers
+    instead of growing into exact expression trees."""
+    x = sp.sympify(x)
+    return x if x.is_Rational or x.is_Float else sp.Float(x.evalf(20), 17)
+
+
+def _nums(v):
+    return [[_num(x) for x in row] for row in v] if isinstance(v[0], (list, tuple)) else [_num(x) for x in v]
+
+
 def regroup(model: RobotModel, inertials):
     """Regrouped per-body (m, h, I_o) (plain sympy numbers, body coordinates), tip to base."""
-    out = [(sp.sympify(m), [sp.sympify(x) for x in h], [[sp.sympify(x) for x in row] for row in I]) for m, h, I in inertials]
+    out = [(_num(m), _nums(h), _nums(I)) for m, h, I in inertials]
     for i in range(model.dof - 1, -1, -1):
         b = model.bodies[i]
         m, h, I = out[i]
@@ -106,10 +118,10 @@ def regroup(model: RobotModel, inertials):
             continue
         mi, hi, Ii = _invariant_part(b, m, h, I)
         out[i] = (m - mi, la.sub(h, hi), [[I[r][c] - Ii[r][c] for c in range(3)] for r in range(3)])
-        R0, p0 = la.tolist(b.joint.origin.R), la.tolist(b.joint.origin.p)
+        R0, p0 = _nums(la.tolist(b.joint.origin.R)), _nums(la.tolist(b.joint.origin.p))
         mp, hp, Ip = _to_parent(R0, p0, mi, hi, Ii)
         M, H, J = out[b.parent]
-        out[b.parent] = (M + mp, la.add(H, hp), [[J[r][c] + Ip[r][c] for c in range(3)] for r in range(3)])
+        out[b.parent] = (_num(M + mp), _nums(la.add(H, hp)), [[_num(J[r][c] + Ip[r][c]) for c in range(3)] for r in range(3)])
     scale = max([abs(float(x)) for m, h, I in inertials for x in [m, *h, *(y for row in I for y in row)]] + [1.0])
 
     def clean(x):
