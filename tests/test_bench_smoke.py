@@ -25,7 +25,7 @@ SECTIONS = ("generation", "c", "pinocchio", "numpy", "casadi")
 
 
 def _cached_cpp(cache: pathlib.Path) -> bool:
-    return cache.is_dir() and any(cache.glob("pinocchio_harness_*"))
+    return native.cached_pinocchio_harness(cache) is not None
 
 
 @pytest.fixture(scope="module")
@@ -49,6 +49,7 @@ def test_outputs_written(bench):
     md = (out / "bench.md").read_text()
     assert "| robot | quantity | peer |" in md and "## Scaling: random chains" in md
     assert "`--trig poly` (default) against `--trig libm`" in md  # both C trig modes timed side by side
+    assert "## Shared pass: `all_dynamics`" in md  # the shared-kinematics lever timed against M + C + g
     assert (out / "scaling.png").stat().st_size > 1000
 
 
@@ -74,7 +75,7 @@ def test_generation_profile_structure(bench):
         assert st["time_s"] >= 0 and st["peak_mib"] > 0
     ops = gen["ops"]
     assert set(ops) == {"mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics",
-                        "ee_pose", "ee_jacobian"}
+                        "ee_pose", "ee_jacobian", "all_dynamics"}
     assert all(v["total"] == v["mul"] + v["add"] + v["div"] + v["trig"] + v["sqrt"] for v in ops.values())
     rows = results["scaling"]["rows"]
     assert [r["dof"] for r in rows] == [2, 3]

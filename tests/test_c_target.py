@@ -41,7 +41,8 @@ RANDOM = [
     (15, "modified", "rprrr", False),
     (17, "standard", "rrrprrr", False),
 ]
-QUANTITIES = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics", "ee_pose", "ee_jacobian")
+QUANTITIES = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics", "ee_pose", "ee_jacobian",
+              "all_dynamics")
 MATH = {"sin", "cos", "tan", "tanh", "sqrt", "fabs", "pow"}
 FRICTION_CASE = "random_srrpr_drives"
 
@@ -203,7 +204,7 @@ def _close(actual, expected, rtol, atol, what):
 
 def _inputs(name, q, qd, qdd, tau):
     return {"mass_matrix": (q,), "coriolis_matrix": (q, qd), "gravity": (q,), "inverse_dynamics": (q, qd, qdd),
-            "forward_dynamics": (q, qd, tau), "ee_pose": (q,), "ee_jacobian": (q,)}[name]
+            "forward_dynamics": (q, qd, tau), "ee_pose": (q,), "ee_jacobian": (q,), "all_dynamics": (q, qd)}[name]
 
 
 def _agreement(case, library, real, samples, rtol, atol, seed):
@@ -319,9 +320,10 @@ def _signature(model, q, real):
     N = model.name.upper()
     d = f"{N}_DOF"
     ins = {"mass_matrix": ["q"], "coriolis_matrix": ["q", "qd"], "gravity": ["q"], "inverse_dynamics": ["q", "qd", "qdd"],
-           "forward_dynamics": ["q", "qd", "tau"], "ee_pose": ["q"], "ee_jacobian": ["q"]}[q]
+           "forward_dynamics": ["q", "qd", "tau"], "ee_pose": ["q"], "ee_jacobian": ["q"], "all_dynamics": ["q", "qd"]}[q]
     out = {"mass_matrix": f"M[{d}*{d}]", "coriolis_matrix": f"C[{d}*{d}]", "gravity": f"g[{d}]", "inverse_dynamics": f"tau[{d}]",
-           "forward_dynamics": f"qdd[{d}]", "ee_pose": "T[16]", "ee_jacobian": f"J[6*{d}]"}[q]
+           "forward_dynamics": f"qdd[{d}]", "ee_pose": "T[16]", "ee_jacobian": f"J[6*{d}]",
+           "all_dynamics": f"MCg[(2*{d}+1)*{d}]"}[q]
     args = [f"const {real} {a}[{d}]" for a in ins]
     if model.parameters:
         args.append(f"const {real} p[{N}_NP]")

@@ -35,7 +35,8 @@ from eomgen.check.reference import ReferenceDynamics  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = sorted(p.stem for p in (ROOT / "robots").glob("*.yaml"))
 EXAMPLE = ROOT / "docs" / "examples" / "ocp_point_to_point.py"
-QUANTITIES = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics", "ee_pose", "ee_jacobian")
+QUANTITIES = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics", "ee_pose", "ee_jacobian",
+              "all_dynamics")
 SIGNATURES = {
     "mass_matrix": (("q",), "M"),
     "coriolis_matrix": (("q", "qd"), "C"),
@@ -44,6 +45,7 @@ SIGNATURES = {
     "forward_dynamics": (("q", "qd", "tau"), "qdd"),
     "ee_pose": (("q",), "T"),
     "ee_jacobian": (("q",), "J"),
+    "all_dynamics": (("q", "qd"), "MCg"),
 }
 RTOL = 1e-10  # values: max-norm error <= RTOL * (1 + max-norm of the reference)
 DTOL = 1e-9  # first derivatives vs fourth-order central differences (relative step 1e-3)
@@ -203,7 +205,8 @@ def test_names_signatures_and_straight_line_sx(name):
             for k, arg in enumerate(expect_in):
                 size = len(m.parameters) if arg == "p" else m.dof
                 assert f.size_in(k) == (size, 1)
-            shape = {"M": (m.dof, m.dof), "C": (m.dof, m.dof), "T": (4, 4), "J": (6, m.dof)}.get(output, (m.dof, 1))
+            shape = {"M": (m.dof, m.dof), "C": (m.dof, m.dof), "T": (4, 4), "J": (6, m.dof),
+                     "MCg": (2 * m.dof + 1, m.dof)}.get(output, (m.dof, 1))
             assert f.size_out(0) == shape and f.nnz_out(0) == shape[0] * shape[1]  # dense outputs
 
 

@@ -133,8 +133,9 @@ def eigen_include(prefix: Path) -> Path:
     raise Unavailable("Eigen headers not found (cmeel prefix, casadi wheel, /usr/include/eigen3)")
 
 
-def build_pinocchio_harness(cache: Path) -> Path:
-    """Compile (once per source/compiler/prefix, cached) the Pinocchio C++ harness."""
+def _pinocchio_harness_command(cache: Path):
+    """(g++ command, cached executable path); the cache key is the harness text and the flags, not where the
+    source tree lives (a fresh clone reuses the build)."""
     if shutil.which("g++") is None:
         raise Unavailable("g++ not found")
     src = HARNESS_DIR / "pinocchio_harness.cpp"
@@ -147,8 +148,22 @@ def build_pinocchio_harness(cache: Path) -> Path:
     eigen = eigen_include(prefix)
     cmd = ["g++", "-O3", "-DNDEBUG", "-std=c++17", f"-I{prefix / 'include'}", f"-I{eigen}", *PIN_DEFINES,
            str(src), f"-L{lib}", "-lpinocchio_default", f"-Wl,-rpath,{lib}"]
-    key = hashlib.sha256((src.read_text() + " ".join(cmd)).encode()).hexdigest()[:16]
-    exe = cache / f"pinocchio_harness_{key}"
+    key = hashlib.sha256((src.read_text() + " ".join(c for c in cmd if c != str(src))).encode()).hexdigest()[:16]
+    return cmd, cache / f"pinocchio_harness_{key}"
+
+
+def cached_pinocchio_harness(cache: Path) -> Path | None:
+    """The already built harness for the current source and flags, or None (nothing is compiled)."""
+    try:
+        exe = _pinocchio_harness_command(cache)[1]
+    except Unavailable:
+        return None
+    return exe if exe.is_file() else None
+
+
+def build_pinocchio_harness(cache: Path) -> Path:
+    """Compile (once per source/compiler/prefix, cached) the Pinocchio C++ harness."""
+    cmd, exe = _pinocchio_harness_command(cache)
     if not exe.is_file():
         cache.mkdir(parents=True, exist_ok=True)
         _run([*cmd, "-o", str(exe)], timeout=1200)

@@ -219,6 +219,25 @@ def markdown(results: dict) -> str:
     if trig_rows:
         out += ["", "## Generated C: `--trig poly` (default) against `--trig libm`, ns/call, interleaved", "",
                 "| robot | function | poly ns | libm ns | poly/libm median (min–max) |", "|---|---|---|---|---|", *trig_rows]
+    shared_rows = []
+    for r in results.get("robots", []):
+        c, g = r.get("c", {}), r.get("generation", {})
+        per = c.get("per_call_ns", {}) if c.get("status") == "ok" else {}
+        parts = [per.get(f) for f in ("mass_matrix", "coriolis_matrix", "gravity")]
+        if per.get("all_dynamics") and all(parts):
+            separate = [sum(v) for v in zip(*parts)]
+            st = ratio_stats(per["all_dynamics"], separate)
+            ops = g.get("ops", {}) if g.get("status") == "ok" else {}
+            o = ops.get("all_dynamics")
+            sep = [ops.get(f) for f in ("mass_matrix", "coriolis_matrix", "gravity")]
+            ops_txt = (f"{o['mul']}/{o['add']} vs {sum(x['mul'] for x in sep)}/{sum(x['add'] for x in sep)}"
+                       if o and all(sep) else "–")
+            shared_rows.append(f"| {r['name']} | {_fmt(st['ours_value'])} | {_fmt(st['peer_value'])} | "
+                               f"{_fmt(st['ratio'])} ({_fmt(st['min'])}–{_fmt(st['max'])}) | {ops_txt} |")
+    if shared_rows:
+        out += ["", "## Shared pass: `all_dynamics` (M, C, g together) against the three functions called one after another", "",
+                "| robot | all_dynamics ns | M + C + g ns | ratio median (min–max) | mul/add: shared vs separate |",
+                "|---|---|---|---|---|", *shared_rows]
     summ = results.get("summary", {})
     if summ.get("goals"):
         out += ["", "## Other goals", "", "| what | value | goal | met |", "|---|---|---|---|"]

@@ -54,6 +54,7 @@ def reference_values(ref: ReferenceDynamics, q, qd, qdd, tau):
         "forward_dynamics": ref.forward_dynamics(q, qd, tau),
         "ee_pose": ref.ee_pose(q),
         "ee_jacobian": ref.ee_jacobian(q),
+        "all_dynamics": np.vstack([ref.mass_matrix(q), ref.coriolis_matrix(q, qd), ref.gravity_torque(q)[None, :]]),
     }
 
 

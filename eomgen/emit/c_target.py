@@ -34,6 +34,7 @@ LAYOUTS = {
     "g": "g[i] gravity torque/force of joint i+1 [N m | N]",
     "T": "T[4*r + c], row-major 4 x 4 homogeneous base -> end-effector transform [m]",
     "J": "J[N*r + c], row-major 6 x N; rows 0-2 linear [m/s], rows 3-5 angular [rad/s] velocity, base axes",
+    "MCg": "MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g",
 }
 LAYOUTS["tau_out"] = "tau[i] joint i+1 torque/force [N m | N]"
 LAYOUTS["qdd_out"] = "qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]"
@@ -159,6 +160,7 @@ def _bound(name: str, prefix: str) -> str:
     return {
         "q": n, "qd": n, "qdd": n, "tau": n, "p": f"{prefix}_NP",
         "M": f"{n}*{n}", "C": f"{n}*{n}", "g": n, "qdd_out": n, "tau_out": n, "T": "16", "J": f"6*{n}",
+        "MCg": f"(2*{n}+1)*{n}",
     }[name]
 
 

@@ -28,6 +28,7 @@ OUTPUT_NAMES = {
     "forward_dynamics": "qdd",
     "ee_pose": "T",
     "ee_jacobian": "J",
+    "all_dynamics": "MCg",
 }
 
 

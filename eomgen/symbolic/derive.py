@@ -47,6 +47,8 @@ QUANTITIES = {
         Quantity("forward_dynamics", ("q", "qd", "tau"), "Joint accelerations qdd = M^-1 (tau - C qd - g), n."),
         Quantity("ee_pose", ("q",), "End-effector pose in base coordinates, 4 x 4 homogeneous."),
         Quantity("ee_jacobian", ("q",), "Geometric end-effector Jacobian in base coordinates, 6 x n, rows [linear; angular]."),
+        Quantity("all_dynamics", ("q", "qd"), "M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), "
+                 "(2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g."),
     )
 }
 
@@ -123,6 +125,10 @@ class Derivation:
         if name == "coriolis_matrix":
             return coriolis_matrix(P, model, kin, self.qd)
         inertials = origin_inertials(P, model)
+        if name == "all_dynamics":
+            M = self._add_armature(P, crba(P, model, kin, inertials))
+            C = coriolis_matrix(P, model, kin, self.qd)
+            return [list(row) for row in M] + [list(row) for row in C] + [list(gravity_torques(P, model, kin, inertials))]
         arm, fric = self._armature(), self._friction()
         if name == "mass_matrix":
             return self._add_armature(P, crba(P, model, kin, inertials))
@@ -178,6 +184,8 @@ class Derivation:
             return C
         if name == "gravity":
             return g
+        if name == "all_dynamics":
+            return M.col_join(C).col_join(g.T)
         if name == "inverse_dynamics":
             return M * sp.Matrix(self.qdd) + C * sp.Matrix(self.qd) + g + fric
         if name == "forward_dynamics":

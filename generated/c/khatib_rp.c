@@ -244,3 +244,44 @@ void khatib_rp_ee_jacobian(const double q[KHATIB_RP_DOF], const double p[KHATIB_
     J[10] = 1.0;
     J[11] = 0.0;
 }
+
+/* M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g. Cost: 20 mul, 4 add, 0 div, 2 trig, 0 sqrt. */
+void khatib_rp_all_dynamics(const double q[KHATIB_RP_DOF], const double qd[KHATIB_RP_DOF], const double p[KHATIB_RP_NP], double MCg[(2*KHATIB_RP_DOF+1)*KHATIB_RP_DOF])
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double p_m1 = p[0];
+    const double p_m2 = p[1];
+    const double p_l1 = p[2];
+    const double p_Izz1 = p[5];
+    const double p_Izz2 = p[8];
+    const double trig_x[1] = { q1 };
+    double trig_sin[1], trig_cos[1];
+    khatib_rp_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_sin[0];
+    const double t1 = -trig_cos[0];
+    const double t2 = p_l1*p_m1;
+    const double t3 = p_Izz1 + (p_l1*p_l1)*p_m1;
+    const double t4 = p_Izz2 + p_m2*(q2*q2) + t3;
+    const double t5 = p_m2*q2 + t2;
+    const double t6 = -q2*qd1;
+    const double t7 = 0.5*p_m2*t6;
+    const double t8 = 0.5*p_m2*qd2;
+    const double t9 = 2.0*q2*t8;
+    const double t10 = -p_m2*qd1;
+    const double t11 = -q2*t10;
+    const double t12 = -9.81*t1*t5;
+    const double t13 = 9.81*p_m2*t0;
+    MCg[0] = t4;
+    MCg[1] = 0.0;
+    MCg[2] = 0.0;
+    MCg[3] = p_m2;
+    MCg[4] = t9;
+    MCg[5] = t11;
+    MCg[6] = 2.0*t7;
+    MCg[7] = 0.0;
+    MCg[8] = t12;
+    MCg[9] = t13;
+}

@@ -119,6 +119,17 @@ void khatib_rp_ee_pose(const double q[KHATIB_RP_DOF], const double p[KHATIB_RP_N
  */
 void khatib_rp_ee_jacobian(const double q[KHATIB_RP_DOF], const double p[KHATIB_RP_NP], double J[6*KHATIB_RP_DOF]);
 
+/*
+ * khatib_rp_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 20 mul, 4 add, 0 div, 2 trig, 0 sqrt (14 temporaries)
+ *   eomgen 0.1.0, khatib_rp.yaml sha256 7967268551333000c2c5902dc478693349a9f1f63023a461766214b361793e22
+ */
+void khatib_rp_all_dynamics(const double q[KHATIB_RP_DOF], const double qd[KHATIB_RP_DOF], const double p[KHATIB_RP_NP], double MCg[(2*KHATIB_RP_DOF+1)*KHATIB_RP_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

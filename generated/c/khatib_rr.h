@@ -121,6 +121,17 @@ void khatib_rr_ee_pose(const double q[KHATIB_RR_DOF], const double p[KHATIB_RR_N
  */
 void khatib_rr_ee_jacobian(const double q[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double J[6*KHATIB_RR_DOF]);
 
+/*
+ * khatib_rr_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 38 mul, 15 add, 0 div, 4 trig, 0 sqrt (31 temporaries)
+ *   eomgen 0.1.0, khatib_rr.yaml sha256 8bf7a0d5c70fdd481e96fc3e66a05ad67f90c88b89f708fbec900653b73f9899
+ */
+void khatib_rr_all_dynamics(const double q[KHATIB_RR_DOF], const double qd[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double MCg[(2*KHATIB_RR_DOF+1)*KHATIB_RR_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -111,6 +111,17 @@ void kurdila_spherical_rrp_ee_pose(const double q[KURDILA_SPHERICAL_RRP_DOF], co
  */
 void kurdila_spherical_rrp_ee_jacobian(const double q[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double J[6*KURDILA_SPHERICAL_RRP_DOF]);
 
+/*
+ * kurdila_spherical_rrp_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 68 mul, 24 add, 0 div, 2 trig, 0 sqrt (56 temporaries)
+ *   eomgen 0.1.0, kurdila_spherical_rrp.yaml sha256 01e6f74339b6c2670d94012208d05a39cdfd543ac8a2ee81a8fe05fc415e4bd4
+ */
+void kurdila_spherical_rrp_all_dynamics(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double MCg[(2*KURDILA_SPHERICAL_RRP_DOF+1)*KURDILA_SPHERICAL_RRP_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -311,3 +311,60 @@ void kurdila_two_link_ee_jacobian(const double q[KURDILA_TWO_LINK_DOF], const do
     J[10] = 1.0;
     J[11] = 1.0;
 }
+
+/* M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g. Cost: 38 mul, 13 add, 0 div, 4 trig, 0 sqrt. */
+void kurdila_two_link_all_dynamics(const double q[KURDILA_TWO_LINK_DOF], const double qd[KURDILA_TWO_LINK_DOF], const double p[KURDILA_TWO_LINK_NP], double MCg[(2*KURDILA_TWO_LINK_DOF+1)*KURDILA_TWO_LINK_DOF])
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double p_m1 = p[0];
+    const double p_m2 = p[1];
+    const double p_L1 = p[2];
+    const double p_L2 = p[3];
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    kurdila_two_link_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
+    const double t4 = p_L1*p_m1;
+    const double t5 = (p_L1*p_L1);
+    const double t6 = p_m1*t5;
+    const double t7 = p_L2*p_m2;
+    const double t8 = (p_L2*p_L2)*p_m2;
+    const double t9 = t2*t7;
+    const double t10 = t3*t7;
+    const double t11 = p_L1*t9;
+    const double t12 = p_m2*t5 + 2.0*t11 + t6 + t8;
+    const double t13 = t11 + t8;
+    const double t14 = qd1 + qd2;
+    const double t15 = p_L1*qd1;
+    const double t16 = t15*t3;
+    const double t17 = t15*t2;
+    const double t18 = p_m2*t16;
+    const double t19 = p_m2*t17;
+    const double t20 = 0.5*t14*t7 + 0.5*t19;
+    const double t21 = t16*t7;
+    const double t22 = 0.5*t18*t2 - t20*t3;
+    const double t23 = 2.0*p_L1*t22 + t21;
+    const double t24 = t19 - 2.0*t20;
+    const double t25 = t24*t3;
+    const double t26 = p_L1*t25;
+    const double t27 = 9.81*t0*t2 - 9.81*t1*t3;
+    const double t28 = p_L1*p_m2 + t4 + t9;
+    const double t29 = 9.81*t0*t28 - 9.81*t1*t10;
+    const double t30 = t27*t7;
+    MCg[0] = t12;
+    MCg[1] = t13;
+    MCg[2] = t13;
+    MCg[3] = t8;
+    MCg[4] = t23;
+    MCg[5] = t26;
+    MCg[6] = t21;
+    MCg[7] = 0.0;
+    MCg[8] = t29;
+    MCg[9] = t30;
+}

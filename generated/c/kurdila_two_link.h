@@ -109,6 +109,17 @@ void kurdila_two_link_ee_pose(const double q[KURDILA_TWO_LINK_DOF], const double
  */
 void kurdila_two_link_ee_jacobian(const double q[KURDILA_TWO_LINK_DOF], const double p[KURDILA_TWO_LINK_NP], double J[6*KURDILA_TWO_LINK_DOF]);
 
+/*
+ * kurdila_two_link_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 38 mul, 13 add, 0 div, 4 trig, 0 sqrt (31 temporaries)
+ *   eomgen 0.1.0, kurdila_two_link.yaml sha256 a21911b017be7145c82bdba5b4d90d5f86b894618cdc6245db13f7c1d9666f04
+ */
+void kurdila_two_link_all_dynamics(const double q[KURDILA_TWO_LINK_DOF], const double qd[KURDILA_TWO_LINK_DOF], const double p[KURDILA_TWO_LINK_NP], double MCg[(2*KURDILA_TWO_LINK_DOF+1)*KURDILA_TWO_LINK_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -87,6 +87,16 @@ void panda_arm_ee_pose(const double q[PANDA_ARM_DOF], double T[16]);
  */
 void panda_arm_ee_jacobian(const double q[PANDA_ARM_DOF], double J[6*PANDA_ARM_DOF]);
 
+/*
+ * panda_arm_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 1037 mul, 791 add, 0 div, 12 trig, 0 sqrt (581 temporaries)
+ *   eomgen 0.1.0, panda_arm.urdf sha256 dea4c4a30ccb97d522b11d9794113e6f24d4d9389c4975a9d4de2d5f792681c5
+ */
+void panda_arm_all_dynamics(const double q[PANDA_ARM_DOF], const double qd[PANDA_ARM_DOF], double MCg[(2*PANDA_ARM_DOF+1)*PANDA_ARM_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -87,6 +87,16 @@ void saha_kuka_kr5_ee_pose(const double q[SAHA_KUKA_KR5_DOF], double T[16]);
  */
 void saha_kuka_kr5_ee_jacobian(const double q[SAHA_KUKA_KR5_DOF], double J[6*SAHA_KUKA_KR5_DOF]);
 
+/*
+ * saha_kuka_kr5_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 626 mul, 449 add, 0 div, 10 trig, 0 sqrt (336 temporaries)
+ *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 bf95afb91643cd15fc49736190d9e9204f79e36279662ae316248afac9a91737
+ */
+void saha_kuka_kr5_all_dynamics(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], double MCg[(2*SAHA_KUKA_KR5_DOF+1)*SAHA_KUKA_KR5_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

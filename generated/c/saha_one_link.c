@@ -178,3 +178,22 @@ void saha_one_link_ee_jacobian(const double q[SAHA_ONE_LINK_DOF], const double p
     J[4] = 0.0;
     J[5] = 1.0;
 }
+
+/* M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g. Cost: 7 mul, 0 add, 0 div, 1 trig, 0 sqrt. */
+void saha_one_link_all_dynamics(const double q[SAHA_ONE_LINK_DOF], const double qd[SAHA_ONE_LINK_DOF], const double p[SAHA_ONE_LINK_NP], double MCg[(2*SAHA_ONE_LINK_DOF+1)*SAHA_ONE_LINK_DOF])
+{
+    (void)qd;
+    const double q1 = q[0];
+    const double p_a = p[0];
+    const double p_m = p[1];
+    const double trig_x[1] = { q1 };
+    double trig_sin[1], trig_cos[1];
+    saha_one_link_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_sin[0];
+    const double t1 = 0.5*p_a*p_m;
+    const double t2 = 0.3333333333333333*(p_a*p_a)*p_m;
+    const double t3 = 9.81*t0*t1;
+    MCg[0] = t2;
+    MCg[1] = 0.0;
+    MCg[2] = t3;
+}

@@ -105,6 +105,17 @@ void saha_one_link_ee_pose(const double q[SAHA_ONE_LINK_DOF], const double p[SAH
  */
 void saha_one_link_ee_jacobian(const double q[SAHA_ONE_LINK_DOF], const double p[SAHA_ONE_LINK_NP], double J[6*SAHA_ONE_LINK_DOF]);
 
+/*
+ * saha_one_link_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 7 mul, 0 add, 0 div, 1 trig, 0 sqrt (4 temporaries)
+ *   eomgen 0.1.0, saha_one_link.yaml sha256 01749f44c32bd57b1de13737ebcb8be5e9f8badf1a1c1906ad0eb7a7516f4d2e
+ */
+void saha_one_link_all_dynamics(const double q[SAHA_ONE_LINK_DOF], const double qd[SAHA_ONE_LINK_DOF], const double p[SAHA_ONE_LINK_NP], double MCg[(2*SAHA_ONE_LINK_DOF+1)*SAHA_ONE_LINK_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

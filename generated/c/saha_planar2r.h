@@ -109,6 +109,17 @@ void saha_planar2r_ee_pose(const double q[SAHA_PLANAR2R_DOF], const double p[SAH
  */
 void saha_planar2r_ee_jacobian(const double q[SAHA_PLANAR2R_DOF], const double p[SAHA_PLANAR2R_NP], double J[6*SAHA_PLANAR2R_DOF]);
 
+/*
+ * saha_planar2r_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 42 mul, 13 add, 0 div, 4 trig, 0 sqrt (31 temporaries)
+ *   eomgen 0.1.0, saha_planar2r.yaml sha256 5e31a37372f41627e8a3df47d9fb4f0f8dd2fc3b0f8b0563ddb887fe29066aba
+ */
+void saha_planar2r_all_dynamics(const double q[SAHA_PLANAR2R_DOF], const double qd[SAHA_PLANAR2R_DOF], const double p[SAHA_PLANAR2R_NP], double MCg[(2*SAHA_PLANAR2R_DOF+1)*SAHA_PLANAR2R_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -113,6 +113,17 @@ void saha_planar3r_ee_pose(const double q[SAHA_PLANAR3R_DOF], const double p[SAH
  */
 void saha_planar3r_ee_jacobian(const double q[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double J[6*SAHA_PLANAR3R_DOF]);
 
+/*
+ * saha_planar3r_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 99 mul, 49 add, 0 div, 6 trig, 0 sqrt (72 temporaries)
+ *   eomgen 0.1.0, saha_planar3r.yaml sha256 c40513c8c86f47649f185b08fe4e81280babbe2bb72e5a6080f9086e5c126848
+ */
+void saha_planar3r_all_dynamics(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double MCg[(2*SAHA_PLANAR3R_DOF+1)*SAHA_PLANAR3R_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -87,6 +87,16 @@ void saha_puma_ee_pose(const double q[SAHA_PUMA_DOF], double T[16]);
  */
 void saha_puma_ee_jacobian(const double q[SAHA_PUMA_DOF], double J[6*SAHA_PUMA_DOF]);
 
+/*
+ * saha_puma_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 527 mul, 334 add, 0 div, 10 trig, 0 sqrt (293 temporaries)
+ *   eomgen 0.1.0, saha_puma.yaml sha256 68ae43805e7f06383f233dbee0b2914048802d45ff9d32a1f36e6e17b16ef887
+ */
+void saha_puma_all_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], double MCg[(2*SAHA_PUMA_DOF+1)*SAHA_PUMA_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -87,6 +87,16 @@ void saha_stanford_ee_pose(const double q[SAHA_STANFORD_DOF], double T[16]);
  */
 void saha_stanford_ee_jacobian(const double q[SAHA_STANFORD_DOF], double J[6*SAHA_STANFORD_DOF]);
 
+/*
+ * saha_stanford_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 387 mul, 233 add, 0 div, 8 trig, 0 sqrt (242 temporaries)
+ *   eomgen 0.1.0, saha_stanford.yaml sha256 a7893ad034a039ee27c8a778cee94d59f98ac85adf0011b9a5460b3e67116cf6
+ */
+void saha_stanford_all_dynamics(const double q[SAHA_STANFORD_DOF], const double qd[SAHA_STANFORD_DOF], double MCg[(2*SAHA_STANFORD_DOF+1)*SAHA_STANFORD_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

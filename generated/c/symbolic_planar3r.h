@@ -167,6 +167,17 @@ void symbolic_planar3r_ee_pose(const double q[SYMBOLIC_PLANAR3R_DOF], const doub
  */
 void symbolic_planar3r_ee_jacobian(const double q[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double J[6*SYMBOLIC_PLANAR3R_DOF]);
 
+/*
+ * symbolic_planar3r_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 117 mul, 74 add, 0 div, 6 trig, 0 sqrt (81 temporaries)
+ *   eomgen 0.1.0, symbolic_planar3r.yaml sha256 c7c8e0820a2be79ad01c65a21169ff83982b17de582ac5e2f9a89f38a3acce20
+ */
+void symbolic_planar3r_all_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double MCg[(2*SYMBOLIC_PLANAR3R_DOF+1)*SYMBOLIC_PLANAR3R_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -87,6 +87,16 @@ void ur5_ee_pose(const double q[UR5_DOF], double T[16]);
  */
 void ur5_ee_jacobian(const double q[UR5_DOF], double J[6*UR5_DOF]);
 
+/*
+ * ur5_all_dynamics: M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   out MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g
+ *   cost: 512 mul, 330 add, 0 div, 10 trig, 0 sqrt (295 temporaries)
+ *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
+ */
+void ur5_all_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], double MCg[(2*UR5_DOF+1)*UR5_DOF]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -451,3 +451,84 @@ def _ee_jacobian_batch(_shape, q, p):
     _o[1, 1] = w11
     _o[5, 0] = 1.0
     return np.moveaxis(_o, (0, 1), (-2, -1)).copy()
+
+
+def all_dynamics(q, qd, p):
+    """M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+
+    q: (..., 2) joint positions [rad | m]
+    qd: (..., 2) joint velocities [rad/s | m/s]
+    p: (..., 9) robot parameters, in the order of PARAMETERS
+    returns MCg: (..., 5, 2)
+    cost: 20 mul, 4 add, 0 div, 2 trig, 0 sqrt
+    """
+    q = _arg(q, 2, "q")
+    qd = _arg(qd, 2, "qd")
+    p = _arg(p, 9, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _all_dynamics_batch(_shape, q, qd, p)
+    q1, q2 = q.reshape(2)
+    qd1, qd2 = qd.reshape(2)
+    m1, m2, l1, Ixx1, Iyy1, Izz1, Ixx2, Iyy2, Izz2 = p.reshape(9)
+    t0 = np.sin(q1)
+    t1 = -np.cos(q1)
+    t2 = l1*m1
+    t3 = Izz1 + l1**2*m1
+    t4 = Izz2 + m2*q2**2 + t3
+    t5 = m2*q2 + t2
+    t6 = -q2*qd1
+    t7 = (1/2)*m2*t6
+    t8 = (1/2)*m2*qd2
+    t9 = 2*q2*t8
+    t10 = -m2*qd1
+    t11 = -q2*t10
+    t12 = -981/100*t1*t5
+    t13 = (981/100)*m2*t0
+    _out = np.zeros((5, 2,))
+    _out[0, 0] = t4
+    _out[1, 1] = m2
+    _out[2, 0] = t9
+    _out[2, 1] = t11
+    _out[3, 0] = 2*t7
+    _out[4, 0] = t12
+    _out[4, 1] = t13
+    return _out.reshape(_shape + _out.shape)
+
+
+def _all_dynamics_batch(_shape, q, qd, p):
+    _w = np.empty((15,) + _shape)
+    (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
+     w12, w13, w14,) = _w
+    _o = np.zeros((5, 2,) + _shape)
+    q1, q2 = _load(q, _w[0:2])
+    qd1, qd2 = _load(qd, _w[2:4])
+    m1, m2, l1, Ixx1, Iyy1, Izz1, Ixx2, Iyy2, Izz2 = _load(p, _w[4:13])
+    np.copyto(w13, q1)
+    _sincos(_w[13:14], _w[14:15])  # sin, cos of q1
+    np.multiply(l1, m1, out=w0)  # t2
+    np.square(l1, out=w6)
+    np.multiply(m1, w6, out=w4)
+    np.add(Izz1, w4, out=w9)  # t3
+    np.square(q2, out=w4)
+    np.multiply(m2, w4, out=w4)
+    np.add(Izz2, w9, out=w12)
+    np.add(w12, w4, out=_o[0, 0])  # t4
+    np.multiply(m2, q2, out=w4)
+    np.add(w0, w4, out=w0)  # t5
+    np.multiply(q2, qd1, out=w4)  # t6
+    np.multiply(m2, w4, out=w4)
+    np.multiply(w4, 1/2, out=w4)  # t7
+    np.multiply(m2, qd2, out=w3)
+    np.multiply(w3, 1/2, out=w3)  # t8
+    np.multiply(q2, w3, out=w3)
+    np.multiply(w3, 2.0, out=_o[2, 0])  # t9
+    np.multiply(m2, qd1, out=w2)  # t10
+    np.multiply(q2, w2, out=_o[2, 1])  # t11
+    np.multiply(w14, w0, out=w14)
+    np.multiply(w14, 981/100, out=_o[4, 0])  # t12
+    np.multiply(m2, w13, out=w13)
+    np.multiply(w13, 981/100, out=_o[4, 1])  # t13
+    _o[1, 1] = m2
+    np.multiply(w4, -2.0, out=_o[3, 0])
+    return np.moveaxis(_o, (0, 1), (-2, -1)).copy()

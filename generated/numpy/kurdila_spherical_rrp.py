@@ -863,3 +863,206 @@ def _ee_jacobian_batch(_shape, q, p):
     _o[4, 1] = w8
     _o[5, 0] = 1.0
     return np.moveaxis(_o, (0, 1), (-2, -1)).copy()
+
+
+def all_dynamics(q, qd, p):
+    """M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+
+    q: (..., 3) joint positions [rad | m]
+    qd: (..., 3) joint velocities [rad/s | m/s]
+    p: (..., 5) robot parameters, in the order of PARAMETERS
+    returns MCg: (..., 7, 3)
+    cost: 68 mul, 24 add, 0 div, 2 trig, 0 sqrt
+    """
+    q = _arg(q, 3, "q")
+    qd = _arg(qd, 3, "qd")
+    p = _arg(p, 5, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _all_dynamics_batch(_shape, q, qd, p)
+    q1, q2, q3 = q.reshape(3)
+    qd1, qd2, qd3 = qd.reshape(3)
+    m1, m2, m3, d_pq, y_qc2 = p.reshape(5)
+    t0 = np.cos(q2)
+    t1 = np.sin(q2)
+    t2 = m2*(d_pq - y_qc2)**2
+    t3 = q3**2
+    t4 = d_pq**2
+    t5 = -m3*(-t3 - t4) + t2
+    t6 = m3*t4 + t2
+    t7 = m3*q3
+    t8 = d_pq*t7
+    t9 = m3*t3
+    t10 = t1*t5
+    t11 = t0*t6
+    t12 = t0*t8
+    t13 = t0*t11 + t1*t10
+    t14 = d_pq*m3
+    t15 = t1*t14
+    t16 = qd1*t1
+    t17 = qd1*t0
+    t18 = (1/2)*t16*t2
+    t19 = (1/2)*t17*t2
+    t20 = d_pq*t17 + q3*qd2
+    t21 = -q3*t16
+    t22 = d_pq*t16 + qd3
+    t23 = (1/2)*m3*t20
+    t24 = (1/2)*m3*t21
+    t25 = (1/2)*m3*t22
+    t26 = 2*q3*t25
+    t27 = 2*d_pq*t24
+    t28 = t26 + t27
+    t29 = q3*t23
+    t30 = d_pq*t23
+    t31 = -t19 - t30
+    t32 = d_pq*t25
+    t33 = q3*t24
+    t34 = t18 + t32 + t33
+    t35 = t32 - t33
+    t36 = t18 + t35
+    t37 = t0*t29 + t1*t28
+    t38 = t0*t27 + t1*t29
+    t39 = t0*t38 + t1*t37
+    t40 = t17*t5 + 2*t31
+    t41 = -t16*t6 + t34 + t36
+    t42 = -t16*t8 + t26
+    t43 = t34 - t36
+    t44 = t0*t41 + t1*t40
+    t45 = t0*t43
+    t46 = m3*qd2
+    t47 = -m3*t16
+    t48 = -q3*t47
+    t49 = d_pq*t46
+    t50 = q3*t46
+    t51 = t14*t17 - 2*t23
+    t52 = t0*t49 + t1*t48
+    t53 = 2*t1*t24
+    t54 = (981/100)*t1*t7
+    t55 = -981/100*m3*t0
+    _out = np.zeros((7, 3,))
+    _out[0, 0] = t13
+    _out[0, 1] = t12
+    _out[0, 2] = t15
+    _out[1, 0] = t12
+    _out[1, 1] = t9
+    _out[2, 0] = t15
+    _out[2, 2] = m3
+    _out[3, 0] = t39
+    _out[3, 1] = t44
+    _out[3, 2] = t52
+    _out[4, 0] = t45
+    _out[4, 1] = t42
+    _out[4, 2] = t50
+    _out[5, 0] = t53
+    _out[5, 1] = t51
+    _out[6, 1] = t54
+    _out[6, 2] = t55
+    return _out.reshape(_shape + _out.shape)
+
+
+def _all_dynamics_batch(_shape, q, qd, p):
+    _w = np.empty((24,) + _shape)
+    (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
+     w12, w13, w14, w15, w16, w17, w18, w19, w20, w21, w22, w23,) = _w
+    _o = np.zeros((7, 3,) + _shape)
+    q1, q2, q3 = _load(q, _w[0:3])
+    qd1, qd2, qd3 = _load(qd, _w[3:6])
+    m1, m2, m3, d_pq, y_qc2 = _load(p, _w[6:11])
+    np.copyto(w11, q2)
+    _sincos(_w[11:12], _w[12:13])  # sin, cos of q2
+    np.subtract(d_pq, y_qc2, out=w10)
+    np.square(w10, out=w10)
+    np.multiply(m2, w10, out=w7)  # t2
+    np.square(q3, out=w10)  # t3
+    np.square(d_pq, out=w1)  # t4
+    np.add(w10, w1, out=w6)
+    np.multiply(m3, w6, out=w6)
+    np.add(w7, w6, out=w6)  # t5
+    np.multiply(m3, w1, out=w1)
+    np.add(w7, w1, out=w1)  # t6
+    np.multiply(m3, q3, out=w0)  # t7
+    np.multiply(d_pq, w0, out=w13)  # t8
+    np.multiply(m3, w10, out=_o[1, 1])  # t9
+    np.multiply(w11, w6, out=w10)  # t10
+    np.multiply(w12, w1, out=w14)  # t11
+    np.multiply(w12, w13, out=_o[0, 1])  # t12
+    np.multiply(w12, w14, out=w14)
+    np.multiply(w11, w10, out=w10)
+    np.add(w14, w10, out=_o[0, 0])  # t13
+    np.multiply(d_pq, m3, out=w10)  # t14
+    np.multiply(w11, w10, out=_o[0, 2])  # t15
+    np.multiply(qd1, w11, out=w14)  # t16
+    np.multiply(qd1, w12, out=w3)  # t17
+    np.multiply(w14, w7, out=w15)
+    np.multiply(w15, 1/2, out=w15)  # t18
+    np.multiply(w3, w7, out=w7)
+    np.multiply(w7, 1/2, out=w7)  # t19
+    np.multiply(d_pq, w3, out=w16)
+    np.multiply(q3, qd2, out=w17)
+    np.add(w16, w17, out=w16)  # t20
+    np.multiply(q3, w14, out=w17)  # t21
+    np.multiply(d_pq, w14, out=w18)
+    np.add(qd3, w18, out=w5)  # t22
+    np.multiply(m3, w16, out=w16)
+    np.multiply(w16, 1/2, out=w16)  # t23
+    np.multiply(m3, w17, out=w17)
+    np.multiply(w17, 1/2, out=w17)  # t24
+    np.multiply(m3, w5, out=w5)
+    np.multiply(w5, 1/2, out=w5)  # t25
+    np.multiply(q3, w5, out=w18)
+    np.multiply(w18, 2.0, out=w18)  # t26
+    np.multiply(d_pq, w17, out=w19)
+    np.multiply(w19, 2.0, out=w19)  # t27
+    np.subtract(w18, w19, out=w20)  # t28
+    np.multiply(q3, w16, out=w21)  # t29
+    np.multiply(d_pq, w16, out=w22)  # t30
+    np.add(w7, w22, out=w7)  # t31
+    np.multiply(d_pq, w5, out=w5)  # t32
+    np.multiply(q3, w17, out=w22)  # t33
+    np.add(w15, w5, out=w23)
+    np.subtract(w23, w22, out=w23)  # t34
+    np.add(w5, w22, out=w5)  # t35
+    np.add(w15, w5, out=w15)  # t36
+    np.multiply(w12, w21, out=w5)
+    np.multiply(w11, w20, out=w20)
+    np.add(w5, w20, out=w5)  # t37
+    np.multiply(w12, w19, out=w19)
+    np.multiply(w11, w21, out=w21)
+    np.subtract(w21, w19, out=w21)  # t38
+    np.multiply(w12, w21, out=w21)
+    np.multiply(w11, w5, out=w5)
+    np.add(w21, w5, out=_o[3, 0])  # t39
+    np.multiply(w7, 2.0, out=w7)
+    np.multiply(w3, w6, out=w6)
+    np.subtract(w6, w7, out=w6)  # t40
+    np.multiply(w14, w1, out=w1)
+    np.add(w23, w15, out=w7)
+    np.subtract(w7, w1, out=w7)  # t41
+    np.multiply(w14, w13, out=w13)
+    np.subtract(w18, w13, out=_o[4, 1])  # t42
+    np.subtract(w23, w15, out=w23)  # t43
+    np.multiply(w12, w7, out=w7)
+    np.multiply(w11, w6, out=w6)
+    np.add(w7, w6, out=_o[3, 1])  # t44
+    np.multiply(w12, w23, out=_o[4, 0])  # t45
+    np.multiply(m3, qd2, out=w4)  # t46
+    np.multiply(m3, w14, out=w14)  # t47
+    np.multiply(q3, w14, out=w14)  # t48
+    np.multiply(d_pq, w4, out=w9)  # t49
+    np.multiply(q3, w4, out=_o[4, 2])  # t50
+    np.multiply(w16, 2.0, out=w16)
+    np.multiply(w10, w3, out=w10)
+    np.subtract(w10, w16, out=_o[5, 1])  # t51
+    np.multiply(w12, w9, out=w9)
+    np.multiply(w11, w14, out=w14)
+    np.add(w9, w14, out=_o[3, 2])  # t52
+    np.multiply(w11, w17, out=w17)
+    np.multiply(w17, -2.0, out=_o[5, 0])  # t53
+    np.multiply(w11, w0, out=w11)
+    np.multiply(w11, 981/100, out=_o[6, 1])  # t54
+    np.multiply(m3, w12, out=w12)
+    np.multiply(w12, -981/100, out=_o[6, 2])  # t55
+    _o[1, 0] = _o[0, 1]
+    _o[2, 0] = _o[0, 2]
+    _o[2, 2] = m3
+    return np.moveaxis(_o, (0, 1), (-2, -1)).copy()

@@ -351,3 +351,50 @@ def _ee_jacobian_batch(_shape, q, p):
     np.negative(w1, out=_o[0, 0])
     _o[5, 0] = 1.0
     return np.moveaxis(_o, (0, 1), (-2, -1)).copy()
+
+
+def all_dynamics(q, qd, p):
+    """M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+
+    q: (..., 1) joint positions [rad | m]
+    qd: (..., 1) joint velocities [rad/s | m/s]
+    p: (..., 2) robot parameters, in the order of PARAMETERS
+    returns MCg: (..., 3, 1)
+    cost: 7 mul, 0 add, 0 div, 1 trig, 0 sqrt
+    """
+    q = _arg(q, 1, "q")
+    qd = _arg(qd, 1, "qd")
+    p = _arg(p, 2, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _all_dynamics_batch(_shape, q, qd, p)
+    q1, = q.reshape(1)
+    qd1, = qd.reshape(1)
+    a, m = p.reshape(2)
+    t0 = np.sin(q1)
+    t1 = (1/2)*a*m
+    t2 = (1/3)*a**2*m
+    t3 = (981/100)*t0*t1
+    _out = np.zeros((3, 1,))
+    _out[0, 0] = t2
+    _out[2, 0] = t3
+    return _out.reshape(_shape + _out.shape)
+
+
+def _all_dynamics_batch(_shape, q, qd, p):
+    _w = np.empty((6,) + _shape)
+    (w0, w1, w2, w3, w4, w5,) = _w
+    _o = np.zeros((3, 1,) + _shape)
+    q1, = _load(q, _w[0:1])
+    qd1, = _load(qd, _w[1:2])
+    a, m = _load(p, _w[2:4])
+    np.copyto(w4, q1)
+    _sincos(_w[4:5], _w[5:6])  # sin, cos of q1
+    np.multiply(a, m, out=w5)
+    np.multiply(w5, 1/2, out=w5)  # t1
+    np.square(a, out=w2)
+    np.multiply(m, w2, out=w3)
+    np.multiply(w3, 1/3, out=_o[0, 0])  # t2
+    np.multiply(w4, w5, out=w4)
+    np.multiply(w4, 981/100, out=_o[2, 0])  # t3
+    return np.moveaxis(_o, (0, 1), (-2, -1)).copy()

@@ -624,3 +624,135 @@ def _ee_jacobian_batch(_shape, q, p):
     _o[5, 0] = 1.0
     _o[5, 1] = 1.0
     return np.moveaxis(_o, (0, 1), (-2, -1)).copy()
+
+
+def all_dynamics(q, qd, p):
+    """M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), (2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g.
+
+    q: (..., 2) joint positions [rad | m]
+    qd: (..., 2) joint velocities [rad/s | m/s]
+    p: (..., 4) robot parameters, in the order of PARAMETERS
+    returns MCg: (..., 5, 2)
+    cost: 42 mul, 13 add, 0 div, 4 trig, 0 sqrt
+    """
+    q = _arg(q, 2, "q")
+    qd = _arg(qd, 2, "qd")
+    p = _arg(p, 4, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _all_dynamics_batch(_shape, q, qd, p)
+    q1, q2 = q.reshape(2)
+    qd1, qd2 = qd.reshape(2)
+    a1, a2, m1, m2 = p.reshape(4)
+    t0 = np.cos(q1)
+    t1 = np.sin(q1)
+    t2 = np.cos(q2)
+    t3 = np.sin(q2)
+    t4 = (1/2)*a1*m1
+    t5 = a1**2
+    t6 = (1/3)*m1*t5
+    t7 = (1/2)*a2*m2
+    t8 = (1/3)*a2**2*m2
+    t9 = t2*t7
+    t10 = t3*t7
+    t11 = a1*t9
+    t12 = m2*t5 + 2*t11 + t6 + t8
+    t13 = t11 + t8
+    t14 = qd1 + qd2
+    t15 = a1*qd1
+    t16 = t15*t3
+    t17 = t15*t2
+    t18 = m2*t16
+    t19 = m2*t17
+    t20 = (1/2)*t14*t7 + (1/2)*t19
+    t21 = t16*t7
+    t22 = (1/2)*t18*t2 - t20*t3
+    t23 = 2*a1*t22 + t21
+    t24 = t19 - 2*t20
+    t25 = t24*t3
+    t26 = a1*t25
+    t27 = (981/100)*t0*t2 - 981/100*t1*t3
+    t28 = a1*m2 + t4 + t9
+    t29 = (981/100)*t0*t28 - 981/100*t1*t10
+    t30 = t27*t7
+    _out = np.zeros((5, 2,))
+    _out[0, 0] = t12
+    _out[0, 1] = t13
+    _out[1, 0] = t13
+    _out[1, 1] = t8
+    _out[2, 0] = t23
+    _out[2, 1] = t26
+    _out[3, 0] = t21
+    _out[4, 0] = t29
+    _out[4, 1] = t30
+    return _out.reshape(_shape + _out.shape)
+
+
+def _all_dynamics_batch(_shape, q, qd, p):
+    _w = np.empty((16,) + _shape)
+    (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
+     w12, w13, w14, w15,) = _w
+    _o = np.zeros((5, 2,) + _shape)
+    q1, q2 = _load(q, _w[0:2])
+    qd1, qd2 = _load(qd, _w[2:4])
+    a1, a2, m1, m2 = _load(p, _w[4:8])
+    np.copyto(w8, q1)
+    np.copyto(w9, q2)
+    _sincos(_w[8:10], _w[10:12])  # sin, cos of q1, q2
+    np.multiply(a1, m1, out=w1)
+    np.multiply(w1, 1/2, out=w1)  # t4
+    np.square(a1, out=w0)  # t5
+    np.multiply(m1, w0, out=w6)
+    np.multiply(w6, 1/3, out=w6)  # t6
+    np.multiply(a2, m2, out=w12)
+    np.multiply(w12, 1/2, out=w12)  # t7
+    np.square(a2, out=w5)
+    np.multiply(m2, w5, out=w5)
+    np.multiply(w5, 1/3, out=_o[1, 1])  # t8
+    np.multiply(w11, w12, out=w5)  # t9
+    np.multiply(w9, w12, out=w13)  # t10
+    np.multiply(a1, w5, out=w14)  # t11
+    np.multiply(w14, 2.0, out=w15)
+    np.multiply(m2, w0, out=w0)
+    np.add(w6, _o[1, 1], out=w6)
+    np.add(w6, w15, out=w6)
+    np.add(w6, w0, out=_o[0, 0])  # t12
+    np.add(w14, _o[1, 1], out=_o[0, 1])  # t13
+    np.add(qd1, qd2, out=w3)  # t14
+    np.multiply(a1, qd1, out=w2)  # t15
+    np.multiply(w2, w9, out=w14)  # t16
+    np.multiply(w2, w11, out=w2)  # t17
+    np.multiply(m2, w14, out=w0)  # t18
+    np.multiply(m2, w2, out=w2)  # t19
+    np.multiply(w2, 1/2, out=w6)
+    np.multiply(w3, w12, out=w3)
+    np.multiply(w3, 1/2, out=w3)
+    np.add(w6, w3, out=w6)  # t20
+    np.multiply(w14, w12, out=_o[3, 0])  # t21
+    np.multiply(w0, w11, out=w0)
+    np.multiply(w0, 1/2, out=w0)
+    np.multiply(w6, w9, out=w14)
+    np.subtract(w0, w14, out=w0)  # t22
+    np.multiply(a1, w0, out=w0)
+    np.multiply(w0, 2.0, out=w0)
+    np.add(_o[3, 0], w0, out=_o[2, 0])  # t23
+    np.multiply(w6, 2.0, out=w6)
+    np.subtract(w2, w6, out=w2)  # t24
+    np.multiply(w2, w9, out=w2)  # t25
+    np.multiply(a1, w2, out=_o[2, 1])  # t26
+    np.multiply(w8, w9, out=w9)
+    np.multiply(w9, 981/100, out=w9)
+    np.multiply(w10, w11, out=w11)
+    np.multiply(w11, 981/100, out=w11)
+    np.subtract(w11, w9, out=w11)  # t27
+    np.multiply(a1, m2, out=w4)
+    np.add(w1, w5, out=w1)
+    np.add(w1, w4, out=w1)  # t28
+    np.multiply(w8, w13, out=w8)
+    np.multiply(w8, 981/100, out=w8)
+    np.multiply(w10, w1, out=w10)
+    np.multiply(w10, 981/100, out=w10)
+    np.subtract(w10, w8, out=_o[4, 0])  # t29
+    np.multiply(w11, w12, out=_o[4, 1])  # t30
+    _o[1, 0] = _o[0, 1]
+    return np.moveaxis(_o, (0, 1), (-2, -1)).copy()
