@@ -254,7 +254,6 @@ def context(model: RobotModel, routines: list[Routine], options: Options) -> dic
         ],
         functions=functions,
         sincos=f"{model.name}_sincos" if any(f["trig"] for f in functions) else "",
-        trig=options.trig,
     )
     return ctx
 

@@ -102,7 +102,7 @@ def factor_coefficients(assignments, outputs):
     are added first, in a new temporary, and multiplied once (sympy would distribute c over the sum again,
     so the sum gets a name of its own)."""
     gen = sp.numbered_symbols("_f", real=True)
-    new = []
+    new = []  # duplicated sums are merged later, by merge_duplicates
     uses: dict = {}
     for e in [rhs for _, rhs in assignments] + list(outputs):
         for x in sp.sympify(e).free_symbols:
@@ -112,49 +112,25 @@ def factor_coefficients(assignments, outputs):
         e = sp.sympify(e)
         if not e.is_Add:
             return e
+        terms = [(term, *term.as_coeff_Mul()) for term in e.args]
         groups: dict = {}
-        for term in e.args:
-            coeff, rest = term.as_coeff_Mul()
+        for _, coeff, rest in terms:
             if coeff.is_Number and abs(coeff) != 1 and rest != 1:
                 groups.setdefault(abs(coeff), []).append((sp.sign(coeff), rest))
-        kept, changed = [], False
-        factored = {c: terms for c, terms in groups.items() if len(terms) > 1}
-        if users > 1 and len(factored) == 1 and sum(map(len, factored.values())) == len(e.args):
-            # c·s alone would be inlined into each of its users (one product each): no gain
+        factored = {c: group for c, group in groups.items() if len(group) > 1}
+        if not factored or (users > 1 and len(factored) == 1 and len(next(iter(factored.values()))) == len(terms)):
+            # nothing shared, or c·s alone, which rename() would inline into each of its users: no gain
             return e
-        for term in e.args:
-            coeff, _ = term.as_coeff_Mul()
-            if not (coeff.is_Number and abs(coeff) in factored):
-                kept.append(term)
+        kept = [term for term, coeff, _ in terms if not (coeff.is_Number and abs(coeff) in factored)]
         for c in sorted(factored, key=lambda x: (float(x), str(x))):
-            kept.append(c * named(sp.Add(*[sign * rest for sign, rest in factored[c]])))
-            changed = True
-        return sp.Add(*kept) if changed else e
-
-    known: dict = {}  # sum -> temporary defined so far (the same sum factored out twice is added once)
-
-    def named(total):
-        if total in known:
-            return known[total]
-        if -total in known:
-            return -known[-total]
-        sym = next(gen)
-        new.append((sym, total))
-        known[total] = sym
-        return sym
+            sym = next(gen)
+            new.append((sym, sp.Add(*[sign * rest for sign, rest in factored[c]])))
+            kept.append(c * sym)
+        return sp.Add(*kept)
 
     for sym, rhs in assignments:
-        rhs = factor(rhs, uses.get(sym, 0))
-        if rhs.is_Add:
-            if rhs in known:  # an alias, inlined by rename()
-                rhs = known[rhs]
-            elif -rhs in known:
-                rhs = -known[-rhs]
-            else:
-                known[rhs] = sym
-        new.append((sym, rhs))
-    outs = [factor(e) for e in outputs]
-    return new, outs
+        new.append((sym, factor(rhs, uses.get(sym, 0))))
+    return new, [factor(e) for e in outputs]
 
 
 def merge_duplicates(assignments, outputs):

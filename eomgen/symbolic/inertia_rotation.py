@@ -17,7 +17,8 @@ from . import linalg as la
 _OTHERS = {0: (1, 2), 1: (2, 0), 2: (0, 1)}
 
 
-def _axis_index(b):
+def axis_index(b):
+    """Index (0, 1, 2) of body b's joint axis when it is a coordinate axis, else None."""
     axis = [sp.sympify(x) for x in la.tolist(b.joint.axis)]
     nz = [k for k, x in enumerate(axis) if x != 0]
     return nz[0] if len(nz) == 1 else None
@@ -27,7 +28,7 @@ def axisymmetric(b, A) -> bool:
     """True if A is unchanged by rotations about body b's (coordinate-axis) revolute joint axis."""
     if b.joint.type == PRISMATIC:
         return False
-    a = _axis_index(b)
+    a = axis_index(b)
     if a is None:
         return False
     u, v = _OTHERS[a]
@@ -54,7 +55,7 @@ def tip_frame(kin, i, inertial):
     b = model.bodies[i]
     if any(c.parent == i for c in model.bodies) or not axisymmetric(b, inertial[2]):
         return kin.rel[i]
-    a = _axis_index(b)
+    a = axis_index(b)
     if any(sp.sympify(inertial[1][k]) != 0 for k in range(3) if k != a):
         return kin.rel[i]
     return la.tolist(b.joint.origin.R), kin.rel[i][1]

@@ -29,6 +29,7 @@ import sympy as sp
 
 from ..robot.model import PRISMATIC, RobotModel
 from . import linalg as la
+from .inertia_rotation import axis_index
 
 ENABLED = True
 """Module switch (the benchmark's lever table turns it off to measure it)."""
@@ -45,26 +46,16 @@ def applicable(model: RobotModel) -> bool:
     return not any(m.free_symbols for m in parts)
 
 
-def _axis_index(a):
-    nz = [k for k, x in enumerate(a) if x != 0]
-    return nz[0] if len(nz) == 1 else None
-
-
 def _invariant_part(b, m, h, I):
     """(m', h', I') of body b's inertia that its own joint motion leaves unchanged (body coordinates)."""
-    zero3 = [[sp.S.Zero] * 3 for _ in range(3)]
     if b.joint.type == PRISMATIC:
         return sp.S.Zero, [sp.S.Zero] * 3, [list(row) for row in I]
     a = [sp.sympify(x) for x in la.tolist(b.joint.axis)]
-    k = _axis_index(a)
-    if k is None:
-        alpha = sp.S.Zero
-    else:
-        perp = [x for x in range(3) if x != k]
-        alpha = I[perp[1]][perp[1]]
-    ha = la.dot(h, a)
-    Ip = [[alpha * ((1 if r == c else 0) - a[r] * a[c]) for c in range(3)] for r in range(3)] if alpha != 0 else zero3
-    return m, la.scale(ha, a), Ip
+    k = axis_index(b)
+    u = None if k is None else max(x for x in range(3) if x != k)  # the second coordinate axis perpendicular to a
+    alpha = sp.S.Zero if u is None else I[u][u]
+    Ip = [[alpha * ((1 if r == c else 0) - a[r] * a[c]) for c in range(3)] for r in range(3)]
+    return m, la.scale(la.dot(h, a), a), Ip
 
 
 def _to_parent(R, p, m, h, I):
