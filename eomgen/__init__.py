@@ -1,18 +1,39 @@
-"""eomgen: symbolic equations of motion for robot manipulators, emitted as NumPy, C and CasADi code."""
+"""eomgen: symbolic equations of motion for robot manipulators, emitted as NumPy, C, CasADi and Octave code.
+
+The public API (``docs/api.md``)::
+
+    import eomgen
+    robot = eomgen.load_robot("robots/ur5.urdf", tip="tool0")
+    d = eomgen.derive(robot, method="newton_euler", options=eomgen.DeriveOptions())
+    d.routine("mass_matrix"); d.closed_form("gravity")
+    files = eomgen.generate(robot, target="c", out="out/", real="float")
+    mod = eomgen.numpy_module(robot)
+    fns = eomgen.casadi_functions(robot)
+    report = eomgen.check(robot, samples=20)
+"""
 
 __version__ = "0.1.0"
 
 from .errors import EomgenError, RobotFileError  # noqa: E402
 from .robot import RobotModel, load_robot  # noqa: E402
+from .symbolic.options import DeriveOptions  # noqa: E402
+from .quantities import QUANTITIES  # noqa: E402
+from .pipeline import Derivation, casadi_functions, check, derive, generate, numpy_module  # noqa: E402
+from .targets import targets  # noqa: E402
 
-__all__ = ["__version__", "EomgenError", "RobotFileError", "RobotModel", "load_robot", "casadi_functions"]
-
-
-def casadi_functions(path_or_model, numeric: bool = False, names=None) -> dict:
-    """``{name: casadi.Function}`` of a robot file or model, built in-process (see :mod:`eomgen.casadi_api`).
-
-    casadi is imported only when this is called, so ``import eomgen`` does not need it.
-    """
-    from .casadi_api import casadi_functions as build
-
-    return build(path_or_model, numeric=numeric, names=names)
+__all__ = [
+    "__version__",
+    "EomgenError",
+    "RobotFileError",
+    "RobotModel",
+    "load_robot",
+    "DeriveOptions",
+    "QUANTITIES",
+    "Derivation",
+    "derive",
+    "generate",
+    "numpy_module",
+    "casadi_functions",
+    "check",
+    "targets",
+]

@@ -30,111 +30,74 @@ class Progress:
 def _load(args):
     from .robot import load_robot
 
-    options = dict(getattr(args, "robot_options", {}))
-    for key in ("base", "tip", "gravity"):
-        if getattr(args, key, None) is not None:
-            options[key] = getattr(args, key)
-    return load_robot(args.robot, **options)
+    return load_robot(args.robot, base=getattr(args, "base", None), tip=getattr(args, "tip", None),
+                      gravity=getattr(args, "gravity", None))
+
+
+def _target_flags():
+    """``{flag: (Flag, [target names])}`` of every target's options; a flag two targets declare alike is shared,
+    one they declare differently is ``--<target>-<name>`` for the later target."""
+    from .targets import targets
+
+    out = {}
+    for name, t in sorted(targets().items()):
+        for f in t.options.flags():
+            flag = f.flag
+            seen = out.get(flag)
+            if seen is not None and (seen[0].choices, seen[0].default, seen[0].kind) != (f.choices, f.default, f.kind):
+                flag = f"--{name}-{f.flag[2:]}"
+            out.setdefault(flag, (f, []))[1].append(name)
+    return out
+
+
+def _dest(flag: str) -> str:
+    return "target_option_" + flag[2:].replace("-", "_")
+
+
+def _target_options(args) -> dict:
+    """The options of the chosen target from its flags; a flag of another target is an error."""
+    chosen = {}
+    for flag, (f, owners) in _target_flags().items():
+        value = getattr(args, _dest(flag))
+        if value is None:
+            continue
+        if args.target not in owners:
+            raise EomgenError(f"{flag} applies to --target {' / '.join(owners)}, not to --target {args.target}")
+        chosen[f.field] = value
+    return chosen
 
 
 def cmd_generate(args) -> int:
-    from .emit import Options, generate
+    from .pipeline import generate
 
     progress = Progress(args.quiet)
     model = _load(args)
     progress(f"loaded {model.name}: {model.dof} DOF, {len(model.parameters)} parameters")
-    files = generate(model, args.target, Options(numeric=args.numeric, real=args.real, trig=args.trig), progress=progress)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    for name, text in sorted(files.items()):
-        path = out / name
-        if isinstance(text, bytes):
-            path.write_bytes(text)
-        else:
-            path.write_text(text, encoding="utf-8", newline="\n")
-        progress(f"wrote {path}")
+    generate(model, args.target, args.out, numeric=args.numeric, progress=progress, **_target_options(args))
     return 0
 
 
 def cmd_check(args) -> int:
-    from .check.checks import format_table, run_checks
+    from .pipeline import check
 
     progress = Progress(args.quiet)
     model = _load(args)
-    if getattr(args, "against", None) == "pinocchio":
-        from .check.pinocchio_check import run_pinocchio_checks
-
-        results = run_pinocchio_checks(model, args.base, args.tip, samples=args.samples, seed=args.seed, progress=progress)
-        print(f"eomgen check {model.name} against Pinocchio ({model.dof} DOF, {args.samples} random states, seed {args.seed})")
-        print(format_table(results))
-        return 0 if all(r.passed for r in results) else 1
-    results = run_checks(model, samples=args.samples, seed=args.seed, progress=progress)
-    print(f"eomgen check {model.name} ({model.dof} DOF, {args.samples} random states, seed {args.seed})")
-    print(format_table(results))
-    return 0 if all(r.passed for r in results) else 1
+    report = check(model, samples=args.samples, seed=args.seed, against=args.against, base=args.base, tip=args.tip,
+                   progress=progress)
+    print(report)
+    return 0 if report.ok else 1
 
 
 def cmd_info(args) -> int:
-    from .emit import prepare
+    from .info import info_text
 
-    progress = Progress(args.quiet)
-    model = _load(args)
-    print(f"robot       {model.name}  ({Path(model.source).name}, sha256 {model.source_hash[:16]})")
-    print(f"DOF         {model.dof}")
-    print("joints      " + ", ".join(f"{b.joint.name}:{b.joint.type}({b.name})" for b in model.bodies))
-    if model.parameters:
-        print("parameters  " + ", ".join(f"{p.name}={p.default}" for p in model.parameters))
-    else:
-        print("parameters  none")
-    model_used, routines = prepare(model, numeric=args.numeric, progress=progress)
-    print(f"\noperation counts ({'numeric' if args.numeric or not model.parameters else 'symbolic'} parameters)")
-    print(f"{'function':<18} {'mul':>6} {'add':>6} {'div':>5} {'trig':>5} {'sqrt':>5} {'temps':>6}")
-    for r in routines:
-        c = r.op_count()
-        print(f"{r.name:<18} {c.mul:>6} {c.add:>6} {c.div:>5} {c.trig:>5} {c.sqrt:>5} {len(r.assignments):>6}")
-    if not args.no_sizes:
-        from .emit.c_build import text_size_report
-
-        print(text_size_report(model_used, routines, args.numeric))
-    _print_forward_dynamics_variants(model, routines)
-    _print_casadi_sizes(routines)
+    print(info_text(_load(args), numeric=args.numeric, sizes=not args.no_sizes, progress=Progress(args.quiet)))
     return 0
 
 
-def _print_casadi_sizes(routines):
-    """Graph size (``n_instructions()``) of each CasADi SX function built from the same routines."""
-    try:
-        import casadi  # noqa: F401
-    except ImportError:  # pragma: no cover - casadi is a dependency; tolerate a broken install
-        print("\nCasADi SX functions: casadi is not importable")
-        return
-    from .casadi_api import routine_function
-
-    print("\nCasADi SX functions (n_instructions)")
-    for r in routines:
-        f = routine_function(r)
-        print(f"  {r.name:<18} {f.n_instructions():>6}  {f.name()}({', '.join(f.name_in())}) -> {', '.join(f.name_out())}")
-
-
-def _print_forward_dynamics_variants(model, routines):
-    """ABA vs CRBA+LDLᵀ forward dynamics next to Table 9.6 of seed 000 (ReDySim: 135n-116 mul, 131n-123 add)."""
-    fd = next((r for r in routines if r.name == "forward_dynamics"), None)
-    if fd is None or "variant_ops" not in fd.meta:
-        return
-    n = model.dof
-    print("\nforward dynamics algorithms (the cheaper one is emitted as forward_dynamics)")
-    for variant, c in fd.meta["variant_ops"].items():
-        label = {"aba": "articulated-body (O(n), UDU^T)", "ldlt": "CRBA + RNEA + LDL^T"}.get(variant, variant)
-        mark = "  <- emitted" if variant == fd.meta["variant"] else ""
-        print(f"  {label:<32} {c.mul:>5} mul {c.add:>5} add {c.div:>3} div{mark}")
-    print(f"  {'ReDySim, seed 000 Table 9.6':<32} {135 * n - 116:>5} mul {131 * n - 123:>5} add  (135n-116, 131n-123; n=6: 694/663)")
-
-
 def cmd_convert(args) -> int:
-    from .robot.convert import model_to_dh, model_to_urdf
-
     model = _load(args)
-    text = model_to_urdf(model) if args.to == "urdf" else model_to_dh(model)
+    text = CONVERSIONS[args.to](model)
     if args.out:
         Path(args.out).write_text(text, encoding="utf-8", newline="\n")
         if not args.quiet:
@@ -144,13 +107,32 @@ def cmd_convert(args) -> int:
     return 0
 
 
+def _to_urdf(model):
+    from .robot.convert import model_to_urdf
+
+    return model_to_urdf(model)
+
+
+def _to_dh(model):
+    from .robot.convert import model_to_dh
+
+    return model_to_dh(model)
+
+
+CONVERSIONS = {"urdf": _to_urdf, "dh": _to_dh}
+"""``eomgen convert --to``: the description writers."""
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """Warnings as one line: ``eomgen: warning: ...``."""
     print(f"eomgen: warning: {message}", file=sys.stderr)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .emit import TARGETS
+    from .pipeline import CHECK_PEERS
+    from .simulate import INTEGRATORS
+    from .targets import targets
+    from .trajectory import TRAJECTORIES
 
     parser = argparse.ArgumentParser(prog="eomgen", description="Symbolic equations of motion and code for robot manipulators.")
     parser.add_argument("--version", action="version", version=f"eomgen {__version__}")
@@ -166,24 +148,28 @@ def build_parser() -> argparse.ArgumentParser:
                        "overrides a DH file's gravity); write --gravity=-9.81,0,0 when it starts with a minus")
         return p
 
+    available = targets()
     g = robot_command("generate", "Derive the equations of motion and write code for a target.")
-    g.add_argument("--target", required=True, choices=sorted(TARGETS), help="code to emit")
+    g.add_argument("--target", required=True, choices=sorted(available),
+                   help="code to emit: " + "; ".join(f"{n}: {t.summary}" for n, t in sorted(available.items()) if t.summary))
     g.add_argument("--out", required=True, help="output directory (created if missing)")
     g.add_argument("--numeric", action="store_true", help="bake the parameter defaults into the code")
-    g.add_argument("--real", choices=("double", "float"), default="double", help="floating-point type (C target)")
-    g.add_argument("--trig", choices=("poly", "libm"), default="poly",
-                   help="C target: sin/cos of all joint angles in one vectorisable polynomial loop (poly, default; "
-                        "libm beyond |q| >= 1e5) or one <math.h> call each (libm)")
+    for flag, (f, owners) in _target_flags().items():
+        kwargs = {"dest": _dest(flag), "default": None, "help": f"{f.help} ({' / '.join(owners)} target; default {f.default})"}
+        if f.kind is bool:
+            g.add_argument(flag, action=argparse.BooleanOptionalAction, **kwargs)
+        else:
+            g.add_argument(flag, type=f.kind, choices=f.choices, metavar=f.metavar, **kwargs)
     g.set_defaults(func=cmd_generate)
 
     c = robot_command("check", "Cross-check every derivation path against the numeric reference.")
     c.add_argument("--samples", type=int, default=5, help="random states (default 5)")
     c.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    c.add_argument("--against", choices=("pinocchio",), help="compare the generated code with Pinocchio (optional package 'pin')")
+    c.add_argument("--against", choices=CHECK_PEERS, help="compare the generated code with Pinocchio (optional package 'pin')")
     c.set_defaults(func=cmd_check)
 
     v = robot_command("convert", "Write the robot in another description format (DH YAML -> URDF, URDF -> DH YAML).")
-    v.add_argument("--to", required=True, choices=("urdf", "dh"), help="output format")
+    v.add_argument("--to", required=True, choices=sorted(CONVERSIONS), help="output format")
     v.add_argument("--out", help="output file (default: standard output)")
     v.set_defaults(func=cmd_convert)
 
@@ -193,7 +179,8 @@ def build_parser() -> argparse.ArgumentParser:
     i.set_defaults(func=cmd_info)
 
     tq = robot_command("torques", "Joint torques (inverse dynamics) along a prescribed joint trajectory.")
-    tq.add_argument("--trajectory", choices=("cycloidal",), default="cycloidal", help="seed 000 eq. 9.36/9.37 (default)")
+    tq.add_argument("--trajectory", choices=TRAJECTORIES, default=TRAJECTORIES[0],
+                    help="cycloidal rest-to-rest (Saha, Introduction to Robotics, eqs. 9.36/9.37; default)")
     tq.add_argument("--q0", required=True, type=_vector_arg, help="initial joint values, comma-separated [rad | m]")
     tq.add_argument("--qT", required=True, type=_vector_arg, help="final joint values, comma-separated [rad | m]")
     tq.add_argument("--T", type=float, default=10.0, help="duration [s] (default 10)")
@@ -208,15 +195,16 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--T", type=float, default=5.0, help="duration [s] (default 5)")
     sm.add_argument("--dt", type=float, default=0.01, help="output (and RK4) step [s] (default 0.01)")
     sm.add_argument("--torque", default="zero", help="zero (default) or a CSV file t,tau1..taun (linear interpolation)")
-    sm.add_argument("--integrator", choices=("rk4", "rk45"), default="rk45", help="fixed-step RK4 or adaptive Dormand-Prince RK45 (default)")
+    sm.add_argument("--integrator", choices=INTEGRATORS, default=INTEGRATORS[-1],
+                    help="fixed-step RK4 or adaptive Dormand-Prince RK45 (default)")
     sm.add_argument("--rtol", type=float, default=1e-8, help="rk45 relative tolerance (default 1e-8)")
     sm.add_argument("--atol", type=float, default=1e-10, help="rk45 absolute tolerance (default 1e-10)")
     sm.add_argument("--csv", help="write t,q1..qn,qd1..qdn")
     sm.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
     sm.set_defaults(func=cmd_simulate)
 
-    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robots/*.yaml).",
-                        description="Rewrite generated/ (C and NumPy code of every robots/*.yaml); removes stale files.")
+    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robot file in robots/).",
+                        description="Rewrite generated/ (C and NumPy code of every robot file in robots/); removes stale files.")
     rg.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
     rg.add_argument("--robots", default="robots", help="directory of robot files (default robots)")
     rg.set_defaults(func=cmd_regenerate)

@@ -1,15 +1,12 @@
 """Rebuild the checked-in ``generated/`` tree: C (double) and NumPy code of every robot in ``robots/`` (YAML and URDF).
 
 ``expected_files(robots)`` is pure ({relative path: text}); ``regenerate(out, robots)`` writes it and removes
-stale files under ``out/c`` and ``out/numpy``. Run ``eomgen regenerate generated`` (or ``python -m
-eomgen.regenerate generated``) from the repository root; ``tests/test_generated_fresh.py`` fails when the
+stale files under ``out/c`` and ``out/numpy``. Run ``eomgen regenerate generated`` from the repository root; ``tests/test_generated_fresh.py`` fails when the
 checked-in files differ from what this produces.
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
 from pathlib import Path
 
 # (sub-directory, target) pairs written for each robot, with default options (symbolic parameters kept, double).
@@ -26,17 +23,14 @@ def robot_files(robots) -> list[Path]:
 
 def expected_files(robots="robots", progress=None) -> dict[str, str]:
     """``{"c/<name>.h": text, "c/<name>.c": ..., "numpy/<name>.py": ...}`` for every robot file."""
-    from .emit import TARGETS as REGISTRY
-    from .emit import Options, prepare
-    from .robot import load_robot
+    from .pipeline import generate
 
     out = {}
     for path in robot_files(robots):
         if progress:
             progress(f"generate {path.name}")
-        model, routines = prepare(load_robot(path))
         for folder, target in TARGETS:
-            for name, text in REGISTRY[target].files(model, routines, Options()).items():
+            for name, text in generate(path, target).items():
                 out[f"{folder}/{name}"] = text
     return out
 
@@ -59,19 +53,3 @@ def regenerate(out="generated", robots="robots", progress=None) -> list[str]:
                 path.unlink()
                 changed.append(rel)
     return changed
-
-
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m eomgen.regenerate", description=__doc__.splitlines()[0])
-    parser.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
-    parser.add_argument("--robots", default="robots", help="directory of robot files (default robots)")
-    args = parser.parse_args(argv)
-    changed = regenerate(args.out, args.robots)
-    for rel in changed:
-        print(f"updated {Path(args.out) / rel}")
-    print(f"{len(changed)} file(s) changed")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

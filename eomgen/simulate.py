@@ -176,7 +176,7 @@ def generated_module(model: RobotModel, names=("forward_dynamics", "mass_matrix"
     ``names`` (cached per model and names)."""
     key = (model, tuple(names))
     if key not in _MODULES:
-        from .emit.numpy_target import numpy_module
+        from .pipeline import numpy_module
 
         _MODULES[key] = numpy_module(model, numeric=True, names=list(names))
     return _MODULES[key]

@@ -22,7 +22,7 @@ def shipped_model(name: str):
 @functools.lru_cache(maxsize=None)
 def generated_numpy(name: str, numeric: bool = False):
     """(model, module) of a shipped robot's generated NumPy code (parameters symbolic unless numeric)."""
-    from eomgen.emit.numpy_target import numpy_module
+    from eomgen import numpy_module
 
     model = shipped_model(name)
     return model, numpy_module(model, numeric=numeric)

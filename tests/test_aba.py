@@ -21,14 +21,14 @@ TOL = 1e-9  # relative to max(1, |qdd|)
 
 @functools.lru_cache(maxsize=None)
 def _variant_module(name: str, variant: str):
-    from eomgen.emit import Options, TARGETS
-    from eomgen.emit.numpy_target import load_module
-    from eomgen.ir import lower
-    from eomgen.symbolic import derive
+    from eomgen import derive
+    from eomgen.ir.module import module_of
+    from eomgen.targets import target
+    from eomgen.targets.base import load_module
 
     model = shipped_model(name)
-    routine = lower(derive(model), "forward_dynamics", variant=variant)
-    (text,) = TARGETS["numpy"].files(model, [routine], Options()).values()
+    routine = derive(model).routine("forward_dynamics", variant)
+    (text,) = target("numpy").files(module_of(model, [routine])).values()
     return routine, load_module(text, f"{name}_fd_{variant}")
 
 
@@ -73,10 +73,9 @@ def test_aba_inverts_inverse_dynamics(name):
 
 @pytest.mark.parametrize("name", ["saha_planar3r", "saha_puma", "khatib_rp"])
 def test_emitted_forward_dynamics_is_the_cheaper_variant(name):
-    from eomgen.ir import lower
-    from eomgen.symbolic import derive
+    from eomgen import derive
 
-    routine = lower(derive(shipped_model(name).numeric()), "forward_dynamics")
+    routine = derive(shipped_model(name), numeric=True).routine("forward_dynamics")
     counts = routine.meta["variant_ops"]
     assert set(counts) == {"aba", "ldlt"}
     assert routine.op_count().total == min(c.total for c in counts.values())
@@ -85,13 +84,13 @@ def test_emitted_forward_dynamics_is_the_cheaper_variant(name):
 
 @pytest.mark.parametrize("name", SIX_DOF)
 def test_six_dof_forward_dynamics_cheaper_than_redysim_table_9_6(name):
-    """Seed 000 Table 9.6: ReDySim needs 135n − 116 = 694 mul and 131n − 123 = 663 add for n = 6."""
-    from eomgen.ir import lower
-    from eomgen.symbolic import derive
+    """Saha, *Introduction to Robotics*, Table 9.6: ReDySim needs 135n − 116 = 694 mul and 131n − 123 = 663 add
+    for n = 6."""
+    from eomgen import derive
 
     model = shipped_model(name).numeric()
     assert model.dof == 6
-    routine = lower(derive(model), "forward_dynamics")
+    routine = derive(model).routine("forward_dynamics")
     c = routine.op_count()
     assert c.mul + c.div < 694 and c.add < 663, str(c)
     # the recursive variant alone stays within ~10 % of ReDySim's hand-optimised count (measured: 563-708 mul)

@@ -55,7 +55,7 @@ def rrp(tmp_path_factory):
 
 def test_example_6_11_motor_inertia_adds_to_m11_only(rrp):
     """Ex. 6.11: (M(q) + diag(J1, 0, 0)) q̈ = n + τ; the other joints' motors add G² J_m to their own entry."""
-    from eomgen.symbolic import derive
+    from eomgen import derive
 
     plain = derive(shipped_model("kurdila_spherical_rrp")).closed_form("mass_matrix")
     d = derive(rrp)
@@ -67,7 +67,7 @@ def test_example_6_11_motor_inertia_adds_to_m11_only(rrp):
 
 def test_example_6_11_back_emf_is_viscous_damping(rrp):
     """Ex. 6.11 case 2: τ1 gains J1 θ̈1 + (k_t k_b / R) θ̇1 over the bare arm; joints 2, 3 their own terms."""
-    from eomgen.symbolic import derive
+    from eomgen import derive
 
     plain = derive(shipped_model("kurdila_spherical_rrp"))
     d = derive(rrp)
@@ -89,7 +89,7 @@ def test_example_6_11_back_emf_is_viscous_damping(rrp):
 def test_example_6_13_lead_screw_reflected_inertia(tmp_path):
     """Ex. 6.13: a stage of mass m_T on a lead screw of pitch c (m/rad), rotor J: (m_T + J/c²) ẍ = f."""
     from eomgen import load_robot
-    from eomgen.symbolic import derive
+    from eomgen import derive
 
     data = {
         "name": "linear_motor",
@@ -106,17 +106,14 @@ def test_example_6_13_lead_screw_reflected_inertia(tmp_path):
 
 
 def _numpy(model, variant=None):
-    from eomgen.emit import Options, TARGETS
-    from eomgen.emit.numpy_target import load_module
-    from eomgen.ir import lower_all
-    from eomgen.symbolic import QUANTITIES, derive
+    from eomgen import derive
+    from eomgen.ir.module import module_of
+    from eomgen.targets import target
+    from eomgen.targets.base import load_module
 
-    routines = lower_all(derive(model), list(QUANTITIES))
-    if variant:
-        from eomgen.ir import lower
-
-        routines = [lower(derive(model), "forward_dynamics", variant=variant) if r.name == "forward_dynamics" else r for r in routines]
-    (text,) = TARGETS["numpy"].files(model, routines, Options()).values()
+    d = derive(model)
+    routines = [d.routine(r.name, variant) if variant and r.name == "forward_dynamics" else r for r in d.routines()]
+    (text,) = target("numpy").files(module_of(model, routines)).values()
     return load_module(text, f"{model.name}_{variant}")
 
 
@@ -125,7 +122,7 @@ def test_generated_code_matches_reference_with_drives(rrp, variant):
     """Every quantity of the generated NumPy code vs the reference (which adds armature and friction itself)."""
     from eomgen.check.checks import call, random_states, reference_values
     from eomgen.check.reference import ReferenceDynamics
-    from eomgen.symbolic import QUANTITIES
+    from eomgen.quantities import QUANTITIES
 
     mod = _numpy(rrp, variant)
     ref = ReferenceDynamics(rrp)
@@ -156,10 +153,10 @@ def test_friction_sign_and_smooth_option(rrp):
 
 def test_ir_uses_only_sign_and_tanh_for_friction(rrp):
     """Printers must handle exactly these functions: sin, cos (kinematics), sign, tanh (friction)."""
-    from eomgen.emit import prepare
+    from eomgen import derive
 
     found = set()
-    for r in prepare(rrp)[1]:
+    for r in derive(rrp).routines():
         for e in [rhs for _, rhs in r.assignments] + [x for o in r.outputs for x in o.exprs]:
             found |= {type(f).__name__ for f in sp.sympify(e).atoms(sp.Function)}
     assert found == {"sin", "cos", "sign", "tanh"}

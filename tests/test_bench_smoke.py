@@ -17,7 +17,7 @@ import pytest
 
 from eomgen.bench import native, report
 from eomgen.bench.run import Config, run
-from eomgen.emit import TARGETS
+from eomgen.targets import targets
 
 ROOT = pathlib.Path(__file__).parents[1]
 ROBOT = ROOT / "robots" / "saha_planar2r.yaml"
@@ -63,7 +63,7 @@ def test_every_section_reports_a_status(bench):
     assert robot["numpy"]["status"] == "ok"
     # a DH robot has no URDF for adam: reported, not silently dropped
     assert robot["casadi"]["status"].startswith("not available: ")
-    if "c" in TARGETS:
+    if "c" in targets():
         assert robot["c"]["status"] == "ok", robot["c"]["status"]
 
 

@@ -86,8 +86,11 @@ class Case:
 
 @pytest.fixture(scope="module")
 def cases(tmp_path_factory):
-    from eomgen import load_robot
-    from eomgen.emit import prepare
+    from eomgen import derive, load_robot
+
+    def prepare(model, numeric=False):
+        d = derive(model, numeric=numeric)
+        return d.model, d.routines()
 
     folder = tmp_path_factory.mktemp("random_robots")
     paths = list(ROBOT_FILES)
@@ -120,9 +123,11 @@ CASE_NAMES = SHIPPED + [random_robot_yaml(*s)["name"] for s in RANDOM] + [FRICTI
 
 
 def _files(case, real):
-    from eomgen.emit.base import TARGETS, Options
+    from eomgen.ir.module import module_of
+    from eomgen.targets import target
+    from eomgen.targets.c import COptions
 
-    return TARGETS["c"].files(case.model, case.routines, Options(numeric=case.numeric, real=real))
+    return target("c").files(module_of(case.model, case.routines, case.numeric), COptions(real=real))
 
 
 @pytest.fixture(scope="module")
@@ -154,7 +159,7 @@ def doc_example() -> str:
 @pytest.fixture(scope="module")
 def builds(sources, tmp_path_factory):
     """Every compilation, in parallel: {key: Future}. A CBuildError (gcc's message) surfaces in the test."""
-    from eomgen.emit import c_build
+    from eomgen.targets.c import build as c_build
 
     dirs, srcs = {}, {}
     for real in ("double", "float"):
@@ -209,7 +214,7 @@ def _inputs(name, q, qd, qdd, tau):
 
 def _agreement(case, library, real, samples, rtol, atol, seed):
     from eomgen.check.reference import ReferenceDynamics
-    from eomgen.emit.c_build import CFunctions
+    from eomgen.targets.c.build import CFunctions
 
     model = case.model
     fns = CFunctions(library, model.name, case.routines, real)
@@ -281,7 +286,7 @@ def test_compiles_warning_free_as_c99_and_cxx(real, builds):
 @pytest.mark.parametrize("real", ["double", "float"])
 def test_cross_compiles_for_cortex_m4f(real, builds, sources):
     """arm-none-eabi-gcc -mcpu=cortex-m4 ... -Os -c: every function present; only math.h and libgcc called."""
-    from eomgen.emit import c_build
+    from eomgen.targets.c import build as c_build
 
     folder = builds[f"arm_{real}"].result()
     for name in SHIPPED:
@@ -300,7 +305,7 @@ def test_cross_compiles_for_cortex_m4f(real, builds, sources):
 def test_info_reports_m4f_text_sizes(builds, capsys):
     """``eomgen info`` prints the Cortex-M4F text size of each function, equal to the object's symbol sizes."""
     from eomgen import cli
-    from eomgen.emit import c_build
+    from eomgen.targets.c import build as c_build
 
     assert cli.main(["info", str(ROOT / "robots" / "saha_planar2r.yaml"), "--quiet"]) == 0
     out = capsys.readouterr().out
@@ -406,11 +411,11 @@ def test_generated_c_is_byte_identical_across_processes(sources):
     """A fresh interpreter (different hash seed) produces exactly the same files."""
     robots = ["symbolic_planar3r", "saha_planar3r"]
     script = (
-        "import json, sys\nfrom eomgen import load_robot\nfrom eomgen.emit import Options, generate\n"
+        "import json, sys\nfrom eomgen import load_robot\nfrom eomgen import generate\n"
         "out = {}\n"
         "for name in sys.argv[1:]:\n"
         "    for real in ('double', 'float'):\n"
-        "        out[name + real] = generate(load_robot(f'robots/{name}.yaml'), 'c', Options(real=real))\n"
+        "        out[name + real] = generate(load_robot(f'robots/{name}.yaml'), 'c', real=real)\n"
         "print(json.dumps(out))\n"
     )
     env = {**os.environ, "PYTHONHASHSEED": "12345"}
@@ -425,7 +430,7 @@ def test_printer_literals_and_powers():
     """Numbers print as literals of the target type; integer powers as products; float math has the f suffix."""
     import sympy as sp
 
-    from eomgen.emit.c_target import CPrinter
+    from eomgen.targets.c.printer import CPrinter
 
     x, y = sp.symbols("x y", real=True)
     d, f = CPrinter("double"), CPrinter("float")

@@ -18,10 +18,10 @@ import pytest
 from eomgen import cli
 from eomgen.check.checks import random_states, reference_values, rel_error
 from eomgen.check.reference import ReferenceDynamics
-from eomgen.emit import Options, generate
-from eomgen.emit import c_build
+from eomgen import generate
+from eomgen.targets.c import build as c_build
 from eomgen.robot import load_robot
-from eomgen.symbolic import QUANTITIES
+from eomgen.quantities import QUANTITIES
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")
@@ -33,7 +33,7 @@ LIMIT = {"double": 1e5, "float": 8192.0}
 def _helper_library(tmp_path, real, extra=()):
     """A shared library exporting ``eval_sincos`` = the generated static helper of a 1-DOF robot."""
     model = load_robot(ROOT / "robots" / "saha_one_link.yaml")
-    files = generate(model, "c", Options(real=real))
+    files = generate(model, "c", real=real)
     assert "static void saha_one_link_sincos(" in files["saha_one_link.c"]
     files["probe.c"] = (
         '#include "saha_one_link.c"\n'
@@ -122,16 +122,15 @@ def test_libm_option_and_poly_agree_with_reference(tmp_path):
     ref = ReferenceDynamics(model)
     q, qd, qdd, tau = random_states(model.dof, 3, 5)
     for trig in ("poly", "libm"):
-        files = generate(model, "c", Options(numeric=True, trig=trig))
+        files = generate(model, "c", numeric=True, trig=trig)
         assert ("ur5_sincos" in files["ur5.c"]) == (trig == "poly")
         assert ("= cos(q2)" in files["ur5.c"]) == (trig == "libm")
         folder = tmp_path / trig
         sources = c_build.write(files, folder)
         lib = c_build.build_shared(sources, folder / "ur5.so", folder)
-        from eomgen.ir import lower_all
-        from eomgen.symbolic import derive
+        from eomgen import derive
 
-        routines = lower_all(derive(model.numeric()))
+        routines = derive(model, numeric=True).routines()
         fns = c_build.CFunctions(lib, "ur5", routines)
         for s in range(3):
             expected = reference_values(ref, q[s], qd[s], qdd[s], tau[s])

@@ -341,15 +341,15 @@ def test_generated_c_compiles_and_matches(name, tmp_path, monkeypatch):
 # --------------------------------------------------------------------------------------------- files
 @functools.lru_cache(maxsize=None)
 def generated(name: str, numeric: bool = False):
-    from eomgen.emit import Options, generate
+    from eomgen import generate
 
-    return generate(model(name), "casadi", Options(numeric=numeric))
+    return generate(model(name), "casadi", numeric=numeric)
 
 
 @pytest.mark.parametrize("name,numeric", [("saha_planar3r", False), ("saha_planar3r", True), ("saha_puma", False),
                                           ("flat", False)])
 def test_generated_module_and_casadi_files(name, numeric, tmp_path):
-    from eomgen.emit.casadi_target import load_module
+    from eomgen.targets.base import load_module
 
     m, ref = model(name), reference(name)
     files = generated(name, numeric)
@@ -404,8 +404,8 @@ def test_cli_files_need_only_casadi(tmp_path):
 
 def test_generation_is_deterministic_across_processes():
     """Byte-identical files from two fresh interpreters with different hash seeds (and this process)."""
-    code = ("import hashlib, eomgen; from eomgen.emit import generate, Options; "
-            "fs = generate(eomgen.load_robot(%r), 'casadi', Options()); "
+    code = ("import hashlib, eomgen; from eomgen import generate; "
+            "fs = generate(eomgen.load_robot(%r), 'casadi'); "
             "print(hashlib.sha256(repr(sorted(fs.items())).encode()).hexdigest())") % str(ROOT / "robots" / "saha_planar2r.yaml")
     digests = set()
     for seed in ("1", "2"):
@@ -432,9 +432,9 @@ def test_info_reports_n_instructions():
 def test_translation_of_operations_outside_the_robots():
     """tan, tanh, sqrt, |x|, exp/log, rational and negative powers, float/pi constants and nested signs:
     the SX graph and the printed code both agree with sympy's own evaluation."""
-    from eomgen.casadi_api import lower_routine, routine_function
-    from eomgen.emit.casadi_target import CasadiPrinter
-    from eomgen.ir import Argument, Output, Routine
+    from eomgen.targets.casadi.graph import lower_routine, routine_function
+    from eomgen.targets.casadi.printer import CasadiPrinter
+    from eomgen.ir.routine import Argument, Output, Routine
 
     x, y, z = sp.symbols("x1 x2 x3", real=True)
     t0, t1 = sp.symbols("t0 t1", real=True)

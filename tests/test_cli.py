@@ -10,7 +10,7 @@ import numpy as np
 from conftest import ROOT
 from eomgen.check.reference import ReferenceDynamics
 from eomgen.cli import main
-from eomgen.emit.numpy_target import load_module
+from eomgen.targets.base import load_module
 from eomgen import load_robot
 
 ROBOT = ROOT / "robots" / "saha_planar3r.yaml"
@@ -41,9 +41,10 @@ def test_check_prints_a_table_and_passes(capsys):
 
 def test_check_fails_on_a_wrong_derivation(monkeypatch, capsys):
     """The check must be able to fail: corrupt the symbolic inverse dynamics (every variant) and it exits 1."""
-    from eomgen.symbolic import Derivation
+    from eomgen.pipeline import clear_cache
+    from eomgen.symbolic.derive import Equations
 
-    original = Derivation.program
+    original = Equations.program
 
     def wrong(self, name, variant=None):
         assignments, out = original(self, name, variant)
@@ -52,8 +53,13 @@ def test_check_fails_on_a_wrong_derivation(monkeypatch, capsys):
             out[0] = out[0] * 1.001 + 1e-3
         return assignments, out
 
-    monkeypatch.setattr(Derivation, "program", wrong)
-    assert main(["check", str(ROOT / "robots" / "khatib_rr.yaml"), "--quiet", "--samples", "2"]) == 1
+    monkeypatch.setattr(Equations, "program", wrong)
+    clear_cache()  # derivations made before the patch must not be reused, nor the corrupt ones afterwards
+    try:
+        code = main(["check", str(ROOT / "robots" / "khatib_rr.yaml"), "--quiet", "--samples", "2"])
+    finally:
+        clear_cache()
+    assert code == 1
     out = capsys.readouterr().out
     assert "inverse_dynamics: newton_euler vs reference" in out and "FAIL" in out
 

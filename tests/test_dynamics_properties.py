@@ -11,10 +11,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from eomgen.check.checks import call, random_states, reference_values, rel_error
-from eomgen.emit.numpy_target import numpy_module
+from eomgen import numpy_module
 from eomgen.check.reference import ReferenceDynamics
 from eomgen.robot.random_robot import random_dh_robot
-from eomgen.symbolic import QUANTITIES
+from eomgen.quantities import QUANTITIES
 
 robots = st.tuples(
     st.integers(0, 10_000),  # seed

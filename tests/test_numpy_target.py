@@ -8,8 +8,8 @@ import pytest
 from conftest import ROBOT_FILES, generated_numpy, shipped_model
 from eomgen.check.checks import call, random_states, reference_values, rel_error
 from eomgen.check.reference import ReferenceDynamics
-from eomgen.emit import Options, generate
-from eomgen.symbolic import QUANTITIES
+from eomgen import generate
+from eomgen.quantities import QUANTITIES
 
 NAMES = [p.stem for p in ROBOT_FILES]
 
@@ -74,8 +74,8 @@ def test_wrong_input_shape_is_a_clear_error():
 @pytest.mark.parametrize("name", ["khatib_rr", "saha_stanford", "symbolic_planar3r"])
 def test_generation_is_deterministic(name):
     model = shipped_model(name)
-    first = generate(model, "numpy", Options())
-    second = generate(model, "numpy", Options())
+    first = generate(model, "numpy")
+    second = generate(model, "numpy")
     assert first == second
 
 
@@ -83,7 +83,7 @@ def test_generated_module_needs_only_numpy(tmp_path):
     import subprocess
     import sys
 
-    (text,) = generate(shipped_model("saha_planar3r"), "numpy", Options(numeric=True)).values()
+    (text,) = generate(shipped_model("saha_planar3r"), "numpy", numeric=True).values()
     (tmp_path / "arm.py").write_text(text)
     code = "import sys; import arm; print(arm.mass_matrix([0.1, 0.2, 0.3]).shape); print(sorted(m for m in sys.modules if m.startswith(('sympy', 'eomgen', 'casadi'))))"
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True).stdout
@@ -115,7 +115,7 @@ def test_batches_match_reference(name, rng):
 def test_urdf_arm_batches_match_reference(urdf):
     """The benchmarked arms (numeric parameters) on a batch vs the reference."""
     from eomgen import load_robot
-    from eomgen.emit.numpy_target import numpy_module
+    from eomgen import numpy_module
 
     from conftest import ROOT
 
@@ -186,7 +186,7 @@ def test_friction_terms_in_batches(tmp_path):
     import yaml
 
     from eomgen import load_robot
-    from eomgen.emit.numpy_target import numpy_module
+    from eomgen import numpy_module
 
     from conftest import ROOT
 
@@ -232,7 +232,7 @@ def test_module_has_no_loops_and_kernels_allocate_only_their_workspace():
     array once and otherwise only calls ufuncs into them (out=)."""
     import ast
 
-    (text,) = generate(shipped_model("saha_puma"), "numpy", Options()).values()
+    (text,) = generate(shipped_model("saha_puma"), "numpy").values()
     tree = ast.parse(text)
     loops = (ast.For, ast.While, ast.ListComp, ast.SetComp, ast.DictComp, ast.GeneratorExp)
     assert not [node for node in ast.walk(tree) if isinstance(node, loops)]
@@ -259,10 +259,10 @@ def test_generation_is_deterministic_across_processes(tmp_path):
     import subprocess
     import sys
 
-    (text,) = generate(shipped_model("saha_planar3r"), "numpy", Options()).values()
+    (text,) = generate(shipped_model("saha_planar3r"), "numpy").values()
     code = (
-        "import hashlib, sys; from eomgen import load_robot; from eomgen.emit import generate, Options; "
-        "(t,) = generate(load_robot(sys.argv[1]), 'numpy', Options()).values(); print(hashlib.sha256(t.encode()).hexdigest())"
+        "import hashlib, sys; from eomgen import load_robot; from eomgen import generate; "
+        "(t,) = generate(load_robot(sys.argv[1]), 'numpy').values(); print(hashlib.sha256(t.encode()).hexdigest())"
     )
     from conftest import ROOT
 

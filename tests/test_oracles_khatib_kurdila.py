@@ -26,7 +26,7 @@ import pytest
 import sympy as sp
 
 from eomgen import load_robot
-from eomgen.symbolic import derive
+from eomgen import derive
 
 ROOT = pathlib.Path(__file__).parents[1]
 ROBOTS = ROOT / "robots"

@@ -34,7 +34,7 @@ sin, cos = sp.sin, sp.cos
 def _derivation(stem: str, method: str):
     # imported here so that a broken/unfinished package fails each test instead of the whole collection
     from eomgen import load_robot
-    from eomgen.symbolic import derive
+    from eomgen import derive
 
     return derive(load_robot(ROBOTS / f"{stem}.yaml"), method=method)
 

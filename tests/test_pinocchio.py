@@ -34,8 +34,9 @@ pin = pytest.importorskip("pinocchio")
 
 from eomgen import load_robot  # noqa: E402
 from eomgen.check.reference import ReferenceDynamics  # noqa: E402
-from eomgen.emit.base import TARGETS, Options, prepare  # noqa: E402
-from eomgen.emit.numpy_target import load_module  # noqa: E402
+from eomgen import derive  # noqa: E402
+from eomgen.targets import target, targets  # noqa: E402
+from eomgen.targets.base import load_module  # noqa: E402
 from eomgen.robot.convert import TOOL_LINK, model_to_urdf  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -87,14 +88,14 @@ ERD_ROBOTS = {"ur5", "panda", "double_pendulum", "double_pendulum_continuous"}
 
 def _c_ready() -> str | None:
     """Why the generated C cannot be checked here, or None."""
-    if "c" not in TARGETS:
+    if "c" not in targets():
         return "the C target is not registered"
     if shutil.which("gcc") is None:
         return "gcc not found"
     try:
-        from eomgen.emit import c_build  # noqa: F401
+        from eomgen.targets.c import build as c_build  # noqa: F401
     except ImportError:
-        return "eomgen.emit.c_build is missing"
+        return "eomgen.targets.c.build is missing"
     return None
 
 
@@ -113,14 +114,15 @@ def _build(name, tmp_path_factory):
     tmp = tmp_path_factory.mktemp(name)
     path = make_path(tmp)
     model = load_robot(path, **options)
-    model_used, routines = prepare(model, numeric=True)
-    (text,) = TARGETS["numpy"].files(model_used, routines, Options(numeric=True)).values()
+    module_ir = derive(model, numeric=True).module()
+    model_used, routines = model.numeric(), module_ir.routines
+    (text,) = target("numpy").files(module_ir).values()
     module = load_module(text, f"pin_{name}")
     cfun = None
     if _c_ready() is None:
-        from eomgen.emit.c_build import CFunctions, build_shared, write
+        from eomgen.targets.c.build import CFunctions, build_shared, write
 
-        files = TARGETS["c"].files(model_used, routines, Options(numeric=True))
+        files = target("c").files(module_ir)
         lib = build_shared(write(files, tmp), tmp / f"lib{model_used.name}.so", tmp)
         cfun = CFunctions(lib, model_used.name, routines)
     pmodel = pin.buildModelFromUrdf(str(path))

@@ -18,16 +18,16 @@ import sympy as sp
 
 from eomgen.check.checks import call, random_states, reference_values, rel_error
 from eomgen.check.reference import ReferenceDynamics
-from eomgen.emit.numpy_target import numpy_module
-from eomgen.ir import lower
+from eomgen import numpy_module
 from eomgen.ir.lower import factor_coefficients
 from eomgen.ir.routine import count_ops
 from eomgen.robot import load_robot
 from eomgen.robot.random_robot import random_dh_robot
-from eomgen.symbolic import derive, regroup
+from eomgen import DeriveOptions, derive
+from eomgen.symbolic import regroup
 from eomgen.symbolic.newton_euler import origin_inertials
 from eomgen.symbolic.program import Program
-from eomgen.symbolic import QUANTITIES
+from eomgen.quantities import QUANTITIES
 
 ROBOTS = Path(__file__).resolve().parents[1] / "robots"
 
@@ -88,12 +88,8 @@ def test_parameters_become_sparser():
 
 
 def _ops(model, name, enabled, factor=True):
-    old = regroup.ENABLED
-    regroup.ENABLED = enabled
-    try:
-        return lower(derive(model), name, factor=factor).op_count().total
-    finally:
-        regroup.ENABLED = old
+    options = DeriveOptions(regroup=enabled, factor=factor)
+    return derive(model, options=options).routine(name).op_count().total
 
 
 @pytest.mark.parametrize("robot", ["saha_puma.yaml", "ur5.urdf"])

@@ -13,8 +13,7 @@ import pytest
 
 from eomgen.check.checks import random_states, rel_error
 from eomgen.check.reference import ReferenceDynamics
-from eomgen.emit.base import prepare
-from eomgen.emit.numpy_target import numpy_module
+from eomgen import derive, numpy_module
 from eomgen.robot import load_robot
 
 ROBOTS = Path(__file__).resolve().parents[1] / "robots"
@@ -39,7 +38,7 @@ def test_all_dynamics_is_m_c_g_stacked(robot):
 
 @pytest.mark.parametrize("robot", ["ur5.urdf", "saha_puma.yaml", "panda_arm.urdf"])
 def test_shared_pass_is_cheaper_than_three_calls(robot):
-    _, routines = prepare(load_robot(ROBOTS / robot), True)
+    routines = derive(load_robot(ROBOTS / robot), numeric=True).routines()
     ops = {r.name: r.op_count() for r in routines}
     separate = ops["mass_matrix"] + ops["coriolis_matrix"] + ops["gravity"]
     assert ops["all_dynamics"].total < 0.95 * separate.total

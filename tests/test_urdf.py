@@ -16,8 +16,8 @@ from scipy.spatial.transform import Rotation
 
 from eomgen import load_robot
 from eomgen.check.reference import ReferenceDynamics
-from eomgen.emit import Options, generate
-from eomgen.emit.numpy_target import load_module
+from eomgen import generate
+from eomgen.targets.base import load_module
 from eomgen.errors import ConversionError, EomgenWarning, RobotFileError
 from eomgen.robot.convert import fmt, model_to_dh, model_to_urdf
 
@@ -149,7 +149,7 @@ def _planar_module(tmp: str):
     path = Path(tmp) / "planar2r.urdf"
     path.write_text(text)
     model = load_robot(path, gravity="0,-9.81,0")
-    (code,) = generate(model, "numpy", Options(numeric=True)).values()
+    (code,) = generate(model, "numpy", numeric=True).values()
     return model, load_module(code, "urdf_planar2r")
 
 

@@ -15,25 +15,40 @@ from dataclasses import replace
 
 import sympy as sp
 
-from ..emit import TARGETS, Options
-from ..ir import lower_all
+from ..pipeline import Derivation
+from ..quantities import QUANTITIES
 from ..robot.model import Inertial, Parameter, RobotModel
-from ..symbolic import QUANTITIES, derive
+from ..targets import targets as available_targets
 
 STAGES = ("parse", "derive", "simplify", "emit")
 
 
 def emit_targets():
     """The target of the ``emit`` stage: C when installed (what SymPyBotics' figures generate), else NumPy."""
-    return ["c"] if "c" in TARGETS else ["numpy"]
+    return ["c"] if "c" in available_targets() else ["numpy"]
 
 
 def other_targets(main):
-    return [t for t in ("numpy", "c", "casadi") if t in TARGETS and t not in main]
+    return [t for t in ("numpy", "c", "casadi", "octave") if t in available_targets() and t not in main]
+
+
+def _emit(module, name):
+    target = available_targets()[name]
+    return target.files(module, target.options())
+
+
+def _derive(model, names, numeric):
+    """A fresh (uncached) derivation with every program of ``names`` and of their variants built."""
+    d = Derivation(model, numeric=numeric)
+    for name in names:
+        d.program(name)
+        for v in d.variants(name):
+            d.program(name, v)
+    return d
 
 
 def _run_stages(load, names, targets, numeric):
-    """[(stage, seconds)], model, routines."""
+    """[(stage, seconds)], model, module."""
     times = []
     t = time.perf_counter()
     model = load()
@@ -41,37 +56,28 @@ def _run_stages(load, names, targets, numeric):
         model = model.numeric()
     times.append(("parse", time.perf_counter() - t))
     t = time.perf_counter()
-    d = derive(model)
-    for name in names:
-        d.program(name)
-        for v in _variants(d, name):
-            d.program(name, v)
+    d = _derive(model, names, numeric)
     times.append(("derive", time.perf_counter() - t))
     t = time.perf_counter()
-    routines = lower_all(d, names)
+    module = d.module(names)
     times.append(("simplify", time.perf_counter() - t))
     t = time.perf_counter()
     for target in targets:
-        TARGETS[target].files(model, routines, Options(numeric=numeric))
+        _emit(module, target)
     times.append(("emit", time.perf_counter() - t))
-    return times, model, routines
-
-
-def _variants(d, name):
-    variants = getattr(d, "variants", None)
-    return variants(name) if variants else ()
+    return times, model, module
 
 
 def generation_profile(load, names=None, numeric=True, memory=True, targets=None) -> dict:
     """Time (and peak traced memory) of each stage of generating ``names`` for the model ``load()`` returns."""
     names = list(names or QUANTITIES)
     targets = emit_targets() if targets is None else targets
-    times, model, routines = _run_stages(load, names, targets, numeric)
+    times, model, module = _run_stages(load, names, targets, numeric)
     stages = {s: {"time_s": t} for s, t in times}
     other = {}
     for target in other_targets(targets):
         t = time.perf_counter()
-        TARGETS[target].files(model, routines, Options(numeric=numeric))
+        _emit(module, target)
         other[target] = time.perf_counter() - t
     if memory:
         for s in STAGES:
@@ -92,7 +98,7 @@ def generation_profile(load, names=None, numeric=True, memory=True, targets=None
         "stages": stages,
         "total_s": sum(t for _, t in times),
         "peak_mib": max((v.get("peak_mib") or 0.0) for v in stages.values()) if memory else None,
-        "ops": op_counts(routines),
+        "ops": op_counts(module.routines),
     }
 
 
@@ -108,16 +114,12 @@ def _traced_stages(load, names, targets, numeric):
     if numeric:
         model = model.numeric()
     mark("parse")
-    d = derive(model)
-    for name in names:
-        d.program(name)
-        for v in _variants(d, name):
-            d.program(name, v)
+    d = _derive(model, names, numeric)
     mark("derive")
-    routines = lower_all(d, names)
+    module = d.module(names)
     mark("simplify")
     for target in targets:
-        TARGETS[target].files(model, routines, Options(numeric=numeric))
+        _emit(module, target)
     mark("emit")
     return peaks
 

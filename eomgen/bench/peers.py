@@ -185,7 +185,7 @@ def our_casadi_functions(model: RobotModel):
     """eomgen's CasADi functions (numeric parameters) and a bias function h(q, qd) = τ(q, qd, 0)."""
     try:
         import casadi as ca
-        from ..casadi_api import casadi_functions
+        from ..pipeline import casadi_functions
     except ImportError as exc:
         raise Unavailable(f"eomgen CasADi API not available ({exc})") from None
     names = ["mass_matrix", "inverse_dynamics", "gravity", "ee_jacobian"]

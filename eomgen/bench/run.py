@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..emit import TARGETS, Options
-from ..ir import lower_all
+from ..pipeline import derive
 from ..robot import load_robot
-from ..symbolic import QUANTITIES, derive
+from ..targets import targets
+from ..targets.base import load_module
 from . import generation, native, peers, report
 from .native import Unavailable
 
@@ -77,8 +77,8 @@ def _resolve(path) -> Path:
 # ------------------------------------------------------------------ sections
 def section_c(model, routines, files, states, work: Path, cfg: Config, pin_exe, pin_model_file, files_libm=None) -> dict:
     """Generated C (default ``--trig poly``), the same with ``--trig libm``, and Pinocchio C++, interleaved."""
-    if "c" not in TARGETS:
-        raise Unavailable("the C target (eomgen.emit.c_target) is not installed")
+    if "c" not in targets():
+        raise Unavailable("the C target (eomgen.targets.c) is not installed")
     exe = native.build_c_harness(model, routines, files, work / "c")
     sfile = work / "states.txt"
     native.write_states(sfile, states)
@@ -108,7 +108,8 @@ def run_robot(path, cfg: Config, log) -> dict:
     log(f"{model.name}: generation profile")
     entry["generation"] = _status(generation.generation_profile, lambda: load_robot(path), numeric=True, memory=cfg.memory)
     numeric = model.numeric()
-    routines = lower_all(derive(numeric), list(QUANTITIES))
+    module = derive(numeric, numeric=True).module()
+    routines = module.routines
     states = native.random_states(model.dof, cfg.seed)
     work = Path(tempfile.mkdtemp(prefix=f"eomgen-bench-{model.name}-"))
 
@@ -131,8 +132,9 @@ def run_robot(path, cfg: Config, log) -> dict:
         entry["pinocchio_agreement"] = None
         entry["pinocchio_cpp"] = f"not available: {exc}"
 
-    files = TARGETS["c"].files(numeric, routines, Options(numeric=True)) if "c" in TARGETS else {}
-    files_libm = TARGETS["c"].files(numeric, routines, Options(numeric=True, trig="libm")) if "c" in TARGETS else {}
+    c_target = targets().get("c")
+    files = c_target.files(module, c_target.options()) if c_target else {}
+    files_libm = c_target.files(module, c_target.options(trig="libm")) if c_target else {}
     log(f"{model.name}: generated C timing" + (" (interleaved with Pinocchio C++)" if pin_exe else ""))
     entry["c"] = _status(section_c, numeric, routines, files, states, work, cfg, pin_exe, pin_model_file, files_libm)
     # Pinocchio timing: C++ numbers from the interleaved run, else C++ alone, else Python
@@ -157,22 +159,19 @@ def run_robot(path, cfg: Config, log) -> dict:
     entry["c"].pop("pinocchio_cpp_ns", None)
 
     log(f"{model.name}: NumPy batched throughput")
-    entry["numpy"] = _status(_numpy_section, numeric, routines, pm, cfg)
+    entry["numpy"] = _status(_numpy_section, module, pm, cfg)
     log(f"{model.name}: CasADi graphs")
     entry["casadi"] = _status(_casadi_section, path, model, cfg)
     entry["ratios"] = report.robot_ratios(entry)
     return entry
 
 
-def _numpy_section(numeric, routines, pm, cfg):
+def _numpy_section(module, pm, cfg):
     if pm is None:
         raise Unavailable("pinocchio not importable")
-    from ..emit.numpy_target import load_module
-
-    files = TARGETS["numpy"].files(numeric, routines, Options(numeric=True))
-    (name, text), = [(k, v) for k, v in files.items() if k.endswith(".py")]
-    module = load_module(text, Path(name).stem)
-    return peers.numpy_throughput(module, pm, numeric.dof, cfg.batch, cfg.outer, cfg.seed)
+    (name, text), = [(k, v) for k, v in targets()["numpy"].files(module).items() if k.endswith(".py")]
+    generated = load_module(text, Path(name).stem)
+    return peers.numpy_throughput(generated, pm, module.dof, cfg.batch, cfg.outer, cfg.seed)
 
 
 def _casadi_section(path, model, cfg):

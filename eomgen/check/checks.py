@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..emit.numpy_target import numpy_module
+from ..pipeline import numpy_module
+from ..quantities import QUANTITIES
 from ..robot.model import RobotModel
-from ..symbolic import QUANTITIES
 from .reference import ReferenceDynamics
 
 TOL = 1e-9  # relative, exact paths
@@ -30,6 +30,36 @@ class CheckResult:
     @property
     def passed(self) -> bool:
         return bool(np.isfinite(self.error) and self.error <= self.tolerance)
+
+
+@dataclass(frozen=True)
+class CheckReport:
+    """The outcome of ``eomgen check``: one :class:`CheckResult` per comparison; ``ok`` when all pass."""
+
+    robot: str
+    dof: int
+    samples: int
+    seed: int
+    results: tuple[CheckResult, ...]
+    against: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return all(r.passed for r in self.results)
+
+    @property
+    def failed(self) -> list[CheckResult]:
+        return [r for r in self.results if not r.passed]
+
+    def title(self) -> str:
+        peer = " against Pinocchio" if self.against == "pinocchio" else ""
+        return f"eomgen check {self.robot}{peer} ({self.dof} DOF, {self.samples} random states, seed {self.seed})"
+
+    def table(self) -> str:
+        return format_table(self.results)
+
+    def __str__(self) -> str:
+        return f"{self.title()}\n{self.table()}"
 
 
 def rel_error(a, b) -> float:
@@ -61,9 +91,8 @@ def reference_values(ref: ReferenceDynamics, q, qd, qdd, tau):
 def call(module, name, q, qd, qdd, tau, p=()):
     """Call a generated function by quantity name with the inputs its signature names."""
     args = {"q": q, "qd": qd, "qdd": qdd, "tau": tau}
-    inputs = [k for k in QUANTITIES[name].inputs]
     extra = (p,) if len(p) else ()
-    return getattr(module, name)(*(args[k] for k in inputs), *extra)
+    return getattr(module, name)(*(args[k] for k in QUANTITIES[name].inputs), *extra)
 
 
 def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progress=None) -> list[CheckResult]:

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import EomgenError
 from ..robot.model import RobotModel
-from ..emit.numpy_target import numpy_module
+from ..pipeline import numpy_module
 from .checks import TOL, CheckResult, call, random_states, rel_error
 
 INSTALL_HINT = (

@@ -1,6 +1,5 @@
-"""Intermediate form (inputs, outputs, straight-line assignments) and lowering into it."""
+"""Intermediate form (inputs, outputs, straight-line assignments; a module of routines) and lowering into it.
 
-from .lower import lower, lower_all
-from .routine import Argument, OpCount, Output, Routine, count_ops
-
-__all__ = ["lower", "lower_all", "Argument", "OpCount", "Output", "Routine", "count_ops"]
+The entry points are :mod:`eomgen.ir.routine`, :mod:`eomgen.ir.module` and :mod:`eomgen.ir.lower`; users reach
+them through :func:`eomgen.derive` (``Derivation.routine``, ``Derivation.module``).
+"""

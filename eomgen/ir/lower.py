@@ -1,39 +1,23 @@
 """Lowering: from a derivation's program to a :class:`Routine`.
 
-Steps, all deterministic: dead-code elimination from the outputs, an optional final common-subexpression
-pass over what is left (catches products repeated across entries), then renaming of every temporary to
-``t0, t1, ...`` in order of use.
+Passes, in order and all deterministic: dead-code elimination from the outputs; constant folding
+(cos(0.7) → a float); the final common-subexpression pass (catches products repeated across entries;
+SymEngine's or sympy's, or none, as :class:`~eomgen.symbolic.options.DeriveOptions` says); coefficient
+factoring (c·a + c·b → c·(a + b)); inlining of trivial temporaries; merging of duplicate temporaries (equal up
+to sign); pruning; and renaming of every temporary to ``t0, t1, ...`` in order of use. Shapes, output names
+and docs come from the quantity registry (:mod:`eomgen.quantities`).
 """
 
 from __future__ import annotations
 
 import sympy as sp
 
-from ..symbolic.derive import QUANTITIES, Derivation
-from ..symbolic.program import cse, is_trivial
+from ..quantities import INPUTS, QUANTITIES, quantity
+from ..symbolic.derive import Equations
+from ..symbolic.options import DeriveOptions
+from ..symbolic.program import cse as cse_backend
+from ..symbolic.program import is_trivial
 from .routine import Argument, Output, Routine
-
-INPUT_DOCS = {
-    "q": "joint positions [rad | m]",
-    "qd": "joint velocities [rad/s | m/s]",
-    "qdd": "joint accelerations [rad/s^2 | m/s^2]",
-    "tau": "joint torques/forces [N m | N]",
-    "p": "robot parameters, in the order of PARAMETERS",
-}
-OUTPUT_NAMES = {
-    "mass_matrix": "M",
-    "coriolis_matrix": "C",
-    "gravity": "g",
-    "inverse_dynamics": "tau",
-    "forward_dynamics": "qdd",
-    "ee_pose": "T",
-    "ee_jacobian": "J",
-    "all_dynamics": "MCg",
-}
-
-
-VECTOR_QUANTITIES = ("gravity", "inverse_dynamics", "forward_dynamics")
-
 
 def eliminate_dead(assignments, outputs):
     needed = set()
@@ -47,11 +31,11 @@ def eliminate_dead(assignments, outputs):
     return kept[::-1]
 
 
-def final_cse(assignments, outputs):
-    """One more CSE pass over the (already small) right-hand sides."""
+def final_cse(assignments, outputs, backend="symengine"):
+    """One more CSE pass over the (already small) right-hand sides (``backend``: ``symengine`` or ``sympy``)."""
     exprs = [rhs for _, rhs in assignments] + list(outputs)
     gen = sp.numbered_symbols("_c", real=True)
-    repl, reduced = cse(exprs, gen)  # SymEngine's C++ CSE when installed, else sympy.cse
+    repl, reduced = cse_backend(exprs, gen, backend="auto" if backend == "symengine" else backend)
     if not repl:
         return assignments, outputs
     # Interleave: each new subexpression is placed right before its first user.
@@ -165,47 +149,57 @@ def rename(assignments, outputs, prefix="t"):
     return new, [sp.sympify(e).xreplace(mapping) for e in outputs]
 
 
-def lower(derivation: Derivation, name: str, cse: bool = True, variant: str | None = None, factor: bool = True) -> Routine:
-    """The routine of quantity ``name`` of ``derivation``.
+def lower(equations: Equations, name: str, variant: str | None = None, options: DeriveOptions | None = None) -> Routine:
+    """The routine of quantity ``name`` of ``equations``, lowered as ``options`` say (default: the equations' own).
 
     For a quantity with algorithm variants (e.g. forward dynamics by LDLᵀ or by the articulated-body
-    algorithm) and ``variant=None``, every variant is lowered and the one with the fewest operations is kept
-    (ties: the first); ``routine.meta`` records the chosen ``variant`` and the op count of each.
+    algorithm), ``variant=None`` and no variant fixed by the options, every variant is lowered and the one
+    with the fewest operations is kept (ties: the first); ``routine.meta`` records the chosen ``variant`` and
+    the op count of each.
     """
-    options = derivation.variants(name)
-    if variant is None and len(options) > 1:
-        candidates = [lower(derivation, name, cse, v, factor) for v in options]
+    options = options or equations.options
+    variants = equations.variants(name)
+    variant = variant or (options.variant(name) if equations.method == "newton_euler" else None)
+    if variant is None and len(variants) > 1:
+        candidates = [lower(equations, name, v, options) for v in variants]
         counts = {r.meta["variant"]: r.op_count() for r in candidates}
         best = min(candidates, key=lambda r: counts[r.meta["variant"]].total)
         best.meta["variant_ops"] = counts
         return best
-    quantity = QUANTITIES[name]
-    assignments, out = derivation.program(name, variant)
+    q = quantity(name)
+    assignments, out = equations.program(name, variant)
     flat = list(out)
     assignments = eliminate_dead(assignments, flat)
     assignments, flat = fold_constants(assignments, flat)
-    if cse:
-        assignments, flat = final_cse(assignments, flat)
+    if options.cse != "none":
+        assignments, flat = final_cse(assignments, flat, options.cse)
         assignments = eliminate_dead(assignments, flat)
-    if factor:
+    if options.factor:
         assignments, flat = factor_coefficients(assignments, flat)
     # Inlining trivial temporaries can cancel terms (a - a -> 0) and leave others unused: prune, then name.
     assignments, flat = rename(assignments, flat, prefix="_r")
     assignments, flat = merge_duplicates(assignments, flat)
     assignments = eliminate_dead(assignments, flat)
     assignments, flat = rename(assignments, flat)
-    model = derivation.model
-    inputs = [Argument(k, (model.dof,), tuple(derivation.inputs[k]), INPUT_DOCS[k]) for k in quantity.inputs]
+    model = equations.model
+    inputs = [_argument(k, tuple(equations.inputs[k])) for k in q.inputs]
     if model.parameters:
-        inputs.append(Argument("p", (len(model.parameters),), model.parameter_symbols, INPUT_DOCS["p"]))
-    shape = (out.shape[0],) if name in VECTOR_QUANTITIES else tuple(out.shape)
-    output = Output(OUTPUT_NAMES[name], shape, tuple(flat), quantity.doc)
-    routine = Routine(name, quantity.doc, tuple(inputs), (output,), tuple(assignments))
-    if options:
-        routine.meta["variant"] = variant or options[0]
+        inputs.append(_argument("p", model.parameter_symbols))
+    shape = q.shape_for(model.dof)
+    if tuple(out.shape) != (shape if len(shape) == 2 else (shape[0], 1)):
+        raise AssertionError(f"{name}: derived shape {tuple(out.shape)} does not fit the registry's {shape}")
+    output = Output(q.output, shape, tuple(flat), q.doc, q.description, q.shape)
+    routine = Routine(name, q.doc, tuple(inputs), (output,), tuple(assignments))
+    if variants:
+        routine.meta["variant"] = variant or variants[0]
     routine.validate()
     return routine
 
 
-def lower_all(derivation: Derivation, names=None, cse: bool = True, factor: bool = True) -> list[Routine]:
-    return [lower(derivation, n, cse=cse, factor=factor) for n in (names or QUANTITIES)]
+def _argument(name: str, symbols) -> Argument:
+    spec = INPUTS[name]
+    return Argument(name, (len(symbols),), tuple(symbols), spec.doc, spec.layout, spec.per_joint)
+
+
+def lower_all(equations: Equations, names=None, options: DeriveOptions | None = None) -> list[Routine]:
+    return [lower(equations, n, options=options) for n in (names or QUANTITIES)]

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
+from ..quantities import Dim
+
 
 @dataclass(frozen=True)
 class Argument:
@@ -18,6 +20,10 @@ class Argument:
     shape: tuple[int, ...]
     symbols: tuple[sp.Symbol, ...]
     doc: str = ""
+    layout: str = ""
+    """Flat layout and units of the array (``q[i] joint i+1 position [rad | m]``)."""
+    per_joint: bool = True
+    """One entry per joint (else: the parameter vector)."""
 
     @property
     def size(self) -> int:
@@ -30,6 +36,10 @@ class Output:
     shape: tuple[int, ...]
     exprs: tuple[sp.Expr, ...]
     doc: str = ""
+    layout: str = ""
+    """Flat row-major layout and units (``M[N*i + j] = M_ij, row-major N x N [kg m^2 | kg m | kg]``)."""
+    dims: tuple[Dim, ...] = ()
+    """The shape rule in terms of the DOF (``(N, N)``), for array bounds written with a DOF macro."""
 
     @property
     def size(self) -> int:

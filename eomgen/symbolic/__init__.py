@@ -1,5 +1,4 @@
-"""Symbolic derivation of kinematics and dynamics (recursive Newton–Euler, explicit Lagrange)."""
+"""Symbolic derivation of kinematics and dynamics (recursive Newton–Euler, explicit Lagrange).
 
-from .derive import METHODS, QUANTITIES, Derivation, derive
-
-__all__ = ["METHODS", "QUANTITIES", "Derivation", "derive"]
+The entry point is :class:`eomgen.symbolic.derive.Equations`; users reach it through :func:`eomgen.derive`.
+"""

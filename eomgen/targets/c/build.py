@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import EomgenError
+from ...errors import EomgenError
 
 WARNINGS = ["-Wall", "-Wextra", "-Wpedantic", "-Wshadow", "-Wconversion", "-Wdouble-promotion", "-Werror"]
 C_FLAGS = ["-std=c99", *WARNINGS]
@@ -106,20 +106,20 @@ class CFunctions:
         return out
 
 
-def routine_text_sizes(model, routines, numeric: bool = False) -> dict[str, dict[str, int]] | None:
+def routine_text_sizes(module) -> dict[str, dict[str, int]] | None:
     """``{routine: {"double": bytes, "float": bytes}}`` of the C target on a Cortex-M4F; None without toolchain."""
-    from .base import TARGETS, Options
+    from .target import COptions, CTarget
 
     if shutil.which(ARM_GCC) is None:
         return None
     files, names = {}, {}
     for real in ("double", "float"):
-        renamed = replace(model, name=f"{model.name}_{real}")
-        files.update(TARGETS["c"].files(renamed, routines, Options(numeric=numeric, real=real)))
-        for r in routines:
+        renamed = replace(module, name=f"{module.name}_{real}")
+        files.update(CTarget().files(renamed, COptions(real=real)))
+        for r in module.routines:
             names[f"{renamed.name}_{r.name}"] = (r.name, real)
     sizes = text_sizes(files)
-    out = {r.name: {} for r in routines}
+    out = {r.name: {} for r in module.routines}
     for symbol, size in sizes.items():
         if symbol in names:
             routine, real = names[symbol]
@@ -127,14 +127,14 @@ def routine_text_sizes(model, routines, numeric: bool = False) -> dict[str, dict
     return out
 
 
-def text_size_report(model, routines, numeric: bool = False) -> str:
+def text_size_report(module) -> str:
     """The ``eomgen info`` table of Cortex-M4F text sizes (double and float builds of the C target)."""
-    sizes = routine_text_sizes(model, routines, numeric)
+    sizes = routine_text_sizes(module)
     if sizes is None:
         return f"\nC text size: {ARM_GCC} not found (Debian package gcc-arm-none-eabi)"
     flags = " ".join(CORTEX_M4F)
     lines = [f"\nC target text size in bytes ({ARM_GCC} {flags})", f"{'function':<18} {'double':>8} {'float':>8}"]
-    for r in routines:
+    for r in module.routines:
         s = sizes[r.name]
         lines.append(f"{r.name:<18} {s.get('double', 0):>8} {s.get('float', 0):>8}")
     total = {real: sum(s.get(real, 0) for s in sizes.values()) for real in ("double", "float")}

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from ..ir import Routine
+from ...ir.routine import Routine
 
 # functions of one argument: (ufunc, odd) — an odd function of a negated value is the negated function
 UNARY = {"sin": ("sin", True), "cos": ("cos", False), "tan": ("tan", True), "tanh": ("tanh", True),

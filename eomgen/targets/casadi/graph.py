@@ -1,9 +1,9 @@
-"""In-process CasADi functions: each IR routine rebuilt as a straight-line SX graph (no callbacks, no files).
+"""IR routines as straight-line CasADi SX graphs (no callbacks, no files), in-process.
 
-``casadi_functions(path_or_model)`` → ``{name: casadi.Function}`` with the IR's names: inputs ``q``, ``qd``,
-``qdd``, ``tau`` (and ``p`` last while symbolic parameters remain), outputs ``M``, ``C``, ``g``, ``tau``,
-``qdd``, ``T``, ``J``. Every assignment of the routine becomes SX operations, so CasADi can differentiate,
-code-generate and serialize the result; forward dynamics is the IR's LDLᵀ straight-line code.
+``routine_function(routine)`` is the ``casadi.Function`` of one routine, with the IR's names: inputs ``q``,
+``qd``, ``qdd``, ``tau`` (and ``p`` last while symbolic parameters remain) and the routine's output name.
+Every assignment of the routine becomes SX operations, so CasADi can differentiate, code-generate and
+serialize the result. :func:`eomgen.casadi_functions` builds them for a robot.
 
 The translation from a sympy expression to operations is :class:`Lowerer`, written against a small
 operation interface; :class:`SXOps` builds SX, and the CasADi emitter's printer implements the same interface
@@ -12,11 +12,9 @@ with strings, so the generated ``<name>_casadi.py`` builds exactly the graph bui
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import sympy as sp
 
-from .ir import Routine
+from ...ir.routine import Routine
 
 FUNCS = {"sin": "sin", "cos": "cos", "tan": "tan", "tanh": "tanh", "exp": "exp", "log": "log", "Abs": "fabs", "sign": "sign"}
 
@@ -212,25 +210,3 @@ def routine_function(routine: Routine, ca=None):
     out = routine.outputs[0]
     result = assemble(ca, lower_routine(routine, SXOps(ca), env), out.shape)
     return ca.Function(routine.name, inputs, [result], [a.name for a in routine.inputs], [out.name])
-
-
-def functions_of(model, numeric: bool = False, names=None, progress=None) -> dict:
-    """``{name: casadi.Function}`` of a :class:`RobotModel` (parameters baked in when ``numeric``)."""
-    from .emit.base import prepare
-
-    _, routines = prepare(model, numeric, progress=progress, names=names)
-    return {r.name: routine_function(r) for r in routines}
-
-
-def casadi_functions(path_or_model, numeric: bool = False, names=None) -> dict:
-    """CasADi functions of a robot file or :class:`RobotModel`, built in-process from the intermediate form.
-
-    Returns ``{"mass_matrix": Function(q[, p]) -> M, "coriolis_matrix": (q, qd) -> C, "gravity": (q) -> g,
-    "inverse_dynamics": (q, qd, qdd) -> tau, "forward_dynamics": (q, qd, tau) -> qdd, "ee_pose": (q) -> T,
-    "ee_jacobian": (q) -> J}``; ``p`` (last input) exists while the robot has symbolic parameters and
-    ``numeric`` is false. ``names`` selects a subset of the quantities.
-    """
-    from .robot import RobotModel, load_robot
-
-    model = path_or_model if isinstance(path_or_model, RobotModel) else load_robot(Path(path_or_model))
-    return functions_of(model, numeric=numeric, names=names)

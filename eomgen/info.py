@@ -1,0 +1,88 @@
+"""``eomgen info``: what a robot is and what its generated code costs, as text.
+
+DOF, joints and parameters; operation counts per function (the intermediate form); Cortex-M4F text sizes of
+the C target; the forward-dynamics algorithms side by side with the recursive forward dynamics of ReDySim
+(Saha, *Introduction to Robotics*, ch. 9, Table 9.6); CasADi graph sizes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .pipeline import derive
+from .robot.model import RobotModel
+
+
+def redysim_forward_dynamics_ops(n: int) -> tuple[int, int]:
+    """(mul, add) of ReDySim's recursive forward dynamics for n DOF: 135n − 116 and 131n − 123
+    (Saha, *Introduction to Robotics*, Table 9.6)."""
+    return 135 * n - 116, 131 * n - 123
+
+
+FORWARD_DYNAMICS_LABELS = {"aba": "articulated-body (O(n), UDU^T)", "ldlt": "CRBA + RNEA + LDL^T"}
+
+
+def robot_lines(model: RobotModel) -> list[str]:
+    lines = [
+        f"robot       {model.name}  ({Path(model.source).name}, sha256 {model.source_hash[:16]})",
+        f"DOF         {model.dof}",
+        "joints      " + ", ".join(f"{b.joint.name}:{b.joint.type}({b.name})" for b in model.bodies),
+    ]
+    if model.parameters:
+        lines.append("parameters  " + ", ".join(f"{p.name}={p.default}" for p in model.parameters))
+    else:
+        lines.append("parameters  none")
+    return lines
+
+
+def op_count_lines(module, symbolic: bool) -> list[str]:
+    lines = [f"\noperation counts ({'symbolic' if symbolic else 'numeric'} parameters)",
+             f"{'function':<18} {'mul':>6} {'add':>6} {'div':>5} {'trig':>5} {'sqrt':>5} {'temps':>6}"]
+    for r in module.routines:
+        c = r.op_count()
+        lines.append(f"{r.name:<18} {c.mul:>6} {c.add:>6} {c.div:>5} {c.trig:>5} {c.sqrt:>5} {len(r.assignments):>6}")
+    return lines
+
+
+def forward_dynamics_lines(module) -> list[str]:
+    fd = next((r for r in module.routines if r.name == "forward_dynamics"), None)
+    if fd is None or "variant_ops" not in fd.meta:
+        return []
+    lines = ["\nforward dynamics algorithms (the cheaper one is emitted as forward_dynamics)"]
+    for variant, c in fd.meta["variant_ops"].items():
+        label = FORWARD_DYNAMICS_LABELS.get(variant, variant)
+        mark = "  <- emitted" if variant == fd.meta["variant"] else ""
+        lines.append(f"  {label:<32} {c.mul:>5} mul {c.add:>5} add {c.div:>3} div{mark}")
+    mul, add = redysim_forward_dynamics_ops(module.dof)
+    m6, a6 = redysim_forward_dynamics_ops(6)
+    lines.append(f"  {'ReDySim, Saha Table 9.6':<32} {mul:>5} mul {add:>5} add  (135n-116, 131n-123; n=6: {m6}/{a6})")
+    return lines
+
+
+def casadi_lines(module) -> list[str]:
+    """Graph size (``n_instructions()``) of each CasADi SX function built from the same routines."""
+    try:
+        import casadi  # noqa: F401
+    except ImportError:  # pragma: no cover - casadi is a dependency; tolerate a broken install
+        return ["\nCasADi SX functions: casadi is not importable"]
+    from .targets.casadi.graph import routine_function
+
+    lines = ["\nCasADi SX functions (n_instructions)"]
+    for r in module.routines:
+        f = routine_function(r)
+        lines.append(f"  {r.name:<18} {f.n_instructions():>6}  {f.name()}({', '.join(f.name_in())}) -> {', '.join(f.name_out())}")
+    return lines
+
+
+def info_text(model: RobotModel, numeric: bool = False, sizes: bool = True, progress=None) -> str:
+    """The whole ``eomgen info`` report of ``model``."""
+    lines = robot_lines(model)
+    module = derive(model, numeric=numeric, progress=progress).module()
+    lines += op_count_lines(module, symbolic=bool(module.parameters))
+    if sizes:
+        from .targets.c.build import text_size_report
+
+        lines.append(text_size_report(module))
+    lines += forward_dynamics_lines(module)
+    lines += casadi_lines(module)
+    return "\n".join(lines)

@@ -1,0 +1,59 @@
+"""The unit every emitter prints: a :class:`Module` of routines plus the facts about the robot they need.
+
+A module carries the robot's name (the prefix of generated file and function names), its DOF, the symbolic
+parameters with their defaults (the trailing ``p`` argument), where it came from (:class:`Provenance`) and
+the lowered routines. Emitters see this and nothing else: no robot model, no derivation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import sympy as sp
+
+from .routine import Routine
+
+
+@dataclass(frozen=True)
+class ModuleParameter:
+    """A symbolic robot parameter: its name, the symbol the routines use, its default value."""
+
+    name: str
+    symbol: sp.Symbol
+    default: float
+
+
+@dataclass(frozen=True)
+class Provenance:
+    """What generated code stamps into its preamble: the source's base name (no host path), hash, version."""
+
+    source: str
+    source_hash: str
+    version: str
+
+
+@dataclass(frozen=True)
+class Module:
+    name: str
+    dof: int
+    parameters: tuple[ModuleParameter, ...]
+    provenance: Provenance
+    routines: tuple[Routine, ...]
+    numeric: bool = False
+    """True when the parameters' defaults were baked in (``--numeric``)."""
+
+    def routine(self, name: str) -> Routine:
+        for r in self.routines:
+            if r.name == name:
+                return r
+        raise KeyError(f"module {self.name} has no routine {name!r}; it has {', '.join(r.name for r in self.routines)}")
+
+
+def module_of(model, routines, numeric: bool = False) -> Module:
+    """The :class:`Module` of a robot model's lowered routines."""
+    from .. import __version__
+
+    params = tuple(ModuleParameter(p.name, p.symbol, float(p.default)) for p in model.parameters)
+    provenance = Provenance(Path(model.source).name, model.source_hash, __version__)
+    return Module(model.name, model.dof, params, provenance, tuple(routines), numeric)

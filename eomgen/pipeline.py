@@ -1,0 +1,207 @@
+"""The one pipeline: description → model → derivation → lowering → emission → check.
+
+Every caller (the public API in :mod:`eomgen`, the CLI, ``check``, ``simulate``, ``regenerate`` and ``bench``)
+goes through these functions; nothing else strings derivation and lowering together.
+
+- :func:`derive` → a :class:`Derivation`: the symbolic programs and closed forms of one robot (one method,
+  one :class:`~eomgen.symbolic.options.DeriveOptions`), their lowered routines and the IR
+  :class:`~eomgen.ir.module.Module` the emitters print;
+- :func:`generate` → ``{file name: text}`` of one target, written to ``out`` when given;
+- :func:`numpy_module` → the generated NumPy code, imported; :func:`casadi_functions` → CasADi Functions;
+- :func:`check` → the ``eomgen check`` table as a :class:`~eomgen.check.checks.CheckReport`.
+
+A robot is a :class:`~eomgen.robot.model.RobotModel` or the path of a robot file. Derivations are cached per
+(model, method, options, numeric) in a small in-process cache, so asking for several targets or checks of
+the same robot derives it once.
+"""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from pathlib import Path
+
+from .ir.lower import lower
+from .ir.module import Module, module_of
+from .ir.routine import Routine
+from .quantities import QUANTITIES
+from .robot import RobotModel, load_robot
+from .symbolic.derive import METHODS, Equations
+from .symbolic.options import DeriveOptions
+
+CHECK_PEERS = ("pinocchio",)
+"""What ``check(against=...)`` can compare the generated code with."""
+
+__all__ = ["Derivation", "derive", "generate", "numpy_module", "casadi_functions", "check", "as_model", "clear_cache"]
+
+
+def as_model(robot) -> RobotModel:
+    """A :class:`RobotModel` as given, or loaded from a robot file path (default chain and gravity)."""
+    if isinstance(robot, RobotModel):
+        return robot
+    if isinstance(robot, (str, Path)):
+        return load_robot(robot)
+    raise TypeError(f"expected a RobotModel or a robot file path, got {type(robot).__name__}")
+
+
+class Derivation:
+    """A robot's equations of motion through the pipeline: symbolic programs, closed forms, routines, module.
+
+    ``program(name)`` — (assignments, output matrix) of the incremental-CSE derivation; ``closed_form(name)``
+    — the simplified sympy Matrix (small robots); ``routine(name)`` — the lowered IR
+    :class:`~eomgen.ir.routine.Routine`; ``module(names)`` — the :class:`~eomgen.ir.module.Module` of
+    several routines, which every target prints. Everything is computed on first use and kept.
+    """
+
+    def __init__(self, robot, method: str = "newton_euler", options: DeriveOptions | None = None, numeric: bool = False,
+                 progress=None):
+        if method not in METHODS:
+            raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+        model = as_model(robot)
+        self.source_model = model
+        self.model = model.numeric() if numeric else model
+        self.method = method
+        self.options = options or DeriveOptions()
+        self.numeric = numeric
+        self.equations = Equations(self.model, method, self.options, progress)
+        self._progress = progress
+        self._routines: dict[tuple, Routine] = {}
+
+    # the symbols of the derivation
+    @property
+    def q(self):
+        return self.equations.q
+
+    @property
+    def qd(self):
+        return self.equations.qd
+
+    @property
+    def qdd(self):
+        return self.equations.qdd
+
+    @property
+    def tau(self):
+        return self.equations.tau
+
+    @property
+    def params(self) -> dict:
+        """``{parameter name: symbol}`` of the symbolic parameters left in the equations."""
+        return self.equations.params
+
+    def variants(self, name: str) -> tuple[str, ...]:
+        return self.equations.variants(name)
+
+    def program(self, name: str, variant: str | None = None):
+        return self.equations.program(name, variant)
+
+    def closed_form(self, name: str, simplify: bool = True):
+        return self.equations.closed_form(name, simplify)
+
+    def routine(self, name: str, variant: str | None = None) -> Routine:
+        """The lowered routine of ``name`` (for a quantity with variants and ``variant=None``: the one the
+        options name, else the cheapest)."""
+        key = (name, variant)
+        if key not in self._routines:
+            self._routines[key] = lower(self.equations, name, variant, self.options)
+        return self._routines[key]
+
+    def routines(self, names=None) -> list[Routine]:
+        return [self.routine(n) for n in (names or QUANTITIES)]
+
+    def module(self, names=None) -> Module:
+        """The IR module of ``names`` (default: every quantity), as the emitters receive it."""
+        return module_of(self.model, self.routines(names), self.numeric)
+
+
+_CACHE: OrderedDict = OrderedDict()
+_CACHE_SIZE = 8
+
+
+def clear_cache() -> None:
+    """Forget every cached derivation (the next :func:`derive` of any robot starts afresh)."""
+    _CACHE.clear()
+
+
+def derive(robot, method: str = "newton_euler", options: DeriveOptions | None = None, *, numeric: bool = False,
+           progress=None) -> Derivation:
+    """The :class:`Derivation` of ``robot`` by ``method`` (``newton_euler`` or ``lagrange``) with ``options``;
+    ``numeric`` bakes the parameter defaults in. Cached per (model, method, options, numeric)."""
+    model = as_model(robot)
+    key = (model, method, options or DeriveOptions(), numeric)
+    hit = _CACHE.get(key)
+    if hit is None:
+        hit = Derivation(model, method, options, numeric, progress)
+        _CACHE[key] = hit
+        while len(_CACHE) > _CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    else:
+        _CACHE.move_to_end(key)
+        hit.equations.progress = progress or (lambda stage: None)
+    return hit
+
+
+def generate(robot, target: str, out=None, *, numeric: bool = False, method: str = "newton_euler",
+             options: DeriveOptions | None = None, names=None, progress=None, **target_options) -> dict[str, str]:
+    """``{file name: text}`` of ``target`` for ``robot``; written into the directory ``out`` when given.
+
+    ``target_options`` are the target's own options (``real="float"``, ``trig="libm"`` for C); an option the
+    target does not have is an error.
+    """
+    from .targets import target as find_target
+    from .writer import write_files
+
+    emitter = find_target(target)
+    opts = emitter.options.build(target, target_options)
+    module = derive(robot, method, options, numeric=numeric, progress=progress).module(names)
+    if progress:
+        progress(f"emit {target}")
+    files = emitter.files(module, opts)
+    if out is not None:
+        write_files(out, files, progress)
+    return files
+
+
+def numpy_module(robot, method: str = "newton_euler", *, numeric: bool = False, names=None,
+                 options: DeriveOptions | None = None, progress=None):
+    """The generated NumPy code of ``robot`` (only ``names`` if given), imported as a module object."""
+    from .targets import target as find_target
+    from .targets.base import load_module
+
+    module = derive(robot, method, options, numeric=numeric, progress=progress).module(names)
+    (text,) = find_target("numpy").files(module).values()
+    return load_module(text, f"{module.name}_{method}")
+
+
+def casadi_functions(robot, *, numeric: bool = False, names=None, method: str = "newton_euler",
+                     options: DeriveOptions | None = None, progress=None) -> dict:
+    """``{name: casadi.Function}`` of ``robot``, built in-process from the intermediate form.
+
+    ``mass_matrix(q[, p]) -> M``, ``coriolis_matrix(q, qd) -> C``, ``gravity(q) -> g``,
+    ``inverse_dynamics(q, qd, qdd) -> tau``, ``forward_dynamics(q, qd, tau) -> qdd``, ``ee_pose(q) -> T``,
+    ``ee_jacobian(q) -> J``, ``all_dynamics(q, qd) -> MCg``; ``p`` (last input) exists while the robot has
+    symbolic parameters and ``numeric`` is false. ``names`` selects a subset. casadi is imported only here.
+    """
+    from .targets.casadi.graph import routine_function
+
+    d = derive(robot, method, options, numeric=numeric, progress=progress)
+    return {r.name: routine_function(r) for r in d.routines(names)}
+
+
+def check(robot, samples: int = 5, seed: int = 0, *, against: str | None = None, base=None, tip=None, progress=None):
+    """The ``eomgen check`` comparisons as a :class:`~eomgen.check.checks.CheckReport` (``report.ok``).
+
+    ``against="pinocchio"`` compares the generated code with Pinocchio instead (optional ``pin`` package;
+    ``base``/``tip`` select the URDF chain as for :func:`eomgen.load_robot`).
+    """
+    from .check.checks import CheckReport, run_checks
+
+    model = as_model(robot)
+    if against == "pinocchio":
+        from .check.pinocchio_check import run_pinocchio_checks
+
+        results = run_pinocchio_checks(model, base, tip, samples=samples, seed=seed, progress=progress)
+    elif against is None:
+        results = run_checks(model, samples=samples, seed=seed, progress=progress)
+    else:
+        raise ValueError(f"against: expected None or one of {', '.join(CHECK_PEERS)}, got {against!r}")
+    return CheckReport(model.name, model.dof, samples, seed, tuple(results), against)

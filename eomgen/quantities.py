@@ -1,0 +1,132 @@
+"""The quantity registry: every function eomgen derives and emits, described once.
+
+A :class:`Quantity` names its inputs, its output, the shape rule of the output (each dimension a multiple of
+the robot's DOF plus a constant), the flat row-major layout and the units of the output, and its docstring.
+The derivation (:mod:`eomgen.symbolic.derive`) derives each registered name; lowering (:mod:`eomgen.ir.lower`)
+takes shapes, output names and docs from here; the emitters print what the intermediate form carries and
+never name a quantity themselves. Adding a quantity is one entry here plus its derivation.
+
+:class:`Input` describes the arguments the quantities take (``q``, ``qd``, ``qdd``, ``tau`` and the parameter
+vector ``p``), with their docs and layout text.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Dim:
+    """One array dimension ``per_dof * n + const`` for a robot of n DOF."""
+
+    per_dof: int = 0
+    const: int = 0
+
+    def size(self, n: int) -> int:
+        return self.per_dof * n + self.const
+
+    def text(self, n_name: str = "N") -> str:
+        """The dimension as an expression in ``n_name`` (``N``, ``6``, ``(2*N+1)``)."""
+        if self.per_dof == 0:
+            return str(self.const)
+        term = n_name if self.per_dof == 1 else f"{self.per_dof}*{n_name}"
+        if self.const == 0:
+            return term
+        return f"({term}{'+' if self.const > 0 else '-'}{abs(self.const)})"
+
+
+N = Dim(1, 0)
+
+
+def shape_text(shape: tuple[Dim, ...], n_name: str = "N", sep: str = "*") -> str:
+    """The number of entries of ``shape`` as an expression (``N*N``, ``16``, ``(2*N+1)*N``)."""
+    if all(d.per_dof == 0 for d in shape):
+        total = 1
+        for d in shape:
+            total *= d.const
+        return str(total)
+    return sep.join(d.text(n_name) for d in shape)
+
+
+@dataclass(frozen=True)
+class Input:
+    """A function argument: a vector of one entry per joint (``per_joint``) or the parameter vector."""
+
+    name: str
+    doc: str
+    layout: str
+    per_joint: bool = True
+
+
+INPUTS = {
+    i.name: i
+    for i in (
+        Input("q", "joint positions [rad | m]", "q[i] joint i+1 position [rad | m]"),
+        Input("qd", "joint velocities [rad/s | m/s]", "qd[i] joint i+1 velocity [rad/s | m/s]"),
+        Input("qdd", "joint accelerations [rad/s^2 | m/s^2]", "qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]"),
+        Input("tau", "joint torques/forces [N m | N]", "tau[i] joint i+1 torque/force [N m | N]"),
+        Input("p", "robot parameters, in the order of PARAMETERS",
+              "p[k] robot parameter k, order and defaults as listed at the top of this header", per_joint=False),
+    )
+}
+"""Every input a quantity may take, by name; ``p`` (symbolic parameters) is appended by lowering."""
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """One derived function: ``name(*inputs[, p]) -> output`` of shape ``shape`` (row-major when flat)."""
+
+    name: str
+    inputs: tuple[str, ...]
+    output: str
+    shape: tuple[Dim, ...]
+    layout: str
+    """The output's flat row-major layout (``M[N*i + j] = M_ij, row-major N x N``), as C comments print it."""
+    units: str
+    """The output's units (``[N m | N]``: revolute | prismatic); empty when the layout already states them."""
+    doc: str
+
+    def shape_for(self, n: int) -> tuple[int, ...]:
+        return tuple(d.size(n) for d in self.shape)
+
+    @property
+    def description(self) -> str:
+        """Layout and units in one line."""
+        return f"{self.layout} {self.units}" if self.units else self.layout
+
+
+QUANTITIES = {
+    q.name: q
+    for q in (
+        Quantity("mass_matrix", ("q",), "M", (N, N), "M[N*i + j] = M_ij, row-major N x N", "[kg m^2 | kg m | kg]",
+                 "Joint-space mass matrix M(q), n x n, symmetric positive definite."),
+        Quantity("coriolis_matrix", ("q", "qd"), "C", (N, N),
+                 "C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques)", "[N m s]",
+                 "Christoffel Coriolis matrix C(q, qd), n x n; Mdot - 2C is skew."),
+        Quantity("gravity", ("q",), "g", (N,), "g[i] gravity torque/force of joint i+1", "[N m | N]",
+                 "Gravity torques g(q), n."),
+        Quantity("inverse_dynamics", ("q", "qd", "qdd"), "tau", (N,), "tau[i] joint i+1 torque/force", "[N m | N]",
+                 "Joint torques tau = M qdd + C qd + g, n."),
+        Quantity("forward_dynamics", ("q", "qd", "tau"), "qdd", (N,), "qdd[i] joint i+1 acceleration",
+                 "[rad/s^2 | m/s^2]", "Joint accelerations qdd = M^-1 (tau - C qd - g), n."),
+        Quantity("ee_pose", ("q",), "T", (Dim(0, 4), Dim(0, 4)),
+                 "T[4*r + c], row-major 4 x 4 homogeneous base -> end-effector transform", "[m]",
+                 "End-effector pose in base coordinates, 4 x 4 homogeneous."),
+        Quantity("ee_jacobian", ("q",), "J", (Dim(0, 6), N),
+                 "J[N*r + c], row-major 6 x N; rows 0-2 linear [m/s], rows 3-5 angular [rad/s] velocity, base axes", "",
+                 "Geometric end-effector Jacobian in base coordinates, 6 x n, rows [linear; angular]."),
+        Quantity("all_dynamics", ("q", "qd"), "MCg", (Dim(2, 1), N),
+                 "MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g", "",
+                 "M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), "
+                 "(2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g."),
+    )
+}
+"""Every quantity, in the order the emitters print them."""
+
+
+def quantity(name: str) -> Quantity:
+    """The registry entry of ``name``, or a clear error listing the known quantities."""
+    try:
+        return QUANTITIES[name]
+    except KeyError:
+        raise KeyError(f"unknown quantity {name!r}; expected one of {', '.join(QUANTITIES)}") from None

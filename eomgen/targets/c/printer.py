@@ -1,0 +1,126 @@
+"""The C printer: sympy expressions as C99 in ``double`` or ``float``.
+
+Every number is a literal of the chosen real type (``9.81`` / ``9.81f``), integer powers become products and
+``float`` uses ``sinf``/``cosf``/``sqrtf``, so the code compiles warning-free under ``-Wconversion
+-Wdouble-promotion`` in both precisions, as C99 and as C++.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+from sympy.printing.precedence import PRECEDENCE
+
+from ...errors import EomgenError
+
+REALS = ("double", "float")
+
+
+class CPrinter(C99CodePrinter):
+    """C99 expressions in ``double`` or ``float``: typed literals, products for integer powers, ``*f`` math.
+
+    ``names`` maps symbols to the C identifier to print (parameters become ``p_<name>`` locals).
+    """
+
+    _FUNCS = {"sin": "sin", "cos": "cos", "tan": "tan", "tanh": "tanh", "Abs": "fabs"}
+
+    def __init__(self, real: str = "double", names=None):
+        if real not in REALS:
+            raise EomgenError(f"--real: expected one of {', '.join(REALS)}, got {real!r}")
+        super().__init__({"strict": False})
+        self.real = real
+        self.suffix = "f" if real == "float" else ""
+        self.names = dict(names or {})
+
+    # ------------------------------------------------------------------ numbers
+    def literal(self, value: float) -> str:
+        """Shortest literal that reads back to ``value`` in the target type, with its suffix."""
+        if not np.isfinite(value):
+            raise EomgenError(f"the C emitter cannot print the non-finite constant {value!r}")
+        text = str(np.float32(value)) if self.real == "float" else repr(float(value))
+        if "." not in text and "e" not in text:
+            text += ".0"
+        return text + self.suffix
+
+    def _print_Integer(self, expr):
+        return self.literal(float(int(expr)))
+
+    _print_One = _print_Zero = _print_NegativeOne = _print_Integer
+
+    def _print_Rational(self, expr):
+        return self.literal(int(expr.p) / int(expr.q))  # int true division is correctly rounded
+
+    _print_Half = _print_Rational
+
+    def _print_Float(self, expr):
+        return self.literal(float(expr))
+
+    def _print_Pi(self, expr):
+        return self.literal(float(sp.pi.evalf(20)))
+
+    # ------------------------------------------------------------------ symbols and functions
+    def _print_Symbol(self, expr):
+        return self.names.get(expr, expr.name)
+
+    def _func(self, name, *args):
+        return f"{name}{self.suffix}({', '.join(self._print(a) for a in args)})"
+
+    def _print_Function(self, expr):
+        name = type(expr).__name__
+        if name in self._FUNCS:
+            return self._func(self._FUNCS[name], *expr.args)
+        raise EomgenError(f"the C emitter cannot print function {name}")
+
+    _print_sin = _print_cos = _print_tan = _print_tanh = _print_Abs = _print_Function
+
+    def _print_sign(self, expr):
+        """sign(x) in the real type (a bare comparison would be an int and trip -Wconversion)."""
+        x = self._print(expr.args[0])
+        zero, one = self.literal(0.0), self.literal(1.0)
+        return f"(({x}) > {zero} ? {one} : (({x}) < {zero} ? -{one} : {zero}))"
+
+    # ------------------------------------------------------------------ arithmetic
+    def _power(self, base, k: int) -> str:
+        """``base**k`` for an integer k >= 1 as a parenthesised product."""
+        if k == 1:
+            return self.parenthesize(base, PRECEDENCE["Mul"])
+        b = self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
+        return "(" + "*".join([b] * k) + ")"
+
+    def _print_Pow(self, expr, rational=False):
+        base, ex = expr.args
+        if ex == sp.S.Half:
+            return self._func("sqrt", base)
+        if ex == -sp.S.Half:
+            return f"({self.literal(1.0)}/{self._func('sqrt', base)})"
+        if ex.is_Integer and ex > 0:
+            return self._power(base, int(ex))
+        if ex.is_Integer and ex < 0:
+            k = -int(ex)
+            den = self._power(base, k) if k > 1 else self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
+            return f"({self.literal(1.0)}/{den})"
+        return self._func("pow", base, ex)
+
+    def _print_Mul(self, expr):
+        coeff, rest = expr.as_coeff_Mul()
+        sign = ""
+        if coeff < 0:
+            sign, coeff = "-", -coeff
+        num, den = [], []
+        for f in (rest.as_ordered_factors() if rest != 1 else []):
+            if f.is_Pow and f.exp.is_Integer and f.exp < 0:
+                den.append((f.base, -int(f.exp)))
+            else:
+                num.append(f)
+        parts = [] if coeff == 1 else [self._print(coeff)]
+        parts += [self.parenthesize(f, PRECEDENCE["Mul"]) for f in num]
+        text = "*".join(parts) if parts else self.literal(1.0)
+        if den:
+            if len(den) == 1:
+                b, k = den[0]
+                d = self._power(b, k) if k > 1 else self.parenthesize(b, PRECEDENCE["Pow"], strict=True)
+            else:
+                d = "(" + "*".join(self._power(b, k) if k > 1 else self.parenthesize(b, PRECEDENCE["Mul"]) for b, k in den) + ")"
+            text = f"{text}/{d}"
+        return sign + text

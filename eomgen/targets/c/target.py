@@ -1,0 +1,149 @@
+"""C emitter: one ``<name>.h`` + ``<name>.c`` pair of C99 functions for firmware (double or float).
+
+Straight-line bodies only: no heap, no recursion, no static state, nothing beyond ``<math.h>``. Every number
+is printed as a literal of the chosen real type (``9.81`` / ``9.81f``), integer powers become products and
+``--real float`` uses ``sinf``/``cosf``/``sqrtf``, so the code compiles warning-free under
+``-Wconversion -Wdouble-promotion`` in both precisions, as C99 and as C++.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from ...ir.module import Module
+from ...ir.routine import Routine
+from ...quantities import shape_text
+from ..base import Target, TargetOptions, common_context, option
+from .printer import REALS, CPrinter
+
+TRIGS = ("poly", "libm")
+
+
+@dataclass(frozen=True)
+class COptions(TargetOptions):
+    real: str = option("double", choices=REALS, help="floating-point type of every array and literal")
+    trig: str = option("poly", choices=TRIGS,
+                       help="sin/cos of all joint angles in one vectorisable polynomial loop (poly, default; libm beyond "
+                            "|q| >= 1e5) or one <math.h> call each (libm)")
+
+
+
+# ---------------------------------------------------------------------------------- context building
+def macro_prefix(module: Module) -> str:
+    return module.name.upper()
+
+
+def argument_bound(a, prefix: str) -> str:
+    """Array bound of an input in the header's macros (``<PREFIX>_DOF`` or ``<PREFIX>_NP``)."""
+    return f"{prefix}_DOF" if a.per_joint else f"{prefix}_NP"
+
+
+def output_bound(out, prefix: str) -> str:
+    """Array bound of an output from its shape rule (``N``, ``N*N``, ``6*N``, ``16``, ``(2*N+1)*N``)."""
+    return shape_text(out.dims, f"{prefix}_DOF")
+
+
+def trig_arguments(r: Routine) -> list:
+    """Distinct arguments of the sin/cos in ``r`` that depend on the inputs only, in order of first use."""
+    inputs = {s for a in r.inputs for s in a.symbols}
+    args, seen = [], set()
+    for e in [rhs for _, rhs in r.assignments] + list(r.outputs[0].exprs):
+        for f in sorted(sp.sympify(e).atoms(sp.sin, sp.cos), key=sp.default_sort_key):
+            x = f.args[0]
+            if x not in seen and x.free_symbols <= inputs:
+                seen.add(x)
+                args.append(x)
+    return args
+
+
+def _batched_trig(r: Routine, printer: CPrinter):
+    """(printer, arguments, substitution) that read sin/cos from the ``trig_sin``/``trig_cos`` arrays."""
+    args = trig_arguments(r)
+    if not args:
+        return printer, [], {}
+    names = dict(printer.names)
+    subs = {}
+    for k, x in enumerate(args):
+        s, c = sp.Symbol(f"_trig_sin{k}", real=True), sp.Symbol(f"_trig_cos{k}", real=True)
+        names[s], names[c] = f"trig_sin[{k}]", f"trig_cos[{k}]"
+        subs[sp.sin(x)], subs[sp.cos(x)] = s, c
+    return CPrinter(printer.real, names), [printer.doprint(x) for x in args], subs
+
+
+def routine_context(r: Routine, module: Module, printer: CPrinter, prefix: str, trig: str = "poly") -> dict:
+    out = r.outputs[0]
+    used = set()
+    for _, rhs in r.assignments:
+        used |= rhs.free_symbols
+    for e in out.exprs:
+        used |= sp.sympify(e).free_symbols
+    real = printer.real
+    inputs, unpack, unused = [], [], []
+    for a in r.inputs:
+        inputs.append({"decl": f"const {real} {a.name}[{argument_bound(a, prefix)}]", "name": a.name, "layout": a.layout})
+        loads = [(printer.doprint(s), f"{a.name}[{k}]") for k, s in enumerate(a.symbols) if s in used]
+        if loads:
+            unpack.extend(loads)
+        else:
+            unused.append(a.name)
+    trig_args, subs = [], {}
+    if trig == "poly":
+        printer, trig_args, subs = _batched_trig(r, printer)
+    output = {
+        "decl": f"{real} {out.name}[{output_bound(out, prefix)}]",
+        "name": out.name,
+        "layout": out.layout,
+        "entries": [(k, printer.doprint(sp.sympify(e).xreplace(subs))) for k, e in enumerate(out.exprs)],
+    }
+    return {
+        "name": r.name,
+        "cname": f"{module.name}_{r.name}",
+        "doc": r.doc,
+        "inputs": inputs,
+        "output": output,
+        "signature": ", ".join([a["decl"] for a in inputs] + [output["decl"]]),
+        "unused": unused,
+        "unpack": unpack,
+        "trig": trig_args,
+        "assignments": [(printer.doprint(s), printer.doprint(e.xreplace(subs))) for s, e in r.assignments],
+        "ops": str(r.op_count()),
+        "temps": len(r.assignments),
+    }
+
+
+def context(module: Module, options: COptions) -> dict:
+    prefix = macro_prefix(module)
+    names = {p.symbol: f"p_{p.name}" for p in module.parameters}
+    printer = CPrinter(options.real, names)
+    functions = [routine_context(r, module, printer, prefix, options.trig) for r in module.routines]
+    ctx = common_context(module)
+    ctx.update(
+        real=options.real,
+        prefix=prefix,
+        guard=f"EOMGEN_{prefix}_H",
+        header=f"{module.name}.h",
+        np=len(module.parameters),
+        numeric=module.numeric,
+        param_list=[
+            {"index": k, "name": p.name, "local": names[p.symbol], "default": printer.literal(float(p.default))}
+            for k, p in enumerate(module.parameters)
+        ],
+        functions=functions,
+        sincos=f"{module.name}_sincos" if any(f["trig"] for f in functions) else "",
+    )
+    return ctx
+
+
+class CTarget(Target):
+    name = "c"
+    options = COptions
+    summary = "C99 header/source pair <name>.h/.c for firmware (no heap, only <math.h>)"
+
+    def files(self, module: Module, options: COptions = COptions()) -> dict[str, str]:
+        ctx = context(module, options)
+        return {
+            f"{module.name}.h": self.render("header.h.j2", **ctx),
+            f"{module.name}.c": self.render("source.c.j2", **ctx),
+        }

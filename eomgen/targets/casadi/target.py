@@ -1,0 +1,65 @@
+"""CasADi emitter: ``<name>_casadi.py`` (SX functions, needs only casadi) and one ``.casadi`` file per function.
+
+The module's Python statements are printed by :class:`~.printer.CasadiPrinter`, which implements the
+operation interface of :class:`~.graph.Lowerer` with strings; :mod:`.graph` implements it with SX. Both
+therefore build the very same graph, and the ``<name>_<function>.casadi`` files (``Function.save``) are that
+graph serialized. CasADi's file serialization is byte-stable across runs for a given CasADi version.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+from ...ir.module import Module
+from ...ir.routine import Routine
+from ..base import Target, TargetOptions, common_context
+from .graph import lower_routine, routine_function
+from .printer import ATOM, CasadiPrinter
+
+
+def routine_context(r: Routine) -> dict:
+    printer = CasadiPrinter()
+    env = {s: (str(s), ATOM) for a in r.inputs for s in a.symbols}
+    entries = [text for text, _ in lower_routine(r, printer, env)]
+    out = r.outputs[0]
+    shape = list(out.shape)
+    return {
+        "name": r.name,
+        "doc": r.doc,
+        "inputs": [
+            {"name": a.name, "size": a.size, "doc": a.doc, "symbols": [str(s) for s in a.symbols]} for a in r.inputs
+        ],
+        "assignments": printer.statements,
+        "output": {
+            "name": out.name,
+            "shape": shape,
+            "rows": shape[0],
+            "cols": shape[1] if len(shape) > 1 else 1,
+            "entries": entries,
+        },
+        "ops": str(r.op_count()),
+    }
+
+
+def saved_text(function) -> str:
+    """What ``function.save(path)`` writes, as text (the format is ASCII; nothing of the path is stored)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "f.casadi"
+        function.save(str(path))
+        data = path.read_bytes()
+    return data.decode("ascii")
+
+
+class CasadiTarget(Target):
+    name = "casadi"
+    options = TargetOptions
+    summary = "CasADi module <name>_casadi.py of SX Functions and one <name>_<function>.casadi file each"
+
+    def files(self, module: Module, options: TargetOptions = TargetOptions()) -> dict[str, str]:
+        ctx = common_context(module)
+        ctx["functions"] = [routine_context(r) for r in module.routines]
+        out = {f"{module.name}_casadi.py": self.render("module.py.j2", **ctx)}
+        for r in module.routines:
+            out[f"{module.name}_{r.name}.casadi"] = saved_text(routine_function(r))
+        return out

@@ -1,0 +1,41 @@
+"""The NumPy printer: one sympy expression to elementwise NumPy code (``np.sin``, ``x**k``, exact rationals)."""
+
+from __future__ import annotations
+
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+
+class NumPyPrinter(PythonCodePrinter):
+    """Elementwise NumPy expressions: ``np.sin``, ``np.sqrt``; integer powers as ``x**k``."""
+
+    _FUNCS = {"sin": "np.sin", "cos": "np.cos", "tan": "np.tan", "tanh": "np.tanh", "sign": "np.sign", "Abs": "np.abs"}
+
+    def _print_Function(self, expr):
+        name = type(expr).__name__
+        if name in self._FUNCS:
+            return f"{self._FUNCS[name]}({', '.join(self._print(a) for a in expr.args)})"
+        raise ValueError(f"the NumPy emitter cannot print function {name}")
+
+    _print_sin = _print_cos = _print_tan = _print_tanh = _print_sign = _print_Abs = _print_Function
+
+    def _print_Pow(self, expr, rational=False):
+        base, ex = expr.args
+        b = self.parenthesize(base, 100)
+        if ex == sp.S.Half:
+            return f"np.sqrt({self._print(base)})"
+        if ex == -sp.S.Half:
+            return f"(1/np.sqrt({self._print(base)}))"
+        if ex == -1:
+            return f"(1/{b})"
+        if ex.is_Integer and ex < 0:
+            return f"(1/{b}**{-int(ex)})"
+        if ex.is_Integer:
+            return f"{b}**{int(ex)}"
+        return f"{b}**({self._print(ex)})"
+
+    def _print_Rational(self, expr):
+        return f"{expr.p}/{expr.q}"
+
+    def _print_Float(self, expr):
+        return repr(float(expr))

@@ -1,0 +1,60 @@
+"""NumPy emitter: a module of vectorised functions (any leading batch shape, no Python loop over states).
+
+Every routine is printed twice from the same straight line of assignments: for one state (inputs of shape
+(n,), or any leading shape of size 1) as the readable expressions themselves, on NumPy scalars; for a batch
+as the kernel of :mod:`.kernel` (one ufunc call per operation into a reused workspace row).
+"""
+
+from __future__ import annotations
+
+from ...ir.module import Module
+from ...ir.routine import Routine
+from ..base import Target, TargetOptions, common_context
+from .kernel import Kernel, element
+from .printer import NumPyPrinter
+
+
+# ------------------------------------------------------------------ template context
+def routine_context(r: Routine, printer: NumPyPrinter) -> dict:
+    out = r.outputs[0]
+    entries = []
+    for k, e in enumerate(out.exprs):
+        if e != 0:
+            entries.append((element(k, out.shape), printer.doprint(e)))
+    kernel = Kernel(r)
+    return {
+        "name": r.name,
+        "doc": r.doc,
+        "inputs": [
+            {"name": a.name, "size": a.size, "doc": a.doc, "symbols": [str(s) for s in a.symbols]} for a in r.inputs
+        ],
+        "assignments": [(str(s), printer.doprint(e)) for s, e in r.assignments],
+        "output": {"name": out.name, "shape": list(out.shape), "entries": entries, "dense": len(entries) == len(out.exprs),
+                   "axes": "0, -1" if len(out.shape) == 1 else "(0, 1), (-2, -1)"},
+        "ops": str(r.op_count()),
+        "rows": kernel.size,
+        "row_names": _row_names(kernel.size),
+        "kernel": kernel.lines(r.inputs),
+    }
+
+
+def _row_names(k, per_line=12) -> list[str]:
+    """``(w0, w1, ...) = _w`` over several lines."""
+    names = [f"w{i}," for i in range(k)]
+    chunks = [" ".join(names[i : i + per_line]) for i in range(0, k, per_line)]
+    chunks[0] = "(" + chunks[0]
+    chunks[1:] = [" " + c for c in chunks[1:]]
+    chunks[-1] += ") = _w"
+    return chunks
+
+
+class NumPyTarget(Target):
+    name = "numpy"
+    options = TargetOptions
+    summary = "vectorised NumPy module <name>.py (batched over any leading shape)"
+
+    def files(self, module: Module, options: TargetOptions = TargetOptions()) -> dict[str, str]:
+        printer = NumPyPrinter({"fully_qualified_modules": False})
+        ctx = common_context(module)
+        ctx["functions"] = [routine_context(r, printer) for r in module.routines]
+        return {f"{module.name}.py": self.render("module.py.j2", **ctx)}
