@@ -1,4 +1,5 @@
-"""Joint trajectories for inverse-dynamics runs: the cycloidal rest-to-rest motion of seed 000 eq. 9.36.
+"""Joint trajectories for inverse-dynamics runs: the cycloidal rest-to-rest motion of Saha,
+*Introduction to Robotics*, eq. 9.36.
 
 For every joint (revolute angle or prismatic length alike, eq. 9.37), from q(0) to q(T) in time T:
 

@@ -1,4 +1,4 @@
-# Khatib, "Dynamics" (seed /work/shared/seeds/001_1f2283934e215775.txt), section 5.3.5
+# Khatib, "Dynamics" (Springer Handbook of Robotics, ch. "Dynamics"), section 5.3.5
 # "Example: 2-DOF RR Equations of Motion" (Figure 5.10; mass matrix eq. 5.51, Christoffel symbols eq. 5.55,
 # B/C split eqs. 5.56-5.58, gravity eq. 5.63/5.64).  Units: SI (m, kg, kg m^2, rad, N m).
 # q1 = theta1, q2 = theta2 (relative), both axes parallel to z0; planar motion in the x0-y0 plane.

@@ -1,10 +1,10 @@
-# Kurdila & Ben-Tzvi, "Dynamics and Control of Robotic Systems" (seed /work/shared/seeds/002_01f2710958fe05f3.txt),
+# Kurdila & Ben-Tzvi, "Dynamics and Control of Robotic Systems",
 # spherical RRP robot of Examples 6.6-6.10 (Figures 6.8 "Spherical robot frames", 6.9 "center of mass offsets";
 # same robot as Problem 5.30, Figures 5.34/5.35, lumped-mass model).  Closed forms: generalized mass matrix M
 # and nonlinear vector n in Example 6.6 (tau = M v - n, i.e. M qdd = tau + n), M, dV/dq and the matrix C in
 # Example 6.10 (eq. 6.39).  Parameter values of Example 6.6: m1 = m2 = m3 = 10 kg, d_pq = 0.1 m, y_qc2 = 0.05 m.
 # Units: SI (m, kg, rad, N m, N).  q1 = theta1, q2 = theta2, q3 = d_qr.
-# The figures are not in the seed; the geometry is reconstructed from M and dV/dq (which it reproduces exactly):
+# The figures are not in the book; the geometry is reconstructed from M and dV/dq (which it reproduces exactly):
 # joint 1 is vertical (z0 up, gravity (0, 0, -g), g = 9.81 m/s^2; the book's g is a symbol); joint 2's axis is
 # horizontal and intersects joint axis 1 at p; point q lies on joint axis 2 at distance d_pq from p; the prismatic
 # joint 3 slides from q perpendicular to joint axis 2, hanging straight down at theta2 = 0 (r - q = d_qr (0, sin

@@ -1,4 +1,4 @@
-# Kurdila & Ben-Tzvi, "Dynamics and Control of Robotic Systems" (seed /work/shared/seeds/002_01f2710958fe05f3.txt),
+# Kurdila & Ben-Tzvi, "Dynamics and Control of Robotic Systems",
 # Example 5.15 (two-link arm of Examples 5.5/5.7 described with the DH convention): Table 5.1 DH parameters,
 # relative angles Theta1, Theta2 (eq. 5.19), kinetic/potential energy T, V, mass matrix M and right-hand side n
 # (equations of motion M qdd = n, conservative: no actuation in the book).  Units: SI (m, kg, rad, N m).

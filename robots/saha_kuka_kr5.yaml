@@ -1,4 +1,4 @@
-# Source: /work/shared/seeds/000_90704aea9a93c662.txt -- S. K. Saha, "Recursive Robot Dynamics"
+# Source: S. K. Saha, "Recursive Robot Dynamics"
 # (Introduction to Robotics, ch. 9), Example 9.7 "Inverse Dynamics of KUKA KR-5 Robot" (Figs. 9.14-9.15),
 # Table 9.5 (a) DH parameters, (b) mass and inertia parameters (extracted from the vendor CAD model).
 # No closed forms in the book (plots only).

@@ -1,4 +1,4 @@
-# Source: /work/shared/seeds/000_90704aea9a93c662.txt -- S. K. Saha, "Recursive Robot Dynamics"
+# Source: S. K. Saha, "Recursive Robot Dynamics"
 # (Introduction to Robotics, ch. 9), Example 9.1 "One-link Planar Arm" (Fig. 9.3), Eqs. (9.23a-f), (9.24a-d).
 # Units: SI (m, kg, kg m^2, m/s^2, rad).
 # Saha's DH parameters (b_i, theta_i, a_i, alpha_i) are standard (distal) DH: b_i = d. His "frame i+1" is

@@ -1,4 +1,4 @@
-# Source: /work/shared/seeds/000_90704aea9a93c662.txt -- S. K. Saha, "Recursive Robot Dynamics"
+# Source: S. K. Saha, "Recursive Robot Dynamics"
 # (Introduction to Robotics, ch. 9), Example 9.3 "Two-link Planar Arm" (Fig. 9.5), Eqs. (9.25)-(9.31b).
 # Units: SI (m, kg, kg m^2, m/s^2, rad).
 # Saha's DH (b_i, theta_i, a_i, alpha_i) is standard (distal) DH with b_i = d; link i lives in his frame i+1

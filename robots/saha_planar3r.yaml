@@ -1,4 +1,4 @@
-# Source: /work/shared/seeds/000_90704aea9a93c662.txt -- S. K. Saha, "Recursive Robot Dynamics"
+# Source: S. K. Saha, "Recursive Robot Dynamics"
 # (Introduction to Robotics, ch. 9), Example 9.4 (Fig. 9.6), Table 9.2 "The DH and inertia parameters of the
 # three-DOF robot arm"; closed forms in Exercise 9.11, Eqs. (9.42a-d).
 # Units: SI (m, kg, kg m^2, m/s^2, rad).

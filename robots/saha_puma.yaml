@@ -1,4 +1,4 @@
-# Source: /work/shared/seeds/000_90704aea9a93c662.txt -- S. K. Saha, "Recursive Robot Dynamics"
+# Source: S. K. Saha, "Recursive Robot Dynamics"
 # (Introduction to Robotics, ch. 9), Example 9.5 "Inverse Dynamics of PUMA Architecture" (Fig. 9.10),
 # Table 9.3 (a) DH parameters, (b) mass and inertia parameters. No closed-form results in the book (plots only).
 # Units: SI (m, kg, kg m^2, m/s^2, rad).

@@ -1,4 +1,4 @@
-# Source: /work/shared/seeds/000_90704aea9a93c662.txt -- S. K. Saha, "Recursive Robot Dynamics"
+# Source: S. K. Saha, "Recursive Robot Dynamics"
 # (Introduction to Robotics, ch. 9), Example 9.6 "Inverse Dynamics of Stanford Arm" (Fig. 9.12), Table 9.4
 # (a) DH parameters, (b) mass and inertia parameters; prismatic trajectory Eq. (9.37). No closed forms (plots only).
 # Units: SI (m, kg, kg m^2, m/s^2, rad).

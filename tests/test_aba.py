@@ -1,4 +1,4 @@
-"""Recursive O(n) forward dynamics (articulated-body / Saha UDUᵀ, seed 000 eqs. 9.38–9.41).
+"""Recursive O(n) forward dynamics (articulated-body / Saha UDUᵀ, Saha, *Introduction to Robotics*, eqs. 9.38–9.41).
 
 Both forward-dynamics algorithms (CRBA + LDLᵀ and ABA) are lowered and emitted as NumPy, and compared with
 the independent numeric reference (M solve in plain NumPy); the emitted ``forward_dynamics`` is the cheaper

@@ -1,6 +1,6 @@
 """Actuators and friction: reflected rotor inertia G² J_m and τ_f = F_v q̇ + F_c sign(q̇) (or tanh(q̇/ε)).
 
-Oracles: seed 002 §6.9 — Example 6.11 (DC motor on joint 1 of the spherical RRP arm: M + diag(J1, 0, 0); with
+Oracles: Kurdila & Ben-Tzvi, *Dynamics and Control of Robotic Systems*, §6.9 — Example 6.11 (DC motor on joint 1 of the spherical RRP arm: M + diag(J1, 0, 0); with
 negligible inductance the back EMF adds the damping k_t k_b / R θ̇1), Example 6.13 (lead-screw linear motor:
 (m_T + J/c²) ẍ = f); a damped pendulum's analytic decay and period; and the independent numeric reference.
 """
@@ -218,7 +218,7 @@ def test_run_checks_pass_with_drives(rrp):
 
 
 def test_defaults_change_nothing():
-    """A robot file without actuator/friction fields has all-zero drives (and the seeds' oracles still hold)."""
+    """A robot file without actuator/friction fields has all-zero drives (and the textbook oracles still hold)."""
     model = shipped_model("saha_puma")
     for b in model.bodies:
         d = b.joint.drive

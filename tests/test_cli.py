@@ -17,6 +17,9 @@ ROBOT = ROOT / "robots" / "saha_planar3r.yaml"
 
 
 def test_generate_numpy_writes_an_importable_module(tmp_path, capsys):
+    from eomgen.pipeline import clear_cache
+
+    clear_cache()  # a derivation cached by another test in this process would print no derive lines
     assert main(["generate", str(ROBOT), "--target", "numpy", "--out", str(tmp_path), "--numeric"]) == 0
     err = capsys.readouterr().err
     assert "derive mass_matrix" in err and "wrote" in err  # progress lines on stderr

@@ -2,10 +2,10 @@
 
 Sources (transcribed into robots/*.yaml, see the comment heading each file):
 
-* Khatib, "Dynamics" (seed 001_1f2283934e215775): section 5.3.4 (2-DOF RP) and 5.3.5 (2-DOF RR), mass matrix
+* Khatib, "Dynamics" (Springer Handbook of Robotics): section 5.3.4 (2-DOF RP) and 5.3.5 (2-DOF RR), mass matrix
   eq. 5.51, Christoffel symbols eq. 5.55, centrifugal/Coriolis split v = C[qd^2] + B[qd qd] eqs. 5.56-5.58,
   gravity eq. 5.63/5.64, equations of motion M qdd + B[qd qd] + C[qd^2] + G = tau.
-* Kurdila & Ben-Tzvi, "Dynamics and Control of Robotic Systems" (seed 002_01f2710958fe05f3): the spherical RRP
+* Kurdila & Ben-Tzvi, "Dynamics and Control of Robotic Systems": the spherical RRP
   robot of Examples 6.6-6.10 (M and n of Example 6.6, dV/dq and C of Example 6.10, gravity compensation of
   Example 6.8) and the two-link arm of Example 5.15 (Table 5.1, M and n).  Kurdila writes the equations of
   motion as M qdd = tau + n (Example 6.6: tau = M v - n), i.e. n = -(C(q, qd) qd + dV/dq).

@@ -1,6 +1,6 @@
 """Oracle tests: eomgen's symbolic output against the closed forms of Saha, "Recursive Robot Dynamics".
 
-Seed: /work/shared/seeds/000_90704aea9a93c662.txt (S. K. Saha, Introduction to Robotics, ch. 9).
+Source: S. K. Saha, *Introduction to Robotics*, ch. 9 "Recursive Robot Dynamics".
 
 Saha writes the equations of motion as  I(theta) theta'' + h = tau  (Eq. 9.10a) with h = C theta'' and with
 gravity folded into tau; for the planar arms (Exercise 9.11, Eq. 9.42a) as  I theta'' + C theta' = tau^g + tau.

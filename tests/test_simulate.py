@@ -1,4 +1,4 @@
-"""Simulation: free fall of seed 000 Examples 9.8–9.11, energy conservation, an exactly solvable pendulum.
+"""Simulation: free fall of Saha, *Introduction to Robotics*, Examples 9.8–9.11, energy conservation, an exactly solvable pendulum.
 
 The integrand is the generated NumPy forward dynamics; the comparisons are with physics (energy, the
 analytic pendulum period, the seed's qualitative outcomes) and with SciPy's DOP853 integrating the

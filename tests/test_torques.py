@@ -1,4 +1,4 @@
-"""Torques along the cycloidal trajectory (seed 000 eq. 9.36/9.37, Examples 9.4–9.7).
+"""Torques along the cycloidal trajectory (Saha, *Introduction to Robotics*, eqs. 9.36/9.37, Examples 9.4–9.7).
 
 Example 9.4 is compared along the whole trajectory with the closed form of Exercise 9.11 (eq. 9.42),
 written out here in plain NumPy; the spatial arms against the independent numeric reference RNEA.

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Regenerates every figure of docs/simulation.md (seed 000, Saha ch. 9, Figs. 9.7-9.19).
+# Regenerates every figure of docs/simulation.md (Saha, Introduction to Robotics, ch. 9, Figs. 9.7-9.19).
 # Run from the repository root:  sh docs/figures/generate.sh      (needs: pip install -e .[plot])
 set -e
 R=robots

@@ -1,5 +1,5 @@
-"""Compiled timing harnesses: the generated C (``benchmarks/harness.c``) and Pinocchio's C++ algorithms
-(``benchmarks/pinocchio_harness.cpp``), built with -O3 and run on the same states file.
+"""Compiled timing harnesses: the generated C (``harness/harness.c``) and Pinocchio's C++ algorithms
+(``harness/pinocchio_harness.cpp``), built with -O3 and run on the same states file.
 
 Each harness prints ``{function: [ns per call of each inner repeat]}``; :func:`interleaved` runs the two
 alternately, ``outer`` times, so that both see the same machine load, and keeps the median of the inner
@@ -19,7 +19,7 @@ import numpy as np
 
 from ..robot.model import PRISMATIC, RobotModel
 
-HARNESS_DIR = Path(__file__).resolve().parents[2] / "benchmarks"
+HARNESS_DIR = Path(__file__).resolve().parent / "harness"  # package data
 C_FLAGS = ["-O3", "-DNDEBUG", "-std=c99"]
 PIN_DEFINES = [
     "-DBOOST_MPL_LIMIT_LIST_SIZE=30",
@@ -78,7 +78,7 @@ def build_c_harness(model: RobotModel, routines, files: dict, workdir: Path) -> 
         raise Unavailable("gcc not found")
     src = HARNESS_DIR / "harness.c"
     if not src.is_file():
-        raise Unavailable(f"harness source {src.name} not found (benchmarks/ is in the source tree only)")
+        raise Unavailable(f"harness source {src.name} not found (eomgen/bench/harness/ is package data; reinstall eomgen)")
     workdir.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
         (workdir / name).write_text(text)
@@ -140,7 +140,7 @@ def _pinocchio_harness_command(cache: Path):
         raise Unavailable("g++ not found")
     src = HARNESS_DIR / "pinocchio_harness.cpp"
     if not src.is_file():
-        raise Unavailable(f"harness source {src.name} not found (benchmarks/ is in the source tree only)")
+        raise Unavailable(f"harness source {src.name} not found (eomgen/bench/harness/ is package data; reinstall eomgen)")
     prefix = cmeel_prefix()
     lib = prefix / "lib"
     if not any(lib.glob("libpinocchio_default.so*")):

@@ -170,80 +170,104 @@ def markdown_ratios(results: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def markdown(results: dict) -> str:
+def _header(results: dict) -> list[str]:
     m = results["machine"]
-    out = ["# eomgen bench results", "",
-           f"Machine: {m['cpu']}, {m['cores']} cores, {_fmt(m['memory_gib'])} GiB, {m['os']}; Python {m['python']}; "
-           f"{m['gcc']}; load average at start {_fmt(m['load_average_1min_at_start'])}.",
-           "Versions: " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()) + ".", "",
-           "## Ratios (ours / peer, per-repeat side-by-side, median (min–max))", "", markdown_ratios(results)]
-    out += ["## Section status", "", "| robot | DOF | generation | C | Pinocchio | NumPy | CasADi/adam | Pinocchio vs reference |",
-            "|---|---|---|---|---|---|---|---|"]
+    return ["# eomgen bench results", "",
+            f"Machine: {m['cpu']}, {m['cores']} cores, {_fmt(m['memory_gib'])} GiB, {m['os']}; Python {m['python']}; "
+            f"{m['gcc']}; load average at start {_fmt(m['load_average_1min_at_start'])}.",
+            "Versions: " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()) + ".", "",
+            "## Ratios (ours / peer, per-repeat side-by-side, median (min–max))", "", markdown_ratios(results)]
+
+
+def _section_status(results: dict) -> list[str]:
+    out = ["## Section status", "", "| robot | DOF | generation | C | Pinocchio | NumPy | CasADi/adam | Pinocchio vs reference |",
+           "|---|---|---|---|---|---|---|---|"]
     for r in results.get("robots", []):
         pin = r.get("pinocchio", {})
         pin_s = pin.get("harness", pin.get("status", "–")) if pin.get("status") == "ok" else pin.get("status", r.get("status"))
         out.append(f"| {r.get('name', r['file'])} | {r.get('dof', '–')} | {r.get('generation', {}).get('status', r.get('status'))} | "
                    f"{r.get('c', {}).get('status', '–')} | {pin_s} | {r.get('numpy', {}).get('status', '–')} | "
                    f"{r.get('casadi', {}).get('status', '–')} | {_fmt(r.get('pinocchio_agreement'))} |")
-    out += ["", "## Generation (numeric parameters): seconds per stage, peak traced MiB", "",
-            "| robot | parse | derive | simplify | emit | total s | peak MiB |", "|---|---|---|---|---|---|---|"]
+    return out
+
+
+def _ok_profiles(results: dict):
+    """(label, generation profile) of every robot and symbolic run whose generation section succeeded."""
     for r in results.get("robots", []):
         g = r.get("generation", {})
         if g.get("status") == "ok":
-            st = g["stages"]
-            out.append(f"| {r['name']} | " + " | ".join(_fmt(st[s]["time_s"]) for s in ("parse", "derive", "simplify", "emit"))
-                       + f" | {_fmt(g['total_s'])} | {_fmt(g['peak_mib'])} |")
+            yield r["name"], g, False
     for s in results.get("symbolic", []):
         if s.get("status") == "ok":
-            st = s["stages"]
-            out.append(f"| {s['name']} ({s['symbolic_parameters']} symbolic) | "
-                       + " | ".join(_fmt(st[k]["time_s"]) for k in ("parse", "derive", "simplify", "emit"))
-                       + f" | {_fmt(s['total_s'])} | {_fmt(s['peak_mib'])} |")
+            yield s["name"], s, True
+
+
+def _generation(results: dict) -> list[str]:
+    out = ["", "## Generation (numeric parameters): seconds per stage, peak traced MiB", "",
+           "| robot | parse | derive | simplify | emit | total s | peak MiB |", "|---|---|---|---|---|---|---|"]
+    for name, g, symbolic in _ok_profiles(results):
+        label = f"{name} ({g['symbolic_parameters']} symbolic)" if symbolic else name
+        out.append(f"| {label} | " + " | ".join(_fmt(g["stages"][k]["time_s"]) for k in ("parse", "derive", "simplify", "emit"))
+                   + f" | {_fmt(g['total_s'])} | {_fmt(g['peak_mib'])} |")
     out += ["", "## Operation counts (mul/add)", "", "| robot | " + " | ".join(_FUNCS) + " |", "|---|" + "---|" * len(_FUNCS)]
-    for r in results.get("robots", []):
-        g = r.get("generation", {})
-        if g.get("status") == "ok":
-            out.append(f"| {r['name']} | " + " | ".join(f"{g['ops'][f]['mul']}/{g['ops'][f]['add']}" for f in _FUNCS) + " |")
-    for s in results.get("symbolic", []):
-        if s.get("status") == "ok":
-            out.append(f"| {s['name']} (symbolic) | " + " | ".join(f"{s['ops'][f]['mul']}/{s['ops'][f]['add']}" for f in _FUNCS) + " |")
-    trig_rows = []
+    for name, g, symbolic in _ok_profiles(results):
+        label = f"{name} (symbolic)" if symbolic else name
+        out.append(f"| {label} | " + " | ".join(f"{g['ops'][f]['mul']}/{g['ops'][f]['add']}" for f in _FUNCS) + " |")
+    return out
+
+
+def _trig_modes(results: dict) -> list[str]:
+    rows = []
     for r in results.get("robots", []):
         c = r.get("c", {})
         if c.get("status") == "ok" and c.get("per_call_ns_trig_libm"):
             for f in _FUNCS:
                 st = ratio_stats(c["per_call_ns"].get(f), c["per_call_ns_trig_libm"].get(f))
                 if st:
-                    trig_rows.append(f"| {r['name']} | {f} | {_fmt(st['ours_value'])} | {_fmt(st['peer_value'])} | "
-                                     f"{_fmt(st['ratio'])} ({_fmt(st['min'])}–{_fmt(st['max'])}) |")
-    if trig_rows:
-        out += ["", "## Generated C: `--trig poly` (default) against `--trig libm`, ns/call, interleaved", "",
-                "| robot | function | poly ns | libm ns | poly/libm median (min–max) |", "|---|---|---|---|---|", *trig_rows]
-    shared_rows = []
+                    rows.append(f"| {r['name']} | {f} | {_fmt(st['ours_value'])} | {_fmt(st['peer_value'])} | "
+                                f"{_fmt(st['ratio'])} ({_fmt(st['min'])}–{_fmt(st['max'])}) |")
+    if not rows:
+        return []
+    return ["", "## Generated C: `--trig poly` (default) against `--trig libm`, ns/call, interleaved", "",
+            "| robot | function | poly ns | libm ns | poly/libm median (min–max) |", "|---|---|---|---|---|", *rows]
+
+
+def _shared_pass(results: dict) -> list[str]:
+    rows = []
     for r in results.get("robots", []):
         c, g = r.get("c", {}), r.get("generation", {})
         per = c.get("per_call_ns", {}) if c.get("status") == "ok" else {}
         parts = [per.get(f) for f in ("mass_matrix", "coriolis_matrix", "gravity")]
-        if per.get("all_dynamics") and all(parts):
-            separate = [sum(v) for v in zip(*parts)]
-            st = ratio_stats(per["all_dynamics"], separate)
-            ops = g.get("ops", {}) if g.get("status") == "ok" else {}
-            o = ops.get("all_dynamics")
-            sep = [ops.get(f) for f in ("mass_matrix", "coriolis_matrix", "gravity")]
-            ops_txt = (f"{o['mul']}/{o['add']} vs {sum(x['mul'] for x in sep)}/{sum(x['add'] for x in sep)}"
-                       if o and all(sep) else "–")
-            shared_rows.append(f"| {r['name']} | {_fmt(st['ours_value'])} | {_fmt(st['peer_value'])} | "
-                               f"{_fmt(st['ratio'])} ({_fmt(st['min'])}–{_fmt(st['max'])}) | {ops_txt} |")
-    if shared_rows:
-        out += ["", "## Shared pass: `all_dynamics` (M, C, g together) against the three functions called one after another", "",
-                "| robot | all_dynamics ns | M + C + g ns | ratio median (min–max) | mul/add: shared vs separate |",
-                "|---|---|---|---|---|", *shared_rows]
-    summ = results.get("summary", {})
-    if summ.get("goals"):
-        out += ["", "## Other goals", "", "| what | value | goal | met |", "|---|---|---|---|"]
-        for g in summ["goals"]:
-            met = "–" if g["met"] is None else ("yes" if g["met"] else "NO")
-            out.append(f"| {g['what']} | {_fmt(g['value'])} {g['unit']} | {_fmt(g['goal'])} | {met} |")
+        if not (per.get("all_dynamics") and all(parts)):
+            continue
+        st = ratio_stats(per["all_dynamics"], [sum(v) for v in zip(*parts)])
+        ops = g.get("ops", {}) if g.get("status") == "ok" else {}
+        o = ops.get("all_dynamics")
+        sep = [ops.get(f) for f in ("mass_matrix", "coriolis_matrix", "gravity")]
+        ops_txt = (f"{o['mul']}/{o['add']} vs {sum(x['mul'] for x in sep)}/{sum(x['add'] for x in sep)}"
+                   if o and all(sep) else "–")
+        rows.append(f"| {r['name']} | {_fmt(st['ours_value'])} | {_fmt(st['peer_value'])} | "
+                    f"{_fmt(st['ratio'])} ({_fmt(st['min'])}–{_fmt(st['max'])}) | {ops_txt} |")
+    if not rows:
+        return []
+    return ["", "## Shared pass: `all_dynamics` (M, C, g together) against the three functions called one after another", "",
+            "| robot | all_dynamics ns | M + C + g ns | ratio median (min–max) | mul/add: shared vs separate |",
+            "|---|---|---|---|---|", *rows]
+
+
+def _other_goals(results: dict) -> list[str]:
+    goals = results.get("summary", {}).get("goals")
+    if not goals:
+        return []
+    out = ["", "## Other goals", "", "| what | value | goal | met |", "|---|---|---|---|"]
+    for g in goals:
+        met = "–" if g["met"] is None else ("yes" if g["met"] else "NO")
+        out.append(f"| {g['what']} | {_fmt(g['value'])} {g['unit']} | {_fmt(g['goal'])} | {met} |")
+    return out
+
+
+def _levers(results: dict) -> list[str]:
+    out = []
     for lev in results.get("levers", []):
         if lev.get("status") != "ok":
             out += ["", f"Levers: {lev.get('status')}"]
@@ -255,18 +279,34 @@ def markdown(results: dict) -> str:
             for name, m in configs.items():
                 per = ", ".join(f"{f} {v['mul']}/{v['add']}" for f, v in m["ops"].items())
                 out.append(f"| {label} | {name} | {_fmt(m['derive_s'])} | {_fmt(m['lower_s'])} | {m['mul']} | {m['add']} | {per} |")
-    sc = results.get("scaling", {})
-    if sc.get("status") == "ok":
-        out += ["", "## Scaling: random chains", "",
-                f"log-log slope of generation time vs DOF: {_fmt(summ.get('scaling_time_exponent'))}; "
-                f"of total op count: {_fmt(summ.get('scaling_ops_exponent'))}.", "",
-                "| DOF | total s | derive s | simplify s | emit s | peak MiB | ops (all functions) |", "|---|---|---|---|---|---|---|"]
-        for row in sc["rows"]:
-            st = row["stages"]
-            out.append(f"| {row['dof']} | {_fmt(row['total_s'])} | {_fmt(st['derive']['time_s'])} | {_fmt(st['simplify']['time_s'])} | "
-                       f"{_fmt(st['emit']['time_s'])} | {_fmt(row['peak_mib'])} | {row['ops_total']} |")
-    elif sc:
-        out += ["", f"Scaling: {sc.get('status')}"]
+    return out
+
+
+def _scaling(results: dict) -> list[str]:
+    sc, summ = results.get("scaling", {}), results.get("summary", {})
+    if not sc:
+        return []
+    if sc.get("status") != "ok":
+        return ["", f"Scaling: {sc.get('status')}"]
+    out = ["", "## Scaling: random chains", "",
+           f"log-log slope of generation time vs DOF: {_fmt(summ.get('scaling_time_exponent'))}; "
+           f"of total op count: {_fmt(summ.get('scaling_ops_exponent'))}.", "",
+           "| DOF | total s | derive s | simplify s | emit s | peak MiB | ops (all functions) |", "|---|---|---|---|---|---|---|"]
+    for row in sc["rows"]:
+        st = row["stages"]
+        out.append(f"| {row['dof']} | {_fmt(row['total_s'])} | {_fmt(st['derive']['time_s'])} | {_fmt(st['simplify']['time_s'])} | "
+                   f"{_fmt(st['emit']['time_s'])} | {_fmt(row['peak_mib'])} | {row['ops_total']} |")
+    return out
+
+
+SECTIONS = (_header, _section_status, _generation, _trig_modes, _shared_pass, _other_goals, _levers, _scaling)
+"""The report's sections, in order; each returns its markdown lines."""
+
+
+def markdown(results: dict) -> str:
+    out = []
+    for section in SECTIONS:
+        out += section(results)
     out.append("")
     return "\n".join(out)
 

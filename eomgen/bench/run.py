@@ -15,6 +15,7 @@ import sys
 import tempfile
 import time
 import traceback
+from importlib import resources
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,7 +28,6 @@ from ..targets.base import load_module
 from . import generation, native, peers, report
 from .native import Unavailable
 
-ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_ROBOTS = ("robots/ur5.urdf", "robots/panda_arm.urdf", "robots/saha_puma.yaml")
 SYMBOLIC_ROBOTS = ("robots/saha_puma.yaml", "robots/panda_arm.urdf")
 LEVER_ROBOTS = ("robots/saha_puma.yaml",)
@@ -68,9 +68,12 @@ def _status(fn, *args, **kwargs) -> dict:
 
 
 def _resolve(path) -> Path:
+    """``path`` itself, or else the shipped robot (package data ``eomgen.robots``) of that file name."""
     p = Path(path)
-    if not p.exists() and (ROOT / p).exists():
-        p = ROOT / p
+    if not p.exists():
+        shipped = Path(str(resources.files("eomgen.robots"))) / p.name
+        if shipped.exists():
+            return shipped
     return p
 
 
@@ -95,7 +98,7 @@ def section_c(model, routines, files, states, work: Path, cfg: Config, pin_exe, 
 
 def run_robot(path, cfg: Config, log) -> dict:
     path = _resolve(path)
-    entry = {"file": str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else path.name}
+    entry = {"file": f"robots/{path.name}" if path.parent.name == "robots" else path.name}
     if not path.exists():
         entry["status"] = f"not available: {path.name} not found"
         return entry
