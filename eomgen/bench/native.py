@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..check import checks
 from ..robot.model import PRISMATIC, RobotModel
 
 HARNESS_DIR = Path(__file__).resolve().parent / "harness"  # package data
@@ -56,10 +57,8 @@ def _run(cmd, cwd=None, timeout=600) -> str:
 
 # ------------------------------------------------------------------ states
 def random_states(n: int, seed: int = 0):
-    rng = np.random.default_rng(seed)
-    q = rng.uniform(-np.pi, np.pi, (STATES, n))
-    qd, qdd, tau = (rng.normal(size=(STATES, n)) for _ in range(3))
-    return q, qd, qdd, tau
+    """The ``STATES`` states every harness cycles through (those of ``eomgen check``, :func:`checks.random_states`)."""
+    return checks.random_states(n, STATES, seed)
 
 
 def write_states(path: Path, states, p=()):

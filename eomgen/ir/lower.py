@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..quantities import INPUTS, QUANTITIES, quantity
+from ..quantities import INPUTS, quantity
 from ..symbolic.derive import Equations
 from ..symbolic.options import DeriveOptions
 from ..symbolic.program import cse as cse_backend
@@ -199,7 +199,3 @@ def lower(equations: Equations, name: str, variant: str | None = None, options: 
 def _argument(name: str, symbols) -> Argument:
     spec = INPUTS[name]
     return Argument(name, (len(symbols),), tuple(symbols), spec.doc, spec.layout, spec.per_joint)
-
-
-def lower_all(equations: Equations, names=None, options: DeriveOptions | None = None) -> list[Routine]:
-    return [lower(equations, n, options=options) for n in (names or QUANTITIES)]
