@@ -99,7 +99,9 @@ def cmd_convert(args) -> int:
     model = _load(args)
     text = CONVERSIONS[args.to](model)
     if args.out:
-        Path(args.out).write_text(text, encoding="utf-8", newline="\n")
+        from .writer import write_file
+
+        write_file(args.out, text)
         if not args.quiet:
             print(f"wrote {args.out}", file=sys.stderr)
     else:

@@ -36,20 +36,14 @@ def expected_files(robots="robots", progress=None) -> dict[str, str]:
 
 
 def regenerate(out="generated", robots="robots", progress=None) -> list[str]:
-    """Write the expected files under ``out`` and delete stale ones; returns the relative paths changed."""
-    out = Path(out)
+    """Write the expected files under ``out`` and remove the stale ones eomgen wrote there before (files it did
+    not write are never touched: :mod:`eomgen.writer`); returns the relative paths changed."""
+    from .writer import OutputDirectory
+
     files = expected_files(robots, progress)
-    changed = []
-    for rel, text in sorted(files.items()):
-        path = out / rel
-        path.parent.mkdir(parents=True, exist_ok=True)
-        if not path.is_file() or path.read_text(encoding="utf-8") != text:
-            path.write_text(text, encoding="utf-8", newline="\n")
-            changed.append(rel)
-    for folder, _ in TARGETS:
-        for path in sorted((out / folder).glob("*")):
-            rel = path.relative_to(out).as_posix()
-            if path.is_file() and rel not in files:
-                path.unlink()
-                changed.append(rel)
-    return changed
+    target = OutputDirectory(out)
+    changed = [rel for rel, text in sorted(files.items())
+               if not (target.path / rel).is_file() or (target.path / rel).read_bytes() != text.encode("utf-8")]
+    target.write({rel: files[rel] for rel in changed})
+    stale = [rel for folder, _ in TARGETS for rel in target.owned(f"{folder}/") if rel not in files]
+    return changed + target.remove(stale)

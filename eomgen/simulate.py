@@ -236,10 +236,14 @@ def _vector(v, n, name):
     return v
 
 
-def write_csv(path, header, columns):
+def csv_text(header, columns) -> str:
     """A header row and one row per sample (``columns`` stacked side by side), 12 significant digits."""
     data = np.column_stack(columns)
-    with open(path, "w", newline="\n", encoding="utf-8") as fh:
-        fh.write(",".join(header) + "\n")
-        for row in data:
-            fh.write(",".join(f"{v:.12g}" for v in row) + "\n")
+    return "".join([",".join(header) + "\n"] + [",".join(f"{v:.12g}" for v in row) + "\n" for row in data])
+
+
+def write_csv(path, header, columns):
+    """Write :func:`csv_text` to ``path`` through :mod:`eomgen.writer` (never over a file eomgen did not write)."""
+    from .writer import write_file
+
+    write_file(path, csv_text(header, columns))

@@ -58,21 +58,27 @@ def test_readme_names_the_command():
 
 
 def test_regenerate_command_writes_and_prunes(tmp_path, capsys):
-    """``eomgen regenerate OUT --robots DIR`` writes exactly expected_files(DIR) and deletes stale files."""
+    """``eomgen regenerate OUT --robots DIR`` writes exactly expected_files(DIR), removes the stale files it
+    wrote itself earlier, and never touches a file it did not write (a user's driver next to the code)."""
     import shutil
 
     from eomgen import cli
     from eomgen.regenerate import expected_files
+    from eomgen.writer import MANIFEST
 
     robots = tmp_path / "robots"
     robots.mkdir()
     shutil.copy(ROOT / "robots" / "saha_one_link.yaml", robots)
+    shutil.copy(ROOT / "robots" / "khatib_rr.yaml", robots)
     out = tmp_path / "generated"
     (out / "c").mkdir(parents=True)
-    (out / "c" / "gone.h").write_text("stale\n")
+    (out / "c" / "driver.c").write_text("/* the user's own file */\n")
+    assert cli.main(["regenerate", str(out), "--robots", str(robots)]) == 0
+    (robots / "khatib_rr.yaml").unlink()  # khatib_rr's files are now stale, and eomgen wrote them
     assert cli.main(["regenerate", str(out), "--robots", str(robots)]) == 0
     want = expected_files(robots)
-    got = {p.relative_to(out).as_posix(): p.read_text(encoding="utf-8") for p in out.rglob("*") if p.is_file()}
-    assert got == want
+    got = {p.relative_to(out).as_posix(): p.read_text(encoding="utf-8") for p in out.rglob("*")
+           if p.is_file() and p.name != MANIFEST}
+    assert got == {**want, "c/driver.c": "/* the user's own file */\n"}
     assert set(want) == {"c/saha_one_link.h", "c/saha_one_link.c", "numpy/saha_one_link.py"}
     assert "updated" in capsys.readouterr().out
