@@ -92,7 +92,15 @@ class Target:
 
 
 def template_dir() -> Path:
-    """The folder of the built-in targets' templates (``templates/`` at the top level, shipped as package data)."""
+    """The folder of the built-in targets' templates (``templates/`` at the top level, shipped as package data).
+
+    In a source tree (``pyproject.toml`` next to ``eomgen/`` and ``templates/``) it is that tree's own
+    ``templates/``, so code and templates come from the same copy even when the code is imported through
+    ``PYTHONPATH`` while another checkout is installed in editable mode (whose finder would map
+    ``eomgen.templates`` to the other copy)."""
+    tree = Path(__file__).resolve().parents[2]
+    if (tree / "pyproject.toml").is_file() and (tree / "templates" / "__init__.py").is_file():
+        return tree / "templates"
     return Path(str(resources.files("eomgen.templates")))
 
 
