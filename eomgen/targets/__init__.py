@@ -22,6 +22,7 @@ BUILTIN = {
     "numpy": "eomgen.targets.numpy:TARGET",
     "c": "eomgen.targets.c:TARGET",
     "casadi": "eomgen.targets.casadi:TARGET",
+    "octave": "eomgen.targets.octave:TARGET",
 }
 
 _LOADED: dict[str, Target] | None = None

@@ -1,0 +1,172 @@
+"""The Octave printer: sympy expressions as elementwise MATLAB/Octave code, and the one place where text from
+a robot file is made safe for an Octave comment or string.
+
+Every product, quotient and power is elementwise (``.*``, ``./``, integer powers as products), so an
+expression over 1 x K rows of states evaluates K states at once; numbers print with full double precision
+(``repr`` round trip); only elementwise built-ins are called (``sin``, ``cos``, ``tan``, ``tanh``, ``sqrt``,
+``abs``, ``sign``).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import sympy as sp
+from sympy.printing.octave import OctaveCodePrinter
+from sympy.printing.precedence import PRECEDENCE
+
+from ...errors import EomgenError
+
+NAME_LENGTH_MAX = 63
+"""``namelengthmax`` of MATLAB and Octave: longer identifiers (and function names) are truncated by MATLAB."""
+
+IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+
+KEYWORDS = frozenset(
+    """__FILE__ __LINE__ arguments break case catch classdef continue do else elseif end end_try_catch
+    end_unwind_protect endarguments endclassdef endenumeration endevents endfor endfunction endif endmethods
+    endparfor endproperties endspmd endswitch endwhile enumeration events for function global if methods
+    otherwise parfor persistent properties return spmd switch try until unwind_protect unwind_protect_cleanup
+    while""".split()
+)
+"""Reserved words of Octave and MATLAB (``iskeyword``): never usable as a variable or function name."""
+
+
+def is_identifier(name: str) -> bool:
+    """A name usable as an Octave/MATLAB variable or function: letters, digits, _; at most 63; no keyword."""
+    return bool(IDENTIFIER.match(name)) and len(name) <= NAME_LENGTH_MAX and name not in KEYWORDS
+
+
+# ---------------------------------------------------------------------------------- text from robot files
+def text(value) -> str:
+    """``value`` as one line of printable ASCII, safe inside an Octave ``%`` comment and (quoted by
+    :func:`string`) an Octave string: every character outside U+0020..U+007E (newlines, carriage returns,
+    tabs, other control characters, non-ASCII letters) becomes ``\\xNN``, ``\\uNNNN`` or ``\\UNNNNNNNN``.
+
+    This and :func:`string` are the only place where text from a robot file (robot name, parameter names,
+    the source file's name) reaches generated code.
+    """
+    out = []
+    for ch in str(value):
+        code = ord(ch)
+        if 0x20 <= code <= 0x7E:
+            out.append(ch)
+        elif code <= 0xFF:
+            out.append(f"\\x{code:02x}")
+        elif code <= 0xFFFF:
+            out.append(f"\\u{code:04x}")
+        else:
+            out.append(f"\\U{code:08x}")
+    return "".join(out)
+
+
+def string(value) -> str:
+    """``value`` as a single-quoted Octave/MATLAB string literal (made safe by :func:`text`, quotes doubled)."""
+    return "'" + text(value).replace("'", "''") + "'"
+
+
+# ---------------------------------------------------------------------------------- expressions
+class OctavePrinter(OctaveCodePrinter):
+    """Elementwise Octave expressions; ``names`` maps symbols to the variable to print (else the symbol's name)."""
+
+    _FUNCS = {"sin": "sin", "cos": "cos", "tan": "tan", "tanh": "tanh", "Abs": "abs", "sign": "sign"}
+
+    def __init__(self, names=None):
+        super().__init__({"strict": False})
+        self.names = dict(names or {})
+
+    # ------------------------------------------------------------------ numbers
+    @staticmethod
+    def literal(value: float) -> str:
+        """The shortest decimal that reads back to the double ``value`` (``0.1``, ``9.81``, ``1e-05``)."""
+        value = float(value)
+        if not math.isfinite(value):
+            raise EomgenError(f"the Octave emitter cannot print the non-finite constant {value!r}")
+        return repr(value)
+
+    def _print_Integer(self, expr):
+        return self.literal(float(int(expr)))
+
+    _print_One = _print_Zero = _print_NegativeOne = _print_Integer
+
+    def _print_Rational(self, expr):
+        return self.literal(int(expr.p) / int(expr.q))  # int true division is correctly rounded
+
+    _print_Half = _print_Rational
+
+    def _print_Float(self, expr):
+        return self.literal(float(expr))
+
+    def _print_Pi(self, expr):
+        return self.literal(math.pi)
+
+    def _print_Exp1(self, expr):
+        return self.literal(math.e)
+
+    def _print_NaN(self, expr):
+        raise EomgenError("the Octave emitter cannot print NaN")
+
+    _print_Infinity = _print_NegativeInfinity = _print_ComplexInfinity = _print_NaN
+
+    # ------------------------------------------------------------------ symbols and functions
+    def _print_Symbol(self, expr):
+        return self.names.get(expr, expr.name)
+
+    def _func(self, name, *args):
+        return f"{name}({', '.join(self._print(a) for a in args)})"
+
+    def _print_Function(self, expr):
+        name = type(expr).__name__
+        if name in self._FUNCS:
+            return self._func(self._FUNCS[name], *expr.args)
+        raise EomgenError(f"the Octave emitter cannot print function {name}")
+
+    _print_sin = _print_cos = _print_tan = _print_tanh = _print_Abs = _print_sign = _print_Function
+
+    # ------------------------------------------------------------------ arithmetic (all elementwise)
+    def _power(self, base, k: int) -> str:
+        """``base**k`` for an integer k >= 1 as a parenthesised elementwise product."""
+        if k == 1:
+            return self.parenthesize(base, PRECEDENCE["Mul"])
+        b = self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
+        return "(" + ".*".join([b] * k) + ")"
+
+    def _print_Pow(self, expr, rational=False):
+        base, ex = expr.args
+        if ex == sp.S.Half:
+            return self._func("sqrt", base)
+        if ex == -sp.S.Half:
+            return f"(1.0./{self._func('sqrt', base)})"
+        if ex.is_Integer and ex > 0:
+            return self._power(base, int(ex))
+        if ex.is_Integer and ex < 0:
+            k = -int(ex)
+            den = self._power(base, k) if k > 1 else self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
+            return f"(1.0./{den})"
+        b = self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
+        return f"{b}.^({self._print(ex)})"
+
+    def _print_Mul(self, expr):
+        coeff, rest = expr.as_coeff_Mul()
+        sign = ""
+        if coeff < 0:
+            sign, coeff = "-", -coeff
+        num, den = [], []
+        for f in (rest.as_ordered_factors() if rest != 1 else []):
+            if f.is_Pow and f.exp.is_Integer and f.exp < 0:
+                den.append((f.base, -int(f.exp)))
+            else:
+                num.append(f)
+        parts = [] if coeff == 1 else [self._print(coeff)]
+        parts += [self.parenthesize(f, PRECEDENCE["Mul"]) for f in num]
+        out = ".*".join(parts) if parts else "1.0"
+        if den:
+            if len(den) == 1:
+                b, k = den[0]
+                d = self._power(b, k) if k > 1 else self.parenthesize(b, PRECEDENCE["Pow"], strict=True)
+            else:
+                d = "(" + ".*".join(self._power(b, k) if k > 1 else self.parenthesize(b, PRECEDENCE["Mul"])
+                                    for b, k in den) + ")"
+            out = f"{out}./{d}"
+        return sign + out
