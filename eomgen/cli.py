@@ -147,7 +147,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--base", metavar="LINK", help="URDF: first (fixed) link of the chain (default: the root link)")
         p.add_argument("--tip", metavar="LINK", help="URDF: last link; its frame is the end-effector frame (default: the unique leaf)")
         p.add_argument("--gravity", metavar="X,Y,Z", help="gravity in base coordinates, e.g. 0,0,-9.81 (URDF default; "
-                       "overrides a DH file's gravity); write --gravity=-9.81,0,0 when it starts with a minus")
+                       "overrides a DH file's gravity)")
         return p
 
     available = targets()
@@ -231,7 +231,7 @@ def cmd_regenerate(args) -> int:
 
 
 def _vector_arg(text):
-    """A comma-separated vector; entries may be expressions such as -pi/2 (use --q0=-1.5,... for a leading minus)."""
+    """A comma-separated vector; entries may be expressions such as -pi/2."""
     from .errors import ExpressionError
     from .robot.expressions import parse_expression
 
@@ -299,9 +299,28 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--gravity")
+"""Flags whose value is a comma-separated vector, which may start with a minus sign."""
+
+
+def join_vector_values(argv: list[str]) -> list[str]:
+    """``--q0 -0.5,0,0`` as ``--q0=-0.5,0,0``: argparse would take a value that starts with ``-`` (and is not a
+    plain negative number) for an option of its own."""
+    out, k = [], 0
+    while k < len(argv):
+        token = argv[k]
+        if token in VECTOR_FLAGS and k + 1 < len(argv) and argv[k + 1].startswith("-") and not argv[k + 1].startswith("--"):
+            out.append(f"{token}={argv[k + 1]}")
+            k += 2
+            continue
+        out.append(token)
+        k += 1
+    return out
+
+
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_vector_values(list(sys.argv[1:] if argv is None else argv)))
     import warnings
 
     warnings.showwarning = _show_warning
@@ -313,6 +332,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("eomgen: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of stdout went away (eomgen info ... | head)
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

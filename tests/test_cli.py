@@ -78,3 +78,14 @@ def test_info_reports_counts(capsys):
 def test_console_script_and_module_entry_point():
     out = subprocess.run([sys.executable, "-m", "eomgen", "--version"], capture_output=True, text=True, check=True)
     assert out.stdout.startswith("eomgen ")
+
+
+def test_vectors_may_start_with_a_minus(capsys):
+    """``--q0 -0.5,0`` works as typed (argparse alone would read -0.5,0 as an unknown option)."""
+    from eomgen.cli import join_vector_values
+
+    assert join_vector_values(["simulate", "r.yaml", "--q0", "-0.5,0", "--qd0", "-1,-2", "--T", "1"]) == [
+        "simulate", "r.yaml", "--q0=-0.5,0", "--qd0=-1,-2", "--T", "1"]
+    robot = str(ROOT / "robots" / "saha_planar2r.yaml")
+    assert main(["simulate", robot, "--q0", "-0.5,0.1", "--T", "0.05", "--quiet"]) == 0
+    assert "final q  -0.5" in capsys.readouterr().out

@@ -22,6 +22,7 @@ BUILTIN = {
     "numpy": "eomgen.targets.numpy:TARGET",
     "c": "eomgen.targets.c:TARGET",
     "casadi": "eomgen.targets.casadi:TARGET",
+    "octave": "eomgen.targets.octave:TARGET",
 }
 
 _LOADED: dict[str, Target] | None = None
@@ -48,9 +49,12 @@ def targets() -> dict[str, Target]:
     if _LOADED is None:
         loaded = {name: _load(spec, "built in") for name, spec in BUILTIN.items()}
         for ep in sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name):
-            if ep.name in loaded:
+            if ep.name in BUILTIN:
                 continue  # a built-in name cannot be replaced by a plug-in
-            t = _load(ep.value, f"entry point {ep.name!r} of {ep.dist.name if ep.dist else 'an installed package'}")
+            origin = f"entry point {ep.name!r} of {ep.dist.name if ep.dist else 'an installed package'}"
+            t = _load(ep.value, origin)
+            if t.name in loaded:
+                raise EomgenError(f"{origin}: target name {t.name!r} is taken (built in or by another package)")
             loaded[t.name] = t
         _LOADED = loaded
     return _LOADED
