@@ -19,7 +19,7 @@ from .robot import RobotModel, load_robot  # noqa: E402
 from .symbolic.options import DeriveOptions  # noqa: E402
 from .quantities import QUANTITIES  # noqa: E402
 from .pipeline import Derivation, casadi_functions, check, derive, generate, numpy_module  # noqa: E402
-from .targets import targets  # noqa: E402
+from .targets import targets as available_targets  # noqa: E402
 
 __all__ = [
     "__version__",
@@ -35,5 +35,5 @@ __all__ = [
     "numpy_module",
     "casadi_functions",
     "check",
-    "targets",
+    "available_targets",
 ]

@@ -28,5 +28,5 @@ def test_public_names_are_exported():
     import eomgen
 
     for name in ("load_robot", "derive", "DeriveOptions", "Derivation", "generate", "numpy_module", "casadi_functions",
-                 "check", "targets", "QUANTITIES", "RobotModel", "EomgenError", "RobotFileError"):
+                 "check", "available_targets", "QUANTITIES", "RobotModel", "EomgenError", "RobotFileError"):
         assert name in eomgen.__all__ and hasattr(eomgen, name), name

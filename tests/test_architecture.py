@@ -46,7 +46,7 @@ def test_a_new_quantity_reaches_every_target(toy_quantity):
     for method in ("newton_euler", "lagrange"):
         mod = eomgen.numpy_module(robot, method, numeric=True, names=[toy_quantity])
         np.testing.assert_allclose(mod.lift(q), expected, rtol=1e-12, atol=1e-12)
-    for name, target in sorted(eomgen.targets().items()):
+    for name, target in sorted(eomgen.available_targets().items()):
         files = eomgen.generate(robot, name, names=[toy_quantity])
         text = "\n".join(files.values())
         assert "lift" in text and "negated gravity" in text.lower(), name

@@ -435,6 +435,6 @@ def test_cli_writes_the_function_files(tmp_path, capsys, cases):
     path = ROOT / "robots" / "symbolic_planar3r.yaml"
     assert main(["generate", str(path), "--target", "octave", "--out", str(tmp_path), "--quiet"]) == 0
     assert capsys.readouterr().err == ""
-    written = {p.name: p.read_text(encoding="utf-8") for p in tmp_path.iterdir()}
+    written = {p.name: p.read_text(encoding="utf-8") for p in tmp_path.iterdir() if p.name != ".eomgen-manifest.json"}
     assert written == cases["symbolic_planar3r.yaml"].files
     assert "symbolic_planar3r_parameters.m" in written and len(written) == len(QUANTITIES) + 1

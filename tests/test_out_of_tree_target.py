@@ -85,7 +85,7 @@ def test_generate_with_the_plugin_target(plugin):
                "--opcount-order", "cost", "--quiet")
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout == "" and proc.stderr == ""
-    assert sorted(p.name for p in out.iterdir()) == ["khatib_rr_ops.md"]
+    assert sorted(p.name for p in out.iterdir()) == [".eomgen-manifest.json", "khatib_rr_ops.md"]
     text = (out / "khatib_rr_ops.md").read_text(encoding="utf-8")
 
     d = eomgen.derive(ROBOT)

@@ -1,6 +1,7 @@
 """The cross-checks behind ``eomgen check``: every path against the independent numeric reference.
 
-Paths compared at random states: the generated NumPy module of the Newton–Euler derivation, the explicit
+Every error is relative to the scale of the compared quantity on this robot (:class:`Scales`), so a robot of
+micrograms and millimetres is judged like one of kilograms and metres. Paths compared at random states: the generated NumPy module of the Newton–Euler derivation, the explicit
 Lagrange derivation (up to ``lagrange_max_dof`` DOF) and :class:`ReferenceDynamics`. Physical properties:
 M symmetric positive definite, Ṁ − 2C skew-symmetric (Ṁ by central differences), and the power balance
 d/dt(T + V) = q̇ᵀτ along a trajectory through the state (by central differences of the energy).
@@ -95,6 +96,28 @@ def call(module, name, q, qd, qdd, tau, p=()):
     return getattr(module, name)(*(args[k] for k in QUANTITIES[name].inputs), *extra)
 
 
+def magnitude(*arrays) -> float:
+    """The largest absolute entry of ``arrays`` (the scale a quantity has on this robot)."""
+    return max((float(np.max(np.abs(np.asarray(x, dtype=float)))) for x in arrays if np.size(x)), default=0.0)
+
+
+class Scales:
+    """Per-quantity scales on one robot: every error of ``eomgen check`` is relative to the size of what it
+    compares on that robot (tiny robots are not excused, large ones not penalised). A quantity that is zero
+    at every sample is measured against a small fraction of the robot's largest scale instead."""
+
+    def __init__(self, refs):
+        self.scale = {k: magnitude(*(r[k] for r in refs)) for k in refs[0]}
+        self.floor = 1e-3 * max(self.scale.values(), default=1.0) or 1.0
+
+    def __call__(self, name: str) -> float:
+        return self.scale.get(name) or self.floor
+
+    def error(self, got, want, name: str) -> float:
+        diff = np.asarray(got, dtype=float) - np.asarray(want, dtype=float)
+        return float(np.max(np.abs(diff))) / self(name) if diff.size else 0.0
+
+
 def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progress=None) -> list[CheckResult]:
     n = model.dof
     p = np.array([float(par.default) for par in model.parameters])
@@ -107,37 +130,41 @@ def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progres
         progress("compare")
     results = []
     refs = [reference_values(ref, q[s], qd[s], qdd[s], tau[s]) for s in range(samples)]
+    scales = Scales(refs)
     for method, mod in paths.items():
         for name in QUANTITIES:
             batch = call(mod, name, q, qd, qdd, tau, p)
-            err = max(rel_error(batch[s], refs[s][name]) for s in range(samples))
+            err = max(scales.error(batch[s], refs[s][name], name) for s in range(samples))
             results.append(CheckResult(f"{name}: {method} vs reference", err, TOL))
     gen = paths["newton_euler"]
     if "lagrange" in paths:
-        err = max(
-            rel_error(call(gen, k, q, qd, qdd, tau, p), call(paths["lagrange"], k, q, qd, qdd, tau, p)) for k in QUANTITIES
-        )
+        err = max(scales.error(call(gen, k, q, qd, qdd, tau, p), call(paths["lagrange"], k, q, qd, qdd, tau, p), k)
+                  for k in QUANTITIES)
         results.append(CheckResult("all quantities: newton_euler vs lagrange", err, TOL))
     # batch == one state at a time
     err = max(
-        rel_error(call(gen, k, q, qd, qdd, tau, p)[s], call(gen, k, q[s], qd[s], qdd[s], tau[s], p))
+        scales.error(call(gen, k, q, qd, qdd, tau, p)[s], call(gen, k, q[s], qd[s], qdd[s], tau[s], p), k)
         for k in QUANTITIES
         for s in range(samples)
     )
     results.append(CheckResult("batched calls equal single calls", err, 1e-12))
+    results += _property_checks(gen, ref, scales, q, qd, qdd, p)
+    return results
 
-    M = call(gen, "mass_matrix", q, qd, qdd, tau, p)
-    results.append(CheckResult("M symmetric", max(rel_error(m, m.T) for m in M), 1e-12))
-    min_eig = min(np.linalg.eigvalsh(m).min() / max(1.0, np.abs(m).max()) for m in M)
-    results.append(CheckResult("M positive definite (error = -smallest eigenvalue / max|M|)", -min_eig, -1e-14))
 
+def _property_checks(gen, ref, scales, q, qd, qdd, p) -> list[CheckResult]:
+    """M symmetric positive definite, Ṁ − 2C skew (central differences), power balance d/dt(T + V) = q̇ᵀ(τ − τ_f)."""
+    M = call(gen, "mass_matrix", q, qd, qdd, 0, p)
+    out = [CheckResult("M symmetric", max(scales.error(m, m.T, "mass_matrix") for m in M), 1e-12)]
+    min_eig = min(np.linalg.eigvalsh(m).min() for m in M) / scales("mass_matrix")
+    out.append(CheckResult("M positive definite (error = -smallest eigenvalue / max|M|)", -min_eig, -1e-14))
     h = 1e-6
     skew_err, power_err = 0.0, 0.0
-    for s in range(samples):
+    for s in range(len(q)):
         Md = (call(gen, "mass_matrix", q[s] + h * qd[s], 0, 0, 0, p) - call(gen, "mass_matrix", q[s] - h * qd[s], 0, 0, 0, p)) / (2 * h)
         C = call(gen, "coriolis_matrix", q[s], qd[s], 0, 0, p)
         S = Md - 2 * C
-        skew_err = max(skew_err, rel_error(S, -S.T))
+        skew_err = max(skew_err, float(np.max(np.abs(S + S.T))) / (magnitude(Md, 2 * C) or scales.floor))
         t = call(gen, "inverse_dynamics", q[s], qd[s], qdd[s], 0, p)
 
         def energy(dt):
@@ -148,10 +175,11 @@ def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progres
 
         dE = (energy(h) - energy(-h)) / (2 * h)
         t = t - ref.friction_torque(qd[s])  # friction dissipates: d/dt(T+V) = qd.(tau - tau_f)
-        power_err = max(power_err, abs(dE - qd[s] @ t) / max(1.0, abs(qd[s] @ t)))
-    results.append(CheckResult("Mdot - 2C skew-symmetric (finite differences)", skew_err, FD_TOL))
-    results.append(CheckResult("power balance d/dt(T+V) = qd.(tau - tau_f) (finite differences)", power_err, FD_TOL))
-    return results
+        power = float(np.linalg.norm(qd[s]) * np.linalg.norm(t))  # bounds |qd . t| (Cauchy-Schwarz)
+        power_err = max(power_err, abs(dE - qd[s] @ t) / (power or scales.floor))
+    out.append(CheckResult("Mdot - 2C skew-symmetric (finite differences)", skew_err, FD_TOL))
+    out.append(CheckResult("power balance d/dt(T+V) = qd.(tau - tau_f) (finite differences)", power_err, FD_TOL))
+    return out
 
 
 def format_table(results) -> str:
