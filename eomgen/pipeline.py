@@ -8,7 +8,7 @@ goes through these functions; nothing else strings derivation and lowering toget
   :class:`~eomgen.ir.module.Module` the emitters print;
 - :func:`generate` → ``{file name: text}`` of one target, written to ``out`` when given;
 - :func:`numpy_module` → the generated NumPy code, imported; :func:`casadi_functions` → CasADi Functions;
-- :func:`check` → the ``eomgen check`` table as a :class:`~eomgen.check.checks.CheckReport`.
+- :func:`check` → the ``eomgen check`` table as a :class:`~eomgen.checks.suite.CheckReport`.
 
 A robot is a :class:`~eomgen.robot.model.RobotModel` or the path of a robot file. Derivations are cached per
 (model, method, options, numeric) in a small in-process cache, so asking for several targets or checks of
@@ -188,16 +188,16 @@ def casadi_functions(robot, *, numeric: bool = False, names=None, method: str = 
 
 
 def check(robot, samples: int = 5, seed: int = 0, *, against: str | None = None, base=None, tip=None, progress=None):
-    """The ``eomgen check`` comparisons as a :class:`~eomgen.check.checks.CheckReport` (``report.ok``).
+    """The ``eomgen check`` comparisons as a :class:`~eomgen.checks.suite.CheckReport` (``report.ok``).
 
     ``against="pinocchio"`` compares the generated code with Pinocchio instead (optional ``pin`` package;
     ``base``/``tip`` select the URDF chain as for :func:`eomgen.load_robot`).
     """
-    from .check.checks import CheckReport, run_checks
+    from .checks.suite import CheckReport, run_checks
 
     model = as_model(robot)
     if against == "pinocchio":
-        from .check.pinocchio_check import run_pinocchio_checks
+        from .checks.pinocchio_check import run_pinocchio_checks
 
         results = run_pinocchio_checks(model, base, tip, samples=samples, seed=seed, progress=progress)
     elif against is None:

@@ -190,7 +190,7 @@ def forward_dynamics_function(model: RobotModel, module=None):
 
 def total_energy(model: RobotModel, q, qd, module):
     """(E = T + V, T) per state: T from the generated mass matrix, V from the numeric reference."""
-    from .check.reference import ReferenceDynamics
+    from .checks.reference import ReferenceDynamics
 
     ref = ReferenceDynamics(model)
     M = module.mass_matrix(q)

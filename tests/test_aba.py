@@ -40,7 +40,7 @@ def _states(n, samples=4, seed=7):
 @pytest.mark.parametrize("variant", ["aba", "ldlt"])
 @pytest.mark.parametrize("name", ROBOTS)
 def test_forward_dynamics_variant_matches_reference(name, variant):
-    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.checks.reference import ReferenceDynamics
 
     model = shipped_model(name)
     ref = ReferenceDynamics(model)
@@ -58,7 +58,7 @@ def test_forward_dynamics_variant_matches_reference(name, variant):
 @pytest.mark.parametrize("name", ["saha_planar3r", "saha_stanford", "kurdila_spherical_rrp"])
 def test_aba_inverts_inverse_dynamics(name):
     """τ → q̈ by ABA, then q̈ → τ by the reference RNEA returns the same τ (round trip, prismatic joints too)."""
-    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.checks.reference import ReferenceDynamics
 
     model = shipped_model(name)
     ref = ReferenceDynamics(model)

@@ -120,8 +120,8 @@ def _numpy(model, variant=None):
 @pytest.mark.parametrize("variant", ["ldlt", "aba"])
 def test_generated_code_matches_reference_with_drives(rrp, variant):
     """Every quantity of the generated NumPy code vs the reference (which adds armature and friction itself)."""
-    from eomgen.check.checks import call, random_states, reference_values
-    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.checks.suite import call, random_states, reference_values
+    from eomgen.checks.reference import ReferenceDynamics
     from eomgen.quantities import QUANTITIES
 
     mod = _numpy(rrp, variant)
@@ -211,7 +211,7 @@ def test_energy_balance_with_viscous_friction(tmp_path):
 
 def test_run_checks_pass_with_drives(rrp):
     """`eomgen check` logic (reference, Lagrange, skew, power balance with friction) on the actuated arm."""
-    from eomgen.check.checks import run_checks
+    from eomgen.checks.suite import run_checks
 
     results = run_checks(rrp, samples=3)
     assert all(r.passed for r in results), [(r.name, r.error) for r in results if not r.passed]

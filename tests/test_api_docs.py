@@ -21,7 +21,7 @@ def test_api_examples_run(tmp_path):
         os.chdir(cwd)
     assert result.attempted >= 20, result
     assert result.failed == 0, f"{result.failed} of {result.attempted} examples in docs/api.md failed (see above)"
-    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["ur5.c", "ur5.h"]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [".eomgen-manifest.json", "ur5.c", "ur5.h"]
 
 
 def test_public_names_are_exported():

@@ -12,7 +12,7 @@ import pytest
 import sympy as sp
 
 import eomgen
-from eomgen.check.reference import ReferenceDynamics
+from eomgen.checks.reference import ReferenceDynamics
 from eomgen.quantities import N, QUANTITIES, Quantity
 from eomgen.symbolic.derive import Equations
 

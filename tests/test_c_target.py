@@ -1,6 +1,6 @@
 """The C target: strict-warning builds (C99, C++, Cortex-M4F; double and float), the API contract of the
 header, the body rules (straight-line, math.h only, each sin/cos once), determinism, and numeric agreement of
-the compiled functions (ctypes) with the independent NumPy reference (eomgen.check.reference) on every robot
+the compiled functions (ctypes) with the independent NumPy reference (eomgen.checks.reference) on every robot
 in robots/ and on seeded random 1-7-DOF robots (standard and modified DH, prismatic joints).
 
 All sources are compiled in a few gcc calls, run in parallel, by module-scoped fixtures.
@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 import yaml
 
-from eomgen.check.checks import reference_values
+from eomgen.checks.suite import reference_values
 
 ROOT = Path(__file__).parents[1]
 ROBOT_FILES = sorted((ROOT / "robots").glob("*.yaml"))
@@ -213,7 +213,7 @@ def _inputs(name, q, qd, qdd, tau):
 
 
 def _agreement(case, library, real, samples, rtol, atol, seed):
-    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.checks.reference import ReferenceDynamics
     from eomgen.targets.c.build import CFunctions
 
     model = case.model
@@ -246,7 +246,7 @@ def test_computed_torque_example_from_docs(cases, builds):
     """docs/c-target.md's control loop compiles under -Werror and computes M v + C qd + g (both forms)."""
     import ctypes
 
-    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.checks.reference import ReferenceDynamics
 
     lib = ctypes.CDLL(str(builds["example"].result()))
     model = cases["saha_puma"].model
@@ -269,7 +269,7 @@ def test_computed_torque_example_from_docs(cases, builds):
 
 def test_cxx_caller_links_through_extern_c(cases, builds):
     """A C++ program includes the header, links the C-compiled object and gets the reference mass matrix."""
-    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.checks.reference import ReferenceDynamics
 
     values = np.array([float(x) for x in builds["cxx_link"].result().split()])
     expected = ReferenceDynamics(cases["saha_planar2r"].model).mass_matrix(np.array([0.3, -0.7]))

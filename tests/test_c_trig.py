@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 from eomgen import cli
-from eomgen.check.checks import random_states, reference_values, rel_error
-from eomgen.check.reference import ReferenceDynamics
+from eomgen.checks.suite import random_states, reference_values, rel_error
+from eomgen.checks.reference import ReferenceDynamics
 from eomgen import generate
 from eomgen.targets.c import build as c_build
 from eomgen.robot import load_robot

@@ -1,4 +1,4 @@
-"""The CasADi target and in-process API against the independent NumPy reference (eomgen.check.reference).
+"""The CasADi target and in-process API against the independent NumPy reference (eomgen.checks.reference).
 
 Values at random states for every robot in robots/ and seeded random DH robots (1e-10, relative to the
 reference's magnitude); first derivatives (``jacobian()`` of inverse and forward dynamics w.r.t. each input)
@@ -29,8 +29,8 @@ import sympy as sp
 
 casadi = pytest.importorskip("casadi")
 
-from eomgen.check.checks import reference_values  # noqa: E402
-from eomgen.check.reference import ReferenceDynamics  # noqa: E402
+from eomgen.checks.suite import reference_values  # noqa: E402
+from eomgen.checks.reference import ReferenceDynamics  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = sorted(p.stem for p in (ROOT / "robots").glob("*.yaml"))

@@ -51,4 +51,4 @@ def test_check_sees_a_doubled_mass_matrix_on_a_tiny_robot(tmp_path, monkeypatch)
     failed = {r.name for r in report.failed}
     assert "mass_matrix: newton_euler vs reference" in failed and "mass_matrix: lagrange vs reference" in failed
     worst = next(r for r in report.results if r.name == "mass_matrix: newton_euler vs reference")
-    assert worst.error == pytest.approx(0.5, rel=1e-6)  # |2M - M| / |M|... relative to the reference's max |M|
+    assert worst.error == pytest.approx(1.0, rel=1e-6)  # max|2M - M| / max|M|

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 from conftest import ROOT
-from eomgen.check.reference import ReferenceDynamics
+from eomgen.checks.reference import ReferenceDynamics
 from eomgen.cli import main
 from eomgen.targets.base import load_module
 from eomgen import load_robot

@@ -10,9 +10,9 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from eomgen.check.checks import call, random_states, reference_values, rel_error
+from eomgen.checks.suite import call, random_states, reference_values, rel_error
 from eomgen import numpy_module
-from eomgen.check.reference import ReferenceDynamics
+from eomgen.checks.reference import ReferenceDynamics
 from eomgen.robot.random_robot import random_dh_robot
 from eomgen.quantities import QUANTITIES
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from conftest import ROBOT_FILES, generated_numpy, shipped_model
-from eomgen.check.checks import call, random_states, reference_values, rel_error
-from eomgen.check.reference import ReferenceDynamics
+from eomgen.checks.suite import call, random_states, reference_values, rel_error
+from eomgen.checks.reference import ReferenceDynamics
 from eomgen import generate
 from eomgen.quantities import QUANTITIES
 

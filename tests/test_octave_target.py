@@ -25,8 +25,8 @@ import numpy as np
 import pytest
 
 import eomgen
-from eomgen.check.checks import reference_values, rel_error
-from eomgen.check.reference import ReferenceDynamics
+from eomgen.checks.suite import reference_values, rel_error
+from eomgen.checks.reference import ReferenceDynamics
 from eomgen.errors import EomgenError
 from eomgen.quantities import QUANTITIES
 

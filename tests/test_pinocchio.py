@@ -33,7 +33,7 @@ import pytest
 pin = pytest.importorskip("pinocchio")
 
 from eomgen import load_robot  # noqa: E402
-from eomgen.check.reference import ReferenceDynamics  # noqa: E402
+from eomgen.checks.reference import ReferenceDynamics  # noqa: E402
 from eomgen import derive  # noqa: E402
 from eomgen.targets import target, targets  # noqa: E402
 from eomgen.targets.base import load_module  # noqa: E402

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from eomgen.check.reference import ReferenceDynamics
+from eomgen.checks.reference import ReferenceDynamics
 from eomgen.robot.dh import _Context, build_dh_model
 from eomgen.robot.random_robot import random_dh_robot
 

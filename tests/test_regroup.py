@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from eomgen.check.checks import call, random_states, reference_values, rel_error
-from eomgen.check.reference import ReferenceDynamics
+from eomgen.checks.suite import call, random_states, reference_values, rel_error
+from eomgen.checks.reference import ReferenceDynamics
 from eomgen import numpy_module
 from eomgen.ir.lower import factor_coefficients
 from eomgen.ir.routine import count_ops

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from eomgen.check.checks import random_states, rel_error
-from eomgen.check.reference import ReferenceDynamics
+from eomgen.checks.suite import random_states, rel_error
+from eomgen.checks.reference import ReferenceDynamics
 from eomgen import derive, numpy_module
 from eomgen.robot import load_robot
 

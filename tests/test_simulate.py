@@ -123,7 +123,7 @@ def test_rk45_agrees_with_scipy_on_the_reference_dynamics():
     """PUMA free fall over 1 s: our RK45 on the generated code vs SciPy DOP853 on ReferenceDynamics."""
     from scipy.integrate import solve_ivp
 
-    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.checks.reference import ReferenceDynamics
 
     ref = ReferenceDynamics(shipped_model("saha_puma"))
     n = 6
@@ -139,7 +139,7 @@ def test_rk45_agrees_with_scipy_on_the_reference_dynamics():
 
 def test_simulate_cli_holding_torque_file_keeps_the_arm_still(tmp_path, capsys):
     """`--torque FILE` with τ = g(q0) (reference gravity torque) holds the PUMA at q0; CSV t,q1..q6,qd1..qd6."""
-    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.checks.reference import ReferenceDynamics
     from eomgen.cli import main
 
     model = shipped_model("saha_puma")

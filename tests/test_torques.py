@@ -99,7 +99,7 @@ SPATIAL = {
 
 @pytest.mark.parametrize("name", sorted(SPATIAL))
 def test_spatial_arm_torques_match_reference_rnea(name):
-    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.checks.reference import ReferenceDynamics
     from eomgen.trajectory import torque_profile
 
     model = shipped_model(name)
@@ -113,7 +113,7 @@ def test_spatial_arm_torques_match_reference_rnea(name):
 
 def test_torques_cli_csv_contract(tmp_path, capsys):
     """`eomgen torques`: header t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun; values = the reference RNEA."""
-    from eomgen.check.reference import ReferenceDynamics
+    from eomgen.checks.reference import ReferenceDynamics
     from eomgen.cli import main
 
     out = tmp_path / "out.csv"

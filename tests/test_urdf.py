@@ -15,7 +15,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from eomgen import load_robot
-from eomgen.check.reference import ReferenceDynamics
+from eomgen.checks.reference import ReferenceDynamics
 from eomgen import generate
 from eomgen.targets.base import load_module
 from eomgen.errors import ConversionError, EomgenWarning, RobotFileError

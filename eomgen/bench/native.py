@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..check import checks
+from ..checks import suite as checks
 from ..robot.model import PRISMATIC, RobotModel
 
 HARNESS_DIR = Path(__file__).resolve().parent / "harness"  # package data

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from ..check.reference import ReferenceDynamics
+from ..checks.reference import ReferenceDynamics
 from ..robot.model import PRISMATIC, RobotModel
 from .native import Unavailable, pinocchio_joint_kind
 

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import EomgenError
 from ..robot.model import RobotModel
 from ..pipeline import numpy_module
-from .checks import TOL, CheckResult, call, random_states, rel_error
+from .suite import TOL, CheckResult, call, random_states, rel_error
 
 INSTALL_HINT = (
     "the Pinocchio cross-check is optional and Pinocchio is not installed; install it with "
