@@ -130,15 +130,22 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"eomgen: warning: {message}", file=sys.stderr)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (``eomgen <command>: error: ...``, exit status 2) like every other error."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .pipeline import CHECK_PEERS
     from .simulate import INTEGRATORS
     from .targets import targets
     from .trajectory import TRAJECTORIES
 
-    parser = argparse.ArgumentParser(prog="eomgen", description="Symbolic equations of motion and code for robot manipulators.")
+    parser = _Parser(prog="eomgen", description="Symbolic equations of motion and code for robot manipulators.")
     parser.add_argument("--version", action="version", version=f"eomgen {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     def robot_command(name, help_text):
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -320,7 +327,10 @@ def join_vector_values(argv: list[str]) -> list[str]:
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(join_vector_values(list(sys.argv[1:] if argv is None else argv)))
+    try:
+        args = parser.parse_args(join_vector_values(list(sys.argv[1:] if argv is None else argv)))
+    except SystemExit as exc:  # --help, --version, or a usage error already printed as one line
+        return exc.code if isinstance(exc.code, int) else 2
     import warnings
 
     warnings.showwarning = _show_warning

@@ -194,7 +194,10 @@ def check(robot, samples: int = 5, seed: int = 0, *, against: str | None = None,
     ``base``/``tip`` select the URDF chain as for :func:`eomgen.load_robot`).
     """
     from .checks.suite import CheckReport, run_checks
+    from .errors import EomgenError
 
+    if not (isinstance(samples, int) and 1 <= samples <= 10_000):
+        raise EomgenError(f"--samples: expected a whole number of random states from 1 to 10000, got {samples}")
     model = as_model(robot)
     if against == "pinocchio":
         from .checks.pinocchio_check import run_pinocchio_checks

@@ -75,7 +75,7 @@ def rk4(f, t, x0):
     return x, 4 * (len(t) - 1)
 
 
-def rk45(f, t, x0, rtol=1e-8, atol=1e-10, h0=None, max_steps=1_000_000):
+def rk45(f, t, x0, rtol=1e-8, atol=1e-10, h0=None, max_steps=200_000):
     """Adaptive Dormand–Prince 5(4) with output at every ``t`` (the step is cut to land on each).
 
     Local error control per step: RMS over the state of err / (atol + rtol max(|x|, |x_new|)) <= 1.
@@ -201,10 +201,10 @@ def total_energy(model: RobotModel, q, qd, module):
 
 def simulate(model: RobotModel, q0, qd0, T, dt, torque=None, integrator="rk45", rtol=1e-8, atol=1e-10, module=None):
     """Integrate from (q0, q̇0) over [0, T]; states every ``dt``. ``torque``: callable t -> τ (None: zero)."""
-    from .trajectory import time_grid
+    from .trajectory import state_vector, time_grid
 
     n = model.dof
-    q0, qd0 = _vector(q0, n, "--q0"), _vector(qd0, n, "--qd0")
+    q0, qd0 = state_vector(q0, n, "--q0"), state_vector(qd0, n, "--qd0")
     if integrator not in INTEGRATORS:
         raise EomgenError(f"--integrator: expected one of {', '.join(INTEGRATORS)}, got {integrator!r}")
     fd, module = forward_dynamics_function(model, module)
@@ -220,20 +220,13 @@ def simulate(model: RobotModel, q0, qd0, T, dt, torque=None, integrator="rk45", 
         x, evals = rk4(f, t, x0)
         stats = {"evaluations": evals, "steps": len(t) - 1, "rejected": 0}
     else:
-        if not (rtol > 0 and atol > 0):
-            raise EomgenError(f"--rtol/--atol: expected positive tolerances, got {rtol}, {atol}")
+        if not (1e-14 <= rtol <= 1 and 1e-300 <= atol <= 1e6):
+            raise EomgenError(f"--rtol/--atol: expected 1e-14 <= rtol <= 1 and 1e-300 <= atol <= 1e6, got {rtol}, {atol}")
         x, stats = rk45(f, t, x0, rtol, atol)
     sim = Simulation(t, x[:, :n], x[:, n:], integrator, stats["evaluations"], stats["steps"], stats["rejected"])
     if unactuated:
         sim.energy = total_energy(model, sim.q, sim.qd, module)
     return sim
-
-
-def _vector(v, n, name):
-    v = np.asarray(v, dtype=float).reshape(-1)
-    if v.size != n:
-        raise EomgenError(f"{name}: expected {n} comma-separated values (one per joint), got {v.size}")
-    return v
 
 
 def csv_text(header, columns) -> str:

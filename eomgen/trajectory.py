@@ -18,19 +18,39 @@ from .errors import EomgenError
 
 TRAJECTORIES = ("cycloidal",)
 
+DURATION = (1e-6, 1e6)
+"""Accepted durations --T [s]."""
+MAX_SAMPLES = 200_000
+"""At most this many samples --T/--dt (a run stays within seconds and megabytes)."""
+STATE_LIMIT = 1e6
+"""Joint positions and velocities are at most this large in magnitude [rad | m, rad/s | m/s]."""
+
 
 def time_grid(T: float, dt: float) -> np.ndarray:
     """0, dt, 2 dt, ..., T (T included; the last step is shortened if T is not a multiple of dt)."""
-    if not (np.isfinite(T) and T > 0):
-        raise EomgenError(f"--T: expected a positive duration in seconds, got {T}")
-    if not (np.isfinite(dt) and dt > 0):
-        raise EomgenError(f"--dt: expected a positive time step in seconds, got {dt}")
+    if not (np.isfinite(T) and DURATION[0] <= T <= DURATION[1]):
+        raise EomgenError(f"--T: expected a duration from {DURATION[0]:g} to {DURATION[1]:g} s, got {T}")
+    if not (np.isfinite(dt) and 0 < dt <= T):
+        raise EomgenError(f"--dt: expected a positive time step of at most --T = {T:g} s, got {dt}")
+    if T / dt > MAX_SAMPLES:
+        raise EomgenError(f"--T/--dt: {T / dt:.3g} samples requested, at most {MAX_SAMPLES}; raise --dt or lower --T")
     steps = int(np.floor(T / dt + 1e-9))
     t = dt * np.arange(steps + 1)
     if T - t[-1] > 1e-9 * max(1.0, T):
         t = np.append(t, T)
     t[-1] = T
     return t
+
+
+def state_vector(v, n: int, name: str) -> np.ndarray:
+    """A joint vector from the command line: n finite values of magnitude at most :data:`STATE_LIMIT`."""
+    v = np.asarray(v, dtype=float).reshape(-1)
+    if v.size != n:
+        raise EomgenError(f"{name}: expected {n} comma-separated values (one per joint), got {v.size}")
+    if not np.all(np.isfinite(v)) or np.any(np.abs(v) > STATE_LIMIT):
+        raise EomgenError(f"{name}: expected finite values of magnitude at most {STATE_LIMIT:g}, got "
+                          + ",".join(f"{x:g}" for x in v))
+    return v
 
 
 def cycloidal(q0, qT, T: float, t):
@@ -48,14 +68,14 @@ def cycloidal(q0, qT, T: float, t):
 def torque_profile(model, q0, qT, T: float = 10.0, dt: float = 0.01, module=None):
     """Inverse dynamics along the cycloidal trajectory: (t, q, q̇, q̈, τ), τ from the generated NumPy code."""
     n = model.dof
-    q0, qT = np.asarray(q0, dtype=float).reshape(-1), np.asarray(qT, dtype=float).reshape(-1)
-    for name, v in (("--q0", q0), ("--qT", qT)):
-        if v.size != n:
-            raise EomgenError(f"{name}: expected {n} comma-separated values (one per joint), got {v.size}")
+    q0, qT = state_vector(q0, n, "--q0"), state_vector(qT, n, "--qT")
     if module is None:
         from .simulate import generated_module
 
         module = generated_module(model, ("inverse_dynamics",))
     t = time_grid(T, dt)
     q, qd, qdd = cycloidal(q0, qT, T, t)
-    return t, q, qd, qdd, module.inverse_dynamics(q, qd, qdd)
+    tau = module.inverse_dynamics(q, qd, qdd)
+    if not np.all(np.isfinite(tau)):
+        raise EomgenError("the joint torques are not finite along this trajectory (is the motion too fast for --T?)")
+    return t, q, qd, qdd, tau
