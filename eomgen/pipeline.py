@@ -153,6 +153,7 @@ def generate(robot, target: str, out=None, *, numeric: bool = False, method: str
     emitter = find_target(target)
     opts = emitter.options.build(target, target_options)
     module = derive(robot, method, options, numeric=numeric, progress=progress).module(names)
+    emitter.validate(module)
     if progress:
         progress(f"emit {target}")
     files = emitter.files(module, opts)
@@ -168,7 +169,9 @@ def numpy_module(robot, method: str = "newton_euler", *, numeric: bool = False, 
     from .targets.base import load_module
 
     module = derive(robot, method, options, numeric=numeric, progress=progress).module(names)
-    (text,) = find_target("numpy").files(module).values()
+    emitter = find_target("numpy")
+    emitter.validate(module)
+    (text,) = emitter.files(module).values()
     return load_module(text, f"{module.name}_{method}")
 
 

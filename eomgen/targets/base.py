@@ -8,7 +8,11 @@ is pure and byte-for-byte deterministic. Its options are a frozen dataclass deri
 
 from __future__ import annotations
 
+import builtins
 import dataclasses
+import keyword
+import re
+import sys
 import types
 from dataclasses import dataclass
 from importlib import resources
@@ -73,12 +77,30 @@ class Target:
 
     ``name`` is the ``--target`` value, ``options`` the :class:`TargetOptions` subclass of its options and
     ``templates`` the folder of its Jinja templates (built-in targets: ``templates/<name>/``).
+    ``reserved_names`` are identifiers its code uses itself (a parameter must not be called so), and
+    ``reserved_file_names`` module or header names a robot must not be called (its files would shadow them).
     """
 
     name = ""
     options = TargetOptions
     summary = ""
     """One line for ``eomgen generate --help``: what it writes."""
+    reserved_names: frozenset = frozenset()
+    reserved_pattern: str = ""
+    """A regular expression (full match) of further names its code uses (temporaries ``t0``, ``t1``, ...)."""
+    reserved_file_names: frozenset = frozenset()
+
+    def validate(self, module: Module) -> None:
+        """Refuse a module whose robot or parameter names would break or shadow this target's code."""
+        check_identifier(module.name, "robot name", module.provenance.source)
+        if module.name.lower() in self.reserved_file_names:
+            raise EomgenError(f"{module.provenance.source}: robot name {module.name!r} would give the {self.name} "
+                              f"target a file that shadows the module or header {module.name!r}; rename the robot")
+        for p in module.parameters:
+            check_identifier(p.name, "parameter name", module.provenance.source)
+            if p.name in self.reserved_names or (self.reserved_pattern and re.fullmatch(self.reserved_pattern, p.name)):
+                raise EomgenError(f"{module.provenance.source}: parameter {p.name!r} is a name the {self.name} "
+                                  "target's code uses itself; rename the parameter")
 
     @property
     def templates(self) -> Path:
@@ -114,13 +136,43 @@ def environment(folder: Path) -> jinja2.Environment:
     return _ENVIRONMENTS[folder]
 
 
+IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+MAX_NAME = 63
+"""Longest robot or parameter name (MATLAB's limit; also keeps file names short)."""
+PYTHON_RESERVED = frozenset(keyword.kwlist) | frozenset(keyword.softkwlist) | frozenset(dir(builtins))
+"""Python keywords and builtins: no parameter of a Python target may be called so."""
+PYTHON_MODULES = frozenset(sys.stdlib_module_names) | {"numpy", "casadi", "sympy", "scipy", "eomgen"}
+"""Modules a generated ``<robot>.py`` must not shadow."""
+INPUT_NAMES = frozenset({"q", "qd", "qdd", "tau", "p"})
+
+
+def check_identifier(name: str, what: str, source: str) -> None:
+    """``name`` is a plain identifier (full match: no trailing newline) of at most :data:`MAX_NAME` characters."""
+    if not isinstance(name, str) or not IDENTIFIER.fullmatch(name) or len(name) > MAX_NAME:
+        raise EomgenError(f"{source}: {what} {name!r}: expected an identifier (a letter, then letters, digits or _) "
+                          f"of at most {MAX_NAME} characters")
+
+
+_SAFE = re.compile(r"[A-Za-z0-9 _.,:;+=()\[\]-]")
+MAX_TEXT = 200
+
+
+def safe_text(text: str) -> str:
+    """Input text made harmless for any comment, docstring or string literal of every target: characters
+    outside a small printable set (quotes, backslashes, ``*``, ``/``, ``#``, ``%``, newlines, control and
+    non-ASCII characters) become ``<U+XXXX>``, and long text is cut."""
+    out = "".join(c if _SAFE.fullmatch(c) else f"<U+{ord(c):04X}>" for c in str(text)[:MAX_TEXT])
+    return out + ("<...>" if len(str(text)) > MAX_TEXT else "")
+
+
 def common_context(module: Module) -> dict:
-    """Facts every template stamps into its preamble (no host paths: only the source file's base name)."""
+    """Facts every template stamps into its preamble (no host paths: only the source file's base name, made
+    safe by :func:`safe_text`)."""
     return {
         "version": module.provenance.version,
-        "robot": module.name,
-        "source": module.provenance.source,
-        "source_hash": module.provenance.source_hash,
+        "robot": safe_text(module.name),
+        "source": safe_text(module.provenance.source),
+        "source_hash": safe_text(module.provenance.source_hash),
         "dof": module.dof,
         "parameters": [(p.name, repr(float(p.default))) for p in module.parameters],
         "routines": list(module.routines),

@@ -19,6 +19,9 @@ from ..base import Target, TargetOptions, common_context, option
 from .printer import REALS, CPrinter
 
 TRIGS = ("poly", "libm")
+C_HEADERS = frozenset("""assert complex ctype errno fenv float inttypes iso646 limits locale math setjmp signal stdalign stdarg
+stdatomic stdbool stddef stdint stdio stdlib stdnoreturn string tgmath threads time uchar wchar wctype""".split())
+"""The C standard headers: a robot's <name>.h must not shadow one on the include path."""
 
 
 @dataclass(frozen=True)
@@ -140,6 +143,7 @@ class CTarget(Target):
     name = "c"
     options = COptions
     summary = "C99 header/source pair <name>.h/.c for firmware (no heap, only <math.h>)"
+    reserved_file_names = C_HEADERS
 
     def files(self, module: Module, options: COptions = COptions()) -> dict[str, str]:
         ctx = context(module, options)

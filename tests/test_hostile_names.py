@@ -1,0 +1,149 @@
+"""Text from the input never reaches generated code unescaped, and names that would break or shadow the
+generated code are refused with a clear error.
+
+A robot file name may hold quotes, triple quotes, ``*/``, backslashes, newlines, control and non-ASCII
+characters: every target's output is generated from such a file, imported (Python) or compiled (C), and the
+test asserts that nothing in the name ran and that the functions still work."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import eomgen
+from eomgen.checks.reference import ReferenceDynamics
+from eomgen.targets.base import load_module, safe_text
+
+ROOT = Path(__file__).resolve().parents[1]
+SOURCE = ROOT / "robots" / "saha_one_link.yaml"
+
+HOSTILE = [
+    '"""; import os; open("PWNED", "w"); """',
+    "*/ int pwned = 1; /*",
+    "'; exec('raise SystemExit(3)') #",
+    "line\nbreak\r\x00\x1b[31m",
+    "back\\slash\\\\\\",
+    "%{ disp('pwned') %}",
+    "ünïcødé ☃ \u202e",
+]
+
+
+def _robot_copy(folder: Path, stem: str) -> Path:
+    path = folder / f"{stem}.yaml"
+    shutil.copy(SOURCE, path)
+    return path
+
+
+def _assert_same_but_name(target, text, benign, escaped):
+    """Generated from a hostile file name, the file equals the one from the shipped file but for the name in
+    the provenance lines. Octave escapes on its own (one line of printable ASCII per % comment, wrapped), so
+    there its code lines must be identical and every line printable ASCII."""
+    if target == "octave":
+        assert all(line.isascii() and line.isprintable() for line in text.splitlines())
+        code = [line for line in text.splitlines() if not line.lstrip().startswith("%")]
+        assert code == [line for line in benign.splitlines() if not line.lstrip().startswith("%")]
+    else:
+        assert text.replace(escaped, "NAME") == benign.replace(SOURCE.name, "NAME"), target
+
+
+def _assert_all_targets_safe(path: Path, sentinel_dir: Path):
+    """Every target's files from ``path`` equal those from the shipped file but for the escaped file name."""
+    model = eomgen.load_robot(path)
+    ref = ReferenceDynamics(model)
+    q = np.array([0.4])
+    escaped = safe_text(path.name)
+    for target in sorted(eomgen.available_targets()):
+        files = eomgen.generate(model, target)
+        benign = eomgen.generate(SOURCE, target)
+        assert set(files) == set(benign)
+        for name, text in files.items():
+            if name.endswith(".casadi"):
+                continue
+            for bad in ("\x00", "\x1b", "\u202e", "\r"):
+                assert bad not in text, (target, name, repr(bad))
+            _assert_same_but_name(target, text, benign[name], escaped)
+        if target == "numpy":
+            (text,) = files.values()
+            mod = load_module(text, "hostile_numpy")
+            p = mod.DEFAULT_PARAMETERS
+            np.testing.assert_allclose(mod.gravity(q, p), ref.gravity_torque(q), rtol=1e-12, atol=1e-12)
+        if target == "casadi":
+            text = next(t for n, t in files.items() if n.endswith(".py"))
+            mod = load_module(text, "hostile_casadi")
+            assert set(mod.functions()) == set(eomgen.QUANTITIES)
+    assert not list(sentinel_dir.glob("PWNED*"))
+
+
+@pytest.mark.parametrize("stem", HOSTILE)
+def test_hostile_file_names(tmp_path, monkeypatch, stem):
+    stem = stem.replace("/", "_").replace("\x00", "_")  # the two characters a file name cannot hold
+    monkeypatch.chdir(tmp_path)
+    _assert_all_targets_safe(_robot_copy(tmp_path, stem), tmp_path)
+
+
+def test_hostile_file_name_compiles_as_c(tmp_path):
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc not found; install it with 'apt-get install gcc'")
+    path = _robot_copy(tmp_path, "*\\ int x; \\* \\\n??= ??( ??\\ \" *")
+    files = eomgen.generate(path, "c")
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    proc = subprocess.run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wtrigraphs", "-c", "saha_one_link.c",
+                           "-o", "x.o"], cwd=tmp_path, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.text(alphabet=st.characters(blacklist_categories=("Cs",), blacklist_characters="/\x00"), min_size=1, max_size=40))
+def test_any_file_name_is_harmless(tmp_path_factory, stem):
+    folder = tmp_path_factory.mktemp("names")
+    try:
+        path = _robot_copy(folder, stem)
+    except OSError:  # a name this file system refuses (too long in bytes, ...) cannot reach eomgen
+        return
+    model = eomgen.load_robot(path)
+    escaped = safe_text(path.name)
+    assert all(c.isascii() and (c.isalnum() or c in " _.,:;+=()[]-<>") for c in escaped)
+    for target in ("numpy", "c", "octave"):
+        benign = eomgen.generate(SOURCE, target)
+        for name, text in eomgen.generate(model, target).items():
+            _assert_same_but_name(target, text, benign[name], escaped)
+    (text,) = eomgen.generate(model, "numpy").values()
+    compile(text, "<hostile>", "exec")
+
+
+def _robot_with(tmp_path, name=None, parameter=None):
+    data = yaml.safe_load(SOURCE.read_text())
+    if name is not None:
+        data["name"] = name
+    if parameter is not None:
+        data.setdefault("parameters", {})[parameter] = 1.0
+        data["links"][0]["mass"] = parameter
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.mark.parametrize("parameter, target", [("math", "numpy"), ("w3", "numpy"), ("print", "numpy"),
+                                               ("functions", "casadi"), ("lambda_", None)])
+def test_parameter_names_the_generated_code_uses(tmp_path, parameter, target):
+    path = _robot_with(tmp_path, parameter=parameter)
+    if target is None:  # an ordinary name: fine everywhere
+        for t in eomgen.available_targets():
+            eomgen.generate(path, t)
+        return
+    with pytest.raises(eomgen.EomgenError, match=f"parameter '{parameter}' is a name the {target} target's code uses"):
+        eomgen.generate(path, target)
+
+
+@pytest.mark.parametrize("name, target", [("numpy", "numpy"), ("math", "c"), ("errno", "c"), ("code", "numpy")])
+def test_robot_names_that_would_shadow_a_module(tmp_path, name, target):
+    with pytest.raises(eomgen.EomgenError, match=f"robot name '{name}' would give the {target} target a file"):
+        eomgen.generate(_robot_with(tmp_path, name=name), target)
