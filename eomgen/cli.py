@@ -13,6 +13,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import EomgenError
+from .quantities import QUANTITIES
 
 
 class Progress:
@@ -73,7 +74,8 @@ def cmd_generate(args) -> int:
     progress = Progress(args.quiet)
     model = _load(args)
     progress(f"loaded {model.name}: {model.dof} DOF, {len(model.parameters)} parameters")
-    generate(model, args.target, args.out, numeric=args.numeric, progress=progress, **_target_options(args))
+    generate(model, args.target, args.out, numeric=args.numeric, names=args.quantities, progress=progress,
+             **_target_options(args))
     return 0
 
 
@@ -163,6 +165,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="code to emit: " + "; ".join(f"{n}: {t.summary}" for n, t in sorted(available.items()) if t.summary))
     g.add_argument("--out", required=True, help="output directory (created if missing)")
     g.add_argument("--numeric", action="store_true", help="bake the parameter defaults into the code")
+    g.add_argument("--quantities", metavar="NAME,...", type=_quantities_arg,
+                   help="only these functions (default: all): " + ",".join(QUANTITIES))
     for flag, (f, owners) in _target_flags().items():
         kwargs = {"dest": _dest(flag), "default": None, "help": f"{f.help} ({' / '.join(owners)} target; default {f.default})"}
         if f.kind is bool:
@@ -235,6 +239,14 @@ def cmd_regenerate(args) -> int:
         print(f"updated {Path(args.out) / rel}")
     print(f"{len(changed)} file(s) changed")
     return 0
+
+
+def _quantities_arg(text):
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in QUANTITIES]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(f"expected names from {','.join(QUANTITIES)}, got {text!r}")
+    return names
 
 
 def _vector_arg(text):

@@ -109,8 +109,26 @@ class Derivation:
         return [self.routine(n) for n in (names or QUANTITIES)]
 
     def module(self, names=None) -> Module:
-        """The IR module of ``names`` (default: every quantity), as the emitters receive it."""
+        """The IR module of ``names`` (default: every quantity), as the emitters receive it.
+
+        A robot whose mass matrix is singular at every configuration has no forward dynamics: asking for it is
+        an error naming the joints that move no inertia (instead of code that returns NaN)."""
+        names = list(names or QUANTITIES)
+        if "forward_dynamics" in names:
+            self._check_invertible()
         return module_of(self.model, self.routines(names), self.numeric)
+
+    def _check_invertible(self):
+        from .checks.structure import singular_joints
+        from .errors import EomgenError
+
+        joints = singular_joints(self.model)
+        if joints:
+            raise EomgenError(
+                f"{Path(self.model.source).name}: the mass matrix is singular for every q: joint(s) "
+                f"{', '.join(joints)} move no mass, inertia or rotor inertia, so forward dynamics does not exist; give "
+                "those links mass or inertia (or an actuator rotor_inertia), or leave forward_dynamics out "
+                "(--quantities)")
 
 
 _CACHE: OrderedDict = OrderedDict()
