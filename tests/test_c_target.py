@@ -12,6 +12,7 @@ import dataclasses
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -21,6 +22,7 @@ import numpy as np
 import pytest
 import yaml
 
+from conftest import ARM_GCC_INSTALL, require_tool
 from eomgen.check.checks import reference_values
 
 ROOT = Path(__file__).parents[1]
@@ -75,6 +77,16 @@ def random_robot_yaml(seed, convention, pattern, symbolic) -> dict:
     if params:
         data["parameters"] = params
     return data
+
+
+@pytest.fixture(scope="module")
+def arm_toolchain():
+    """Skip (locally) or fail (CI=true) the Cortex-M4F tests when the cross toolchain is missing. Listed first in
+    their arguments, so the check runs before the module's compilations."""
+    from eomgen.targets.c import build as c_build
+
+    for tool in (c_build.ARM_GCC, c_build.ARM_NM):
+        require_tool(tool, ARM_GCC_INSTALL, "cross-compile the generated C for a Cortex-M4F")
 
 
 @dataclasses.dataclass
@@ -190,11 +202,11 @@ def builds(sources, tmp_path_factory):
         "cxx_link": cxx_link,
         "so_double": lambda: c_build.build_shared(srcs["double"], dirs["double"] / "libeom.so", dirs["double"], opt="-O0"),
         "so_float": lambda: c_build.build_shared(srcs["float"], dirs["float"] / "libeom.so", dirs["float"], opt="-O0"),
-        "arm_double": lambda: arm("double"),
-        "arm_float": lambda: arm("float"),
         "cxx_double": lambda: cxx_check("double"),
         "cxx_float": lambda: cxx_check("float"),
     }
+    if shutil.which(c_build.ARM_GCC):  # without it the arm_toolchain fixture skips (or fails) the tests using these
+        jobs.update({"arm_double": lambda: arm("double"), "arm_float": lambda: arm("float")})
     pool = ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 2))
     futures = {k: pool.submit(f) for k, f in jobs.items()}
     yield futures
@@ -284,7 +296,7 @@ def test_compiles_warning_free_as_c99_and_cxx(real, builds):
 
 
 @pytest.mark.parametrize("real", ["double", "float"])
-def test_cross_compiles_for_cortex_m4f(real, builds, sources):
+def test_cross_compiles_for_cortex_m4f(arm_toolchain, real, builds, sources):
     """arm-none-eabi-gcc -mcpu=cortex-m4 ... -Os -c: every function present; only math.h and libgcc called."""
     from eomgen.targets.c import build as c_build
 
@@ -302,7 +314,7 @@ def test_cross_compiles_for_cortex_m4f(real, builds, sources):
             assert not {u for u in undefined if re.match(r"__aeabi_(d|[a-z0-9]*2d$|d2)", u)}, (name, undefined)
 
 
-def test_info_reports_m4f_text_sizes(builds, capsys):
+def test_info_reports_m4f_text_sizes(arm_toolchain, builds, capsys):
     """``eomgen info`` prints the Cortex-M4F text size of each function, equal to the object's symbol sizes."""
     from eomgen import cli
     from eomgen.targets.c import build as c_build
