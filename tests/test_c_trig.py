@@ -148,6 +148,4 @@ def test_cli_trig_flag(tmp_path):
     assert "sincos" not in text and "cos(q2)" in text
     assert cli.main(["generate", robot, "--target", "c", "--out", str(tmp_path / "p"), "--quiet"]) == 0
     assert "saha_planar2r_sincos(trig_x, trig_sin, trig_cos" in (tmp_path / "p" / "saha_planar2r.c").read_text()
-    with pytest.raises(SystemExit) as exc:
-        cli.main(["generate", robot, "--target", "c", "--out", str(tmp_path / "x"), "--trig", "fast"])
-    assert exc.value.code == 2
+    assert cli.main(["generate", robot, "--target", "c", "--out", str(tmp_path / "x"), "--trig", "fast"]) == 2

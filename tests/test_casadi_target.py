@@ -389,7 +389,7 @@ def test_cli_files_need_only_casadi(tmp_path):
 
     assert main(["generate", str(ROOT / "robots" / "saha_planar2r.yaml"), "--target", "casadi", "--out", str(tmp_path), "--quiet"]) == 0
     files = generated("saha_planar2r")
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(files)
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name != ".eomgen-manifest.json") == sorted(files)
     for fname, text in files.items():
         assert (tmp_path / fname).read_bytes() == text.encode("ascii")
     (tmp_path / "eomgen.py").write_text("raise ImportError('eomgen must not be needed')\n")

@@ -138,8 +138,7 @@ def test_torques_cli_csv_contract(tmp_path, capsys):
 def test_torques_cli_bad_vector_length_is_one_line_error(capsys):
     from eomgen.cli import main
 
-    with pytest.raises(SystemExit):
-        main(["torques", str(ROOT / "robots" / "saha_planar3r.yaml"), "--q0", "0,zero", "--qT", "1,1,1"])
+    assert main(["torques", str(ROOT / "robots" / "saha_planar3r.yaml"), "--q0", "0,zero", "--qT", "1,1,1"]) == 2
     assert main(["torques", str(ROOT / "robots" / "saha_planar3r.yaml"), "--q0", "0,0", "--qT", "1,1,1", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "--q0: expected 3 comma-separated values" in err and "Traceback" not in err
