@@ -1,20 +1,16 @@
 """Plots of joint time histories (matplotlib, an optional extra: ``pip install eomgen[plot]``).
 
-One panel per joint, shared time axis, every axis labelled with its quantity and unit (rad or m for
-positions, N m or N for torques/forces depending on the joint type). Files are written with the
+One panel per joint, shared time axis, every axis labelled with its quantity and the unit its joint
+gives (``joint.units``: rad or m for positions, N m or N for torques/forces). Files are written with the
 non-interactive Agg backend, so no display is needed.
 """
 
 from __future__ import annotations
 
 from .errors import EomgenError
+from .robot.joints import Prismatic, Revolute, Units
 
-UNITS = {
-    "q": ("rad", "m"),
-    "qd": ("rad/s", "m/s"),
-    "qdd": ("rad/s$^2$", "m/s$^2$"),
-    "tau": ("N m", "N"),
-}
+UNIT_FIELD = {"q": "position", "qd": "velocity", "qdd": "acceleration", "tau": "effort"}
 SYMBOLS = {"q": r"q", "qd": r"\dot q", "qdd": r"\ddot q", "tau": r"\tau"}  # matplotlib mathtext
 
 
@@ -29,32 +25,40 @@ def _pyplot():
     return plt
 
 
-def axis_label(kind: str, joint: int, prismatic: bool) -> str:
-    unit = UNITS[kind][1 if prismatic else 0]
+def _units(u) -> Units:
+    """A joint's :class:`Units`; a bool is the per-joint "prismatic" flag callers passed before
+    ``joint.units`` existed (still accepted until they all pass units)."""
+    if isinstance(u, bool):
+        return (Prismatic if u else Revolute).units
+    return u
+
+
+def axis_label(kind: str, joint: int, units) -> str:
+    unit = getattr(_units(units), UNIT_FIELD[kind]).replace("^2", "$^2$")  # mathtext superscript
     return f"${SYMBOLS[kind]}_{{{joint + 1}}}$ [{unit}]"
 
 
-def plot_joints(path, t, series, prismatic, title=""):
+def plot_joints(path, t, series, units, title=""):
     """Write a PNG with one panel per joint (see :func:`figure_joints`)."""
     plt = _pyplot()
-    fig = figure_joints(t, series, prismatic, title)
+    fig = figure_joints(t, series, units, title)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
-def figure_joints(t, series, prismatic, title=""):
+def figure_joints(t, series, units, title=""):
     """One row of panels per joint, one column per kind; ``series``: {kind: (N, n) array}, kind in q, qd,
-    qdd, tau; ``prismatic``: per joint, whether its unit is m (N) rather than rad (N m)."""
+    qdd, tau; ``units``: per joint, its :class:`~eomgen.robot.joints.Units` (``joint.units``)."""
     plt = _pyplot()
     kinds = list(series)
-    n = len(prismatic)
+    n = len(units)
     fig, axes = plt.subplots(n, len(kinds), sharex=True, figsize=(4.2 * len(kinds) + 1.5, 1.7 * n + 1.0), squeeze=False)
     for c, kind in enumerate(kinds):
         data = series[kind]
         for j in range(n):
             ax = axes[j][c]
             ax.plot(t, data[:, j], lw=1.4)
-            ax.set_ylabel(axis_label(kind, j, prismatic[j]))
+            ax.set_ylabel(axis_label(kind, j, units[j]))
             ax.grid(True, alpha=0.3)
         axes[-1][c].set_xlabel("time t [s]")
     if title:
@@ -63,6 +67,6 @@ def figure_joints(t, series, prismatic, title=""):
     return fig
 
 
-def plot_trajectory(path, t, q, qd, qdd, prismatic, title=""):
+def plot_trajectory(path, t, q, qd, qdd, units, title=""):
     """Positions, velocities and accelerations: one row per joint, one column per derivative."""
-    plot_joints(path, t, {"q": q, "qd": qd, "qdd": qdd}, prismatic, title)
+    plot_joints(path, t, {"q": q, "qd": qd, "qdd": qdd}, units, title)

@@ -9,8 +9,11 @@ passes pay for themselves on the shipped robots.
 
 from __future__ import annotations
 
+import functools
+import importlib
 from dataclasses import replace
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -88,12 +91,14 @@ def test_parameters_become_sparser():
 
 
 def _ops(model, name, enabled, factor=True):
-    old = regroup.ENABLED
-    regroup.ENABLED = enabled
-    try:
+    """Op count of ``name`` with regrouping on or off (``origin_inertials(..., regroup=enabled)`` wherever the
+    derivation calls it: derive itself, and the Coriolis recursion through newton_euler)."""
+    derive_mod = importlib.import_module("eomgen.symbolic.derive")  # the package's `derive` is the function
+    import eomgen.symbolic.newton_euler as ne
+
+    inertials = functools.partial(ne.origin_inertials, regroup=enabled)
+    with mock.patch.object(derive_mod, "origin_inertials", inertials), mock.patch.object(ne, "origin_inertials", inertials):
         return lower(derive(model), name, factor=factor).op_count().total
-    finally:
-        regroup.ENABLED = old
 
 
 @pytest.mark.parametrize("robot", ["saha_puma.yaml", "ur5.urdf"])

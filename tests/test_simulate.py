@@ -193,8 +193,8 @@ def test_plot_has_one_panel_per_joint_with_units():
 
     t = np.linspace(0, 1, 11)
     tau = np.outer(t, np.arange(1, 7))
-    prismatic = [b.joint.type == "prismatic" for b in shipped_model("saha_stanford").bodies]
-    fig = figure_joints(t, {"tau": tau}, prismatic, "title")
+    units = [b.joint.units for b in shipped_model("saha_stanford").bodies]
+    fig = figure_joints(t, {"tau": tau}, units, "title")
     try:
         axes = fig.axes
         assert len(axes) == 6
@@ -204,6 +204,18 @@ def test_plot_has_one_panel_per_joint_with_units():
             np.testing.assert_array_equal(ax.lines[0].get_ydata(), tau[:, j])
     finally:
         plt.close(fig)
+
+
+def test_plot_labels_from_joint_units_and_legacy_flags():
+    """Labels come from ``joint.units``; the per-joint prismatic flags older callers pass give the same."""
+    from eomgen.plotting import axis_label
+    from eomgen.robot.joints import Prismatic, Revolute
+
+    assert axis_label("qdd", 0, Prismatic.units) == "$\\ddot q_{1}$ [m/s$^2$]"
+    assert axis_label("q", 1, Revolute.units) == "$q_{2}$ [rad]"
+    for kind in ("q", "qd", "qdd", "tau"):
+        assert axis_label(kind, 2, True) == axis_label(kind, 2, Prismatic.units)
+        assert axis_label(kind, 2, False) == axis_label(kind, 2, Revolute.units)
 
 
 def test_plot_without_matplotlib_says_how_to_install(tmp_path, monkeypatch, capsys):

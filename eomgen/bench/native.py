@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..robot.model import PRISMATIC, RobotModel
+from ..robot.model import RobotModel
 
 HARNESS_DIR = Path(__file__).resolve().parents[2] / "benchmarks"
 C_FLAGS = ["-O3", "-DNDEBUG", "-std=c99"]
@@ -203,13 +203,3 @@ def interleaved(runners: dict, outer: int) -> dict:
             for name, values in fn().items():
                 out[label].setdefault(name, []).append(float(np.median(values)))
     return out
-
-
-def pinocchio_joint_kind(model: RobotModel, i: int) -> str:
-    b = model.bodies[i]
-    axis = [float(x) for x in b.joint.axis]
-    prefix = "P" if b.joint.type == PRISMATIC else "R"
-    for k, name in enumerate("XYZ"):
-        if axis[k] == 1.0 and all(axis[j] == 0.0 for j in range(3) if j != k):
-            return prefix + name
-    return prefix + "U"

@@ -1,10 +1,9 @@
 """The peers eomgen is measured against: Pinocchio (C++ or Python), adam-robotics' CasADi graphs and
 Pinocchio in a Python loop for the NumPy module's batched throughput.
 
-``pinocchio_model`` rebuilds an eomgen model (DH or URDF) as a ``pinocchio.Model`` joint by joint (placement
-= joint origin with the joint offset folded in, axis-aligned joints as RX/RY/RZ/PX/PY/PZ, others unaligned),
-so every peer runs exactly the robot eomgen generated code for; ``agreement`` checks that against the
-numeric reference before any time is compared.
+``pinocchio_model`` rebuilds an eomgen model (DH or URDF) as a ``pinocchio.Model`` joint by joint
+(:mod:`eomgen.check.pinocchio_build`), so every peer runs exactly the robot eomgen generated code for;
+``agreement`` checks that against the numeric reference before any time is compared.
 """
 
 from __future__ import annotations
@@ -13,9 +12,10 @@ import time
 
 import numpy as np
 
+from ..check.pinocchio_build import build_pinocchio_model
 from ..check.reference import ReferenceDynamics
-from ..robot.model import PRISMATIC, RobotModel
-from .native import Unavailable, pinocchio_joint_kind
+from ..robot.model import RobotModel
+from .native import Unavailable
 
 
 def _pin():
@@ -26,42 +26,9 @@ def _pin():
     return pin
 
 
-def _f(m):
-    return np.array(m.tolist(), dtype=float)
-
-
 def pinocchio_model(model: RobotModel):
-    pin = _pin()
-    model = model.numeric()
-    pm = pin.Model()
-    pm.gravity = pin.Motion(np.array([float(x) for x in model.gravity]), np.zeros(3))
-    ids = []
-    for i, b in enumerate(model.bodies):
-        R, p = _f(b.joint.origin.R), _f(b.joint.origin.p).reshape(3)
-        axis = _f(b.joint.axis).reshape(3)
-        off = float(b.joint.offset)
-        if b.joint.type == PRISMATIC:
-            p = p + R @ (axis * off)
-        else:
-            K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-            R = R @ (np.eye(3) + np.sin(off) * K + (1 - np.cos(off)) * K @ K)
-        kind = pinocchio_joint_kind(model, i)
-        joint = {
-            "RX": pin.JointModelRX, "RY": pin.JointModelRY, "RZ": pin.JointModelRZ,
-            "PX": pin.JointModelPX, "PY": pin.JointModelPY, "PZ": pin.JointModelPZ,
-        }.get(kind)
-        if joint is not None:
-            jm = joint()
-        elif kind == "RU":
-            jm = pin.JointModelRevoluteUnaligned(axis)
-        else:
-            jm = pin.JointModelPrismaticUnaligned(axis)
-        parent = ids[b.parent] if b.parent >= 0 else 0
-        jid = pm.addJoint(parent, jm, pin.SE3(R, p), f"j{i + 1}")
-        ine = b.inertial
-        pm.appendBodyToJoint(jid, pin.Inertia(float(ine.mass), _f(ine.com).reshape(3), _f(ine.inertia)), pin.SE3.Identity())
-        ids.append(jid)
-    return pm
+    """The ``pinocchio.Model`` of ``model`` (parameters at their defaults)."""
+    return build_pinocchio_model(_pin(), model)[0]
 
 
 def agreement(model: RobotModel, pm, states) -> float:

@@ -1,9 +1,10 @@
 """``eomgen check ROBOT --against pinocchio``: eomgen's generated code against Pinocchio (optional).
 
-Pinocchio (PyPI ``pin``) parses the URDF itself; eomgen only hands it the part of the file it models:
-the links of the chosen chain and everything attached to them by fixed joints (links above ``--base``
-and behind off-chain moving joints are dropped from the XML, nothing else is changed). A DH robot file is
-first written as URDF by :mod:`eomgen.robot.convert`. Compared at random states, to 1e-9 (relative):
+For a URDF robot Pinocchio (PyPI ``pin``) parses the file itself, independently of eomgen's reader; eomgen
+only hands it the part of the file it models: the links of the chosen chain and everything attached to
+them by fixed joints (links above ``--base`` and behind off-chain moving joints are dropped from the XML,
+nothing else is changed). A DH robot is built joint by joint by :mod:`.pinocchio_build`, the one builder
+of a Pinocchio model from an eomgen model. Compared at random states, to 1e-9 (relative):
 M with ``pin.crba`` (upper triangle symmetrised), C q̇ and the full C with ``pin.computeCoriolisMatrix``,
 g with ``pin.computeGeneralizedGravity``, τ with ``pin.rnea``, q̈ with ``pin.aba``, the end-effector pose
 with ``pin.forwardKinematics`` + ``pin.updateFramePlacements`` and the Jacobian with
@@ -21,6 +22,7 @@ from ..errors import EomgenError
 from ..robot.model import RobotModel
 from ..emit.numpy_target import numpy_module
 from .checks import TOL, CheckResult, call, random_states, rel_error
+from .pinocchio_build import build_pinocchio_model
 
 INSTALL_HINT = (
     "the Pinocchio cross-check is optional and Pinocchio is not installed; install it with "
@@ -65,15 +67,14 @@ def pinocchio_model(model: RobotModel, base=None, tip=None):
     source = Path(model.source)
     if source.suffix.lower() == ".urdf":
         text, tip_link = pruned_urdf(source, base, tip)
+        pmodel = pin.buildModelFromXML(text)
+        pmodel.gravity.linear = np.array([float(g) for g in model.numeric().gravity])
+        frame = pmodel.getFrameId(tip_link)
     else:
-        from ..robot.convert import TOOL_LINK, model_to_urdf
-
-        text, tip_link = model_to_urdf(model), TOOL_LINK
-    pmodel = pin.buildModelFromXML(text)
-    pmodel.gravity.linear = np.array([float(g) for g in model.numeric().gravity])
+        pmodel, frame = build_pinocchio_model(pin, model)
     if pmodel.nv != model.dof:
         raise EomgenError(f"Pinocchio built {pmodel.nv} velocity coordinates from {source.name}, eomgen {model.dof}")
-    return pmodel, pmodel.getFrameId(tip_link)
+    return pmodel, frame
 
 
 def pin_configuration(pmodel, q):

@@ -14,11 +14,20 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from ..robot.model import PRISMATIC, RobotModel
+from ..robot.joints import JointKind
+from ..robot.model import RobotModel
 
 
 def _skew(v):
     return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]], dtype=np.result_type(v, float))
+
+
+def _project(S, n, f):
+    """S·(n, f) = s_ω·n + s_v·f (structural zeros skipped)."""
+    Sw, Sv = S
+    if Sw is None:
+        return f @ Sv
+    return n @ Sw if Sv is None else n @ Sw + f @ Sv
 
 
 def _num(expr, values):
@@ -32,7 +41,7 @@ def _arr(m, values):
 @dataclass
 class _Body:
     parent: int
-    prismatic: bool
+    motion: JointKind  # the joint's kind at numeric axis and offset (its NumPy twin)
     R0: np.ndarray
     p0: np.ndarray
     axis: np.ndarray
@@ -40,11 +49,15 @@ class _Body:
     com: np.ndarray
     inertia_com: np.ndarray
     frame: np.ndarray  # 4x4 body -> link frame
-    offset: float
     armature: float = 0.0  # reflected rotor inertia G^2 J_m
     viscous: float = 0.0
     coulomb: float = 0.0
     smoothing: float = 0.0  # 0: sign(qd), > 0: tanh(qd / smoothing)
+
+    @property
+    def subspace(self):
+        """(angular, linear) NumPy parts of the motion subspace, None where structurally zero."""
+        return tuple(None if s is None else np.array(s, dtype=float) for s in self.motion.subspace)
 
     @property
     def first_moment(self):
@@ -73,18 +86,18 @@ class ReferenceDynamics:
         self.bodies = []
         for b in model.bodies:
             axis = np.array([_num(a, values) for a in b.joint.axis], dtype=float)
+            axis = axis / np.linalg.norm(axis)
             self.bodies.append(
                 _Body(
                     parent=b.parent,
-                    prismatic=b.joint.type == PRISMATIC,
+                    motion=b.joint.kind(axis, _num(b.joint.offset, values)),
                     R0=_arr(b.joint.origin.R, values),
                     p0=_arr(b.joint.origin.p, values).reshape(3),
-                    axis=axis / np.linalg.norm(axis),
+                    axis=axis,
                     mass=_num(b.inertial.mass, values),
                     com=_arr(b.inertial.com, values).reshape(3),
                     inertia_com=_arr(b.inertial.inertia, values),
                     frame=_arr(b.frame.matrix(), values),
-                    offset=_num(b.joint.offset, values),
                     armature=_num(b.joint.drive.armature, values),
                     viscous=_num(b.joint.drive.viscous, values),
                     coulomb=_num(b.joint.drive.coulomb, values),
@@ -96,12 +109,7 @@ class ReferenceDynamics:
     def joint_transform(self, i, qi):
         """(R, p): body i's frame in its parent's frame at joint value qi."""
         b = self.bodies[i]
-        qi = qi + b.offset
-        if b.prismatic:
-            return b.R0.astype(np.result_type(qi, float)), b.p0 + b.R0 @ (b.axis * qi)
-        k = _skew(b.axis)
-        rot = np.eye(3) + np.sin(qi) * k + (1 - np.cos(qi)) * (k @ k)
-        return b.R0 @ rot, b.p0.astype(np.result_type(qi, float))
+        return b.motion.placed_numeric(b.R0, b.p0, qi)
 
     def body_poses(self, q):
         """World (R, p) of every body frame."""
@@ -128,14 +136,14 @@ class ReferenceDynamics:
         pe = self.ee_pose(q)[:3, 3]
         J = np.zeros((6, self.n), dtype=np.result_type(q, float))
         chain = self.model.chain(self.n - 1)
-        for j in chain:
+        for j in chain:  # column j: (s_v + s_ω × (p_e − o_j), s_ω), joint j's subspace in world coordinates
             R, p = poses[j]
-            z = R @ self.bodies[j].axis
-            if self.bodies[j].prismatic:
-                J[:3, j] = z
-            else:
-                J[:3, j] = np.cross(z, pe - p)
-                J[3:, j] = z
+            Sw, Sv = self.bodies[j].subspace
+            if Sw is not None:
+                J[3:, j] = R @ Sw
+                J[:3, j] = np.cross(R @ Sw, pe - p)
+            if Sv is not None:
+                J[:3, j] += R @ Sv
         return J
 
     # ---------------------------------------------------------------- dynamics
@@ -155,15 +163,15 @@ class ReferenceDynamics:
                 wp, wdp, ap = w[b.parent], wd[b.parent], a[b.parent]
             else:
                 wp, wdp, ap = np.zeros(3, dt), np.zeros(3, dt), a_base.astype(dt)
-            z = b.axis
+            Sw, Sv = b.subspace
             wi = R.T @ wp
             wdi = R.T @ wdp
             ai = R.T @ (ap + np.cross(wdp, p) + np.cross(wp, np.cross(wp, p)))
-            if b.prismatic:
-                ai = ai + 2 * np.cross(wi, z * qd[i]) + z * qdd[i]
-            else:
-                wdi = wdi + z * qdd[i] + np.cross(wi, z * qd[i])
-                wi = wi + z * qd[i]
+            if Sv is not None:
+                ai = ai + 2 * np.cross(wi, Sv * qd[i]) + Sv * qdd[i]
+            if Sw is not None:
+                wdi = wdi + Sw * qdd[i] + np.cross(wi, Sw * qd[i])
+                wi = wi + Sw * qd[i]
             w[i], wd[i], a[i] = wi, wdi, ai
             h, Io, m = b.first_moment, b.inertia_origin, b.mass
             f[i] = m * ai + np.cross(wdi, h) + np.cross(wi, np.cross(wi, h))
@@ -171,7 +179,7 @@ class ReferenceDynamics:
         tau = np.zeros(n, dt)
         for i in reversed(range(n)):
             b = self.bodies[i]
-            tau[i] = (f[i] if b.prismatic else t[i]) @ b.axis
+            tau[i] = _project(b.subspace, t[i], f[i])
             if b.parent >= 0:
                 R, p = rots[i]
                 fp = R @ f[i]
@@ -213,15 +221,16 @@ class ReferenceDynamics:
                 Ic[par] = Ic[par] + R @ Ic[i] @ R.T - mc[i] * Sp @ Sp - Sp @ Sh - Sh @ Sp
         M = np.zeros((n, n), dt)
         for i in range(n):
-            z = self.bodies[i].axis
-            if self.bodies[i].prismatic:  # unit linear acceleration along z
-                f, t = mc[i] * z, np.cross(hc[i], z)
-            else:  # unit angular acceleration about z
-                f, t = np.cross(z, hc[i]), Ic[i] @ z
+            # the composite inertia times a unit motion S_i: (t, f) = (I s_ω + h × s_v, m s_v + s_ω × h)
+            Sw, Sv = self.bodies[i].subspace
+            f, t = np.zeros(3, dt), np.zeros(3, dt)
+            if Sw is not None:
+                f, t = f + np.cross(Sw, hc[i]), t + Ic[i] @ Sw
+            if Sv is not None:
+                f, t = f + mc[i] * Sv, t + np.cross(hc[i], Sv)
             j = i
             while j >= 0:
-                zj = self.bodies[j].axis
-                M[j, i] = M[i, j] = (f if self.bodies[j].prismatic else t) @ zj
+                M[j, i] = M[i, j] = _project(self.bodies[j].subspace, t, f)
                 par = self.bodies[j].parent
                 if par >= 0:
                     R, p = rots[j]

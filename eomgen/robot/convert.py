@@ -24,7 +24,12 @@ import sympy as sp
 import yaml
 
 from ..errors import ConversionError
-from .model import PRISMATIC, RobotModel
+from .dh import VARIABLE as DH_KINDS
+from .joints import Prismatic, Revolute
+from .model import INERTIA_ENTRIES, RobotModel, rpy_from_matrix
+
+URDF_TYPE = {Revolute.name: "continuous", Prismatic.name: "prismatic"}
+"""Joint kind name → the URDF joint type written for it (revolute as continuous: a model has no limits)."""
 
 BASE_LINK = "base_link"
 TOOL_LINK = "tool"
@@ -45,19 +50,14 @@ def fmt(v: float) -> str:
     return "0" if v == 0 else repr(v)
 
 
-def rpy_from_matrix(R) -> tuple[float, float, float]:
-    """(roll, pitch, yaw) with R = Rz(yaw) Ry(pitch) Rx(roll); at pitch = ±π/2 roll takes all the rotation."""
-    R = np.asarray(R, dtype=float)
-    sy = math.hypot(R[0, 0], R[1, 0])
-    pitch = math.atan2(-R[2, 0], sy)
-    if sy > 1e-12:
-        return math.atan2(R[2, 1], R[2, 2]), pitch, math.atan2(R[1, 0], R[0, 0])
-    return math.atan2(-R[1, 2], R[1, 1]), pitch, 0.0
-
-
-def _rodrigues(axis, angle):
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
+def _body_placement(b):
+    """(R, p, unit axis) of body b in its parent at q = 0: the joint origin with the constant offset folded in
+    (by the joint's NumPy twin)."""
+    R0, p0 = _arr(b.joint.origin.R), _arr(b.joint.origin.p).reshape(3)
+    axis = _arr(b.joint.axis).reshape(3)
+    axis = axis / np.linalg.norm(axis)
+    R, p = b.joint.kind(axis, _f(b.joint.offset)).placed_numeric(R0, p0, 0.0)
+    return R, p, axis
 
 
 def _unique(names):
@@ -103,19 +103,14 @@ def model_to_urdf(model: RobotModel) -> str:
         lines.append(_comment(f"Symbolic parameters baked in at their defaults: {values}"))
     lines += [f"<robot name={quoteattr(model.name)}>", f"  <link name={quoteattr(BASE_LINK)}/>"]
     for i, b in enumerate(model.bodies):
-        R0, p0 = _arr(b.joint.origin.R), _arr(b.joint.origin.p).reshape(3)
-        axis = _arr(b.joint.axis).reshape(3)
-        axis = axis / np.linalg.norm(axis)
-        off = _f(b.joint.offset)
-        if b.joint.type == PRISMATIC:
-            R, p = R0, p0 + R0 @ (axis * off)
-        else:
-            R, p = R0 @ _rodrigues(axis, off), p0
+        if b.joint.type not in URDF_TYPE:
+            raise ConversionError(f"joint '{b.joint.name}': URDF has no joint type for a {b.joint.type} joint")
+        R, p, axis = _body_placement(b)
         m = _f(b.inertial.mass)
         c = _arr(b.inertial.com).reshape(3)
         I = _arr(b.inertial.inertia)
         parent = BASE_LINK if b.parent < 0 else links[b.parent]
-        jtype = "prismatic" if b.joint.type == PRISMATIC else "continuous"
+        jtype = URDF_TYPE[b.joint.type]
         lines += [
             f"  <link name={quoteattr(links[i])}>",
             "    <inertial>",
@@ -131,8 +126,8 @@ def model_to_urdf(model: RobotModel) -> str:
             _origin_xml(R, p, "    "),
             f'    <axis xyz="{" ".join(fmt(v) for v in axis)}"/>',
         ]
-        if jtype == "prismatic":
-            lines.append('    <!-- placeholder: URDF requires limits for prismatic joints, the source has none -->')
+        if jtype != "continuous":
+            lines.append(f'    <!-- placeholder: URDF requires limits for {jtype} joints, the source has none -->')
             lines.append('    <limit lower="-1000000" upper="1000000" effort="0" velocity="0"/>')
         lines.append("  </joint>")
     Rt, pt = _arr(model.tool.R), _arr(model.tool.p).reshape(3)
@@ -158,11 +153,8 @@ def _zero_pose_frames(model: RobotModel):
     """World pose (4x4) of every body frame at q = 0 (offsets included) and each joint axis (body frame)."""
     poses, axes = [], []
     for b in model.bodies:
-        R0, p0 = _arr(b.joint.origin.R), _arr(b.joint.origin.p).reshape(3)
-        axis = _arr(b.joint.axis).reshape(3)
-        axis = axis / np.linalg.norm(axis)
-        off = _f(b.joint.offset)
-        local = _pose(R0, p0 + R0 @ (axis * off)) if b.joint.type == PRISMATIC else _pose(R0 @ _rodrigues(axis, off), p0)
+        R, p, axis = _body_placement(b)
+        local = _pose(R, p)
         poses.append((poses[b.parent] if b.parent >= 0 else np.eye(4)) @ local)
         axes.append(axis)
     return poses, axes
@@ -217,6 +209,8 @@ def model_to_dh(model: RobotModel) -> str:
             raise ConversionError(
                 f"joint '{b.joint.name}': a DH table describes a serial chain; this body's parent is not the previous one"
             )
+        if b.joint.type not in DH_KINDS:
+            raise ConversionError(f"joint '{b.joint.name}': a DH row holds {' or '.join(DH_KINDS)} joints, not {b.joint.type}")
     poses, frames = dh_frames(model)
     rows, prev = [], np.eye(4)
     for i, b in enumerate(model.bodies):
@@ -246,15 +240,14 @@ def model_to_dh(model: RobotModel) -> str:
         rows.append(
             {
                 "name": b.name,
-                "joint": "prismatic" if b.joint.type == PRISMATIC else "revolute",
+                "joint": b.joint.type,
                 "alpha": _clean(alpha),
                 "a": _clean(p[0]),
                 "theta": _clean(theta),
                 "d": _clean(d),
                 "mass": _clean(_f(b.inertial.mass)),
                 "com": [_clean(v) for v in c],
-                "inertia": {k: _clean(I[r, s]) for k, (r, s) in zip(("ixx", "iyy", "izz", "ixy", "ixz", "iyz"),
-                                                                 ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)))},
+                "inertia": {k: _clean(I[r, s]) for k, (r, s) in INERTIA_ENTRIES.items()},
             }
         )
         prev = frames[i]

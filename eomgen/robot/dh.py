@@ -2,8 +2,9 @@
 
 Standard (distal) DH rows are ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``; modified (Craig/Khalil) rows are
 ``Rx(alpha) Tx(a) Rz(theta) Tz(d)`` with the row's a/alpha being a_{i-1}/alpha_{i-1}. The joint variable
-adds to theta (revolute) or d (prismatic). Inertial data are given in DH frame i and moved into the body
-frame of the general model.
+adds to theta (a joint rotating about z: revolute) or d (translating along z: prismatic), as the
+``VARIABLE`` table says. Inertial data are given in DH frame i and moved into the body frame of the
+general model.
 """
 
 from __future__ import annotations
@@ -20,16 +21,17 @@ import yaml
 from ..errors import ExpressionError, RobotFileError
 from .actuators import parse_drive
 from .expressions import parse_expression
+from .joints import Prismatic, Revolute
 from .model import (
     DEFAULT_GRAVITY,
-    PRISMATIC,
-    REVOLUTE,
+    INERTIA_KEYS,
     Body,
     Inertial,
     Joint,
     Parameter,
     RobotModel,
     Transform,
+    inertia_matrix,
     inertia_problem,
     rot_x,
     rot_z,
@@ -39,7 +41,8 @@ from .model import (
 
 TOP_KEYS = {"name", "convention", "gravity", "parameters", "links", "tool", "description"}
 LINK_KEYS = {"name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "actuator", "friction"}
-INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+VARIABLE = {Revolute.name: "theta", Prismatic.name: "d"}
+"""The joint kinds a DH row can hold, by name, and the DH parameter their joint variable adds to."""
 CONVENTIONS = ("standard", "modified")
 IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 # Names the generated code or the derivation uses for its own symbols.
@@ -76,37 +79,31 @@ def load_dh_yaml(path) -> RobotModel:
     return build_dh_model(data, ctx, hashlib.sha256(raw).hexdigest())
 
 
-def build_dh_model(data, ctx: _Context, source_hash: str = "") -> RobotModel:
-    if not isinstance(data, dict):
-        raise ctx.error("expected a mapping at the top level with keys name, convention, links, ...")
-    unknown = sorted(set(map(str, data)) - TOP_KEYS)
-    if unknown:
-        raise ctx.error(f"unknown key(s) {', '.join(unknown)}; expected some of {', '.join(sorted(TOP_KEYS))}")
+class _Fields:
+    """Expressions and vectors of one file's fields, parsed with its parameter symbols; errors name the field."""
 
-    name = data.get("name")
-    if not isinstance(name, str) or not IDENTIFIER.match(name):
-        raise ctx.error(f"expected an identifier (letters, digits, _; starting with a letter), got {name!r}", field="name")
+    def __init__(self, ctx: _Context, symbols):
+        self.ctx, self.symbols = ctx, symbols
 
-    convention = data.get("convention", "standard")
-    if convention not in CONVENTIONS:
-        raise ctx.error(f"expected one of {', '.join(CONVENTIONS)}, got {convention!r}", field="convention")
-
-    params = _parameters(data.get("parameters"), ctx)
-    symbols = {p.name: p.symbol for p in params}
-
-    def expr(value, field, link=None):
+    def expr(self, value, field, link=None):
         try:
-            return parse_expression(value, symbols)
+            return parse_expression(value, self.symbols)
         except ExpressionError as exc:
-            raise ctx.error(str(exc), link=link, field=field) from None
+            raise self.ctx.error(str(exc), link=link, field=field) from None
 
-    def vector(value, field, link=None, length=3):
+    def vector(self, value, field, link=None, length=3):
         if not isinstance(value, (list, tuple)) or len(value) != length:
-            raise ctx.error(f"expected a list of {length} numbers or expressions, got {value!r}", link=link, field=field)
-        return [expr(v, f"{field}[{k}]", link) for k, v in enumerate(value)]
+            raise self.ctx.error(f"expected a list of {length} numbers or expressions, got {value!r}", link=link, field=field)
+        return [self.expr(v, f"{field}[{k}]", link) for k, v in enumerate(value)]
+
+
+def build_dh_model(data, ctx: _Context, source_hash: str = "") -> RobotModel:
+    name, convention = _header(data, ctx)
+    params = _parameters(data.get("parameters"), ctx)
+    fields = _Fields(ctx, {p.name: p.symbol for p in params})
 
     gravity = data.get("gravity")
-    gravity = sp.ImmutableMatrix(DEFAULT_GRAVITY if gravity is None else vector(gravity, "gravity"))
+    gravity = sp.ImmutableMatrix(DEFAULT_GRAVITY if gravity is None else fields.vector(gravity, "gravity"))
 
     links = data.get("links")
     if not isinstance(links, list) or not links:
@@ -116,54 +113,11 @@ def build_dh_model(data, ctx: _Context, source_hash: str = "") -> RobotModel:
     bodies = []
     post_prev = Transform.identity()
     for i, row in enumerate(links):
-        label = f"link {i + 1}"
-        if isinstance(row, dict) and isinstance(row.get("name"), str):
-            label += f" ({row['name']})"
-        if not isinstance(row, dict):
-            raise ctx.error(f"expected a mapping with joint, a, alpha, d, theta, mass, com, inertia; got {row!r}", link=label)
-        unknown = sorted(set(map(str, row)) - LINK_KEYS)
-        if unknown:
-            raise ctx.error(f"unknown key(s) {', '.join(unknown)}; expected some of {', '.join(sorted(LINK_KEYS))}", link=label)
-        link_name = row.get("name", f"link{i + 1}")
-        if not isinstance(link_name, str) or not link_name:
-            raise ctx.error(f"expected a non-empty string, got {link_name!r}", link=label, field="name")
-        jtype = row.get("joint", REVOLUTE)
-        if jtype not in (REVOLUTE, PRISMATIC):
-            raise ctx.error(f"unknown joint type {jtype!r}; expected revolute or prismatic", link=label, field="joint")
-        a, alpha, d, theta = (expr(row.get(k, 0), k, label) for k in ("a", "alpha", "d", "theta"))
-        if "mass" not in row:
-            raise ctx.error("missing; expected the link's mass in kg (a number or expression)", link=label, field="mass")
-        mass = expr(row["mass"], "mass", label)
-        com = sp.ImmutableMatrix(vector(row.get("com", [0, 0, 0]), "com", label))
-        inertia = _inertia(row.get("inertia", {}), expr, ctx, label)
-        _check_physical(mass, inertia, defaults, ctx, label)
+        body = _body(i, row, convention, post_prev, fields, defaults)
+        bodies.append(body)
+        post_prev = body.frame
 
-        # The joint variable plus its constant offset (theta or d) is the motion; the rest is fixed.
-        if convention == "standard":
-            if jtype == REVOLUTE:
-                origin, offset = post_prev, theta
-                post = translation(0, 0, d) @ translation(a, 0, 0) @ rot_x(alpha)
-            else:
-                origin, offset = post_prev @ rot_z(theta), d
-                post = translation(a, 0, 0) @ rot_x(alpha)
-        else:
-            post = Transform.identity()
-            if jtype == REVOLUTE:  # Tz(d) commutes with Rz(theta + q)
-                origin, offset = rot_x(alpha) @ translation(a, 0, 0) @ translation(0, 0, d), theta
-            else:
-                origin, offset = rot_x(alpha) @ translation(a, 0, 0) @ rot_z(theta), d
-        drive = parse_drive(row, expr, lambda msg, link, field: ctx.error(msg, link=link, field=field), label, defaults)
-        joint = Joint(name=f"joint{i + 1}", type=jtype, origin=origin, axis=sp.ImmutableMatrix([0, 0, 1]), offset=offset, drive=drive)
-        inertial = Inertial(mass, com, inertia).transformed(post)
-        bodies.append(Body(name=link_name, parent=i - 1, joint=joint, inertial=inertial, frame=post))
-        post_prev = post
-
-    tool = Transform.identity()
-    if data.get("tool") is not None:
-        t = data["tool"]
-        if not isinstance(t, dict) or set(map(str, t)) - {"xyz", "rpy"}:
-            raise ctx.error(f"expected a mapping with keys xyz and rpy, got {t!r}", field="tool")
-        tool = rpy(vector(t.get("xyz", [0, 0, 0]), "tool.xyz"), vector(t.get("rpy", [0, 0, 0]), "tool.rpy"))
+    tool = _tool(data.get("tool"), fields)
     description = data.get("description", "")
     if not isinstance(description, str):
         raise ctx.error(f"expected a string, got {description!r}", field="description")
@@ -177,6 +131,76 @@ def build_dh_model(data, ctx: _Context, source_hash: str = "") -> RobotModel:
         source_hash=source_hash,
         description=description,
     )
+
+
+def _header(data, ctx: _Context):
+    """(name, convention) of the file, after checking its top-level keys."""
+    if not isinstance(data, dict):
+        raise ctx.error("expected a mapping at the top level with keys name, convention, links, ...")
+    unknown = sorted(set(map(str, data)) - TOP_KEYS)
+    if unknown:
+        raise ctx.error(f"unknown key(s) {', '.join(unknown)}; expected some of {', '.join(sorted(TOP_KEYS))}")
+    name = data.get("name")
+    if not isinstance(name, str) or not IDENTIFIER.match(name):
+        raise ctx.error(f"expected an identifier (letters, digits, _; starting with a letter), got {name!r}", field="name")
+    convention = data.get("convention", "standard")
+    if convention not in CONVENTIONS:
+        raise ctx.error(f"expected one of {', '.join(CONVENTIONS)}, got {convention!r}", field="convention")
+    return name, convention
+
+
+def _body(i, row, convention, post_prev: Transform, fields: _Fields, defaults) -> Body:
+    """Body i from its DH row; ``post_prev`` is the previous row's fixed part after its joint motion."""
+    ctx = fields.ctx
+    label = f"link {i + 1}"
+    if isinstance(row, dict) and isinstance(row.get("name"), str):
+        label += f" ({row['name']})"
+    if not isinstance(row, dict):
+        raise ctx.error(f"expected a mapping with joint, a, alpha, d, theta, mass, com, inertia; got {row!r}", link=label)
+    unknown = sorted(set(map(str, row)) - LINK_KEYS)
+    if unknown:
+        raise ctx.error(f"unknown key(s) {', '.join(unknown)}; expected some of {', '.join(sorted(LINK_KEYS))}", link=label)
+    link_name = row.get("name", f"link{i + 1}")
+    if not isinstance(link_name, str) or not link_name:
+        raise ctx.error(f"expected a non-empty string, got {link_name!r}", link=label, field="name")
+    jtype = row.get("joint", Revolute.name)
+    if jtype not in VARIABLE:
+        raise ctx.error(f"unknown joint type {jtype!r}; expected {' or '.join(VARIABLE)}", link=label, field="joint")
+    dh = {k: fields.expr(row.get(k, 0), k, label) for k in ("a", "alpha", "d", "theta")}
+    if "mass" not in row:
+        raise ctx.error("missing; expected the link's mass in kg (a number or expression)", link=label, field="mass")
+    mass = fields.expr(row["mass"], "mass", label)
+    com = sp.ImmutableMatrix(fields.vector(row.get("com", [0, 0, 0]), "com", label))
+    inertia = _inertia(row.get("inertia", {}), fields.expr, ctx, label)
+    _check_physical(mass, inertia, defaults, ctx, label)
+
+    origin, offset, post = _placement(convention, VARIABLE[jtype], post_prev, **dh)
+    drive = parse_drive(row, fields.expr, lambda msg, link, field: ctx.error(msg, link=link, field=field), label, defaults)
+    joint = Joint(name=f"joint{i + 1}", type=jtype, origin=origin, axis=sp.ImmutableMatrix([0, 0, 1]), offset=offset, drive=drive)
+    inertial = Inertial(mass, com, inertia).transformed(post)
+    return Body(name=link_name, parent=i - 1, joint=joint, inertial=inertial, frame=post)
+
+
+def _placement(convention, variable, post_prev: Transform, a, alpha, d, theta):
+    """(joint origin, offset, post) of one DH row: the joint variable plus its constant offset (``variable``:
+    theta or d) is the motion about/along z; the rest of the row is fixed, before it (origin, after the
+    previous row's ``post_prev``) or after it (``post``, the body frame → DH frame i)."""
+    if convention == "standard":
+        if variable == "theta":
+            return post_prev, theta, translation(0, 0, d) @ translation(a, 0, 0) @ rot_x(alpha)
+        return post_prev @ rot_z(theta), d, translation(a, 0, 0) @ rot_x(alpha)
+    if variable == "theta":  # Tz(d) commutes with Rz(theta + q)
+        return rot_x(alpha) @ translation(a, 0, 0) @ translation(0, 0, d), theta, Transform.identity()
+    return rot_x(alpha) @ translation(a, 0, 0) @ rot_z(theta), d, Transform.identity()
+
+
+def _tool(t, fields: _Fields) -> Transform:
+    """The tool transform (last DH frame → end effector) from the file's ``tool`` mapping."""
+    if t is None:
+        return Transform.identity()
+    if not isinstance(t, dict) or set(map(str, t)) - {"xyz", "rpy"}:
+        raise fields.ctx.error(f"expected a mapping with keys xyz and rpy, got {t!r}", field="tool")
+    return rpy(fields.vector(t.get("xyz", [0, 0, 0]), "tool.xyz"), fields.vector(t.get("rpy", [0, 0, 0]), "tool.rpy"))
 
 
 def _parameters(raw, ctx) -> tuple[Parameter, ...]:
@@ -204,10 +228,7 @@ def _inertia(raw, expr, ctx, label) -> sp.ImmutableMatrix:
         unknown = sorted(set(map(str, raw)) - set(INERTIA_KEYS))
         if unknown:
             raise ctx.error(f"unknown key(s) {', '.join(unknown)}; expected some of {', '.join(INERTIA_KEYS)}", link=label, field="inertia")
-        v = {k: expr(raw.get(k, 0), f"inertia.{k}", label) for k in INERTIA_KEYS}
-        return sp.ImmutableMatrix(
-            [[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]], [v["ixz"], v["iyz"], v["izz"]]]
-        )
+        return inertia_matrix({k: expr(raw.get(k, 0), f"inertia.{k}", label) for k in INERTIA_KEYS})
     if isinstance(raw, list) and len(raw) == 3 and all(isinstance(r, list) and len(r) == 3 for r in raw):
         m = sp.ImmutableMatrix([[expr(raw[r][c], f"inertia[{r}][{c}]", label) for c in range(3)] for r in range(3)])
         for r, c in ((0, 1), (0, 2), (1, 2)):

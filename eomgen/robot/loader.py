@@ -7,7 +7,7 @@ from pathlib import Path
 from ..errors import RobotFileError
 from .model import RobotModel
 
-_READERS = {}
+_READERS = {}  # file suffix -> reader function; the readers at the end of this module register with @reader
 
 
 def reader(*suffixes):
@@ -27,8 +27,6 @@ def load_robot(path, **options) -> RobotModel:
     Options (``None`` means default): ``base``/``tip`` link names (URDF only), ``gravity`` (3 numbers or
     "x,y,z"; overrides the file's gravity).
     """
-    from . import dh  # noqa: F401  (registers its reader)
-
     options = {k: v for k, v in options.items() if v is not None}
 
     path = Path(path)
@@ -43,10 +41,9 @@ def load_robot(path, **options) -> RobotModel:
 
 @reader(".yaml", ".yml")
 def _read_dh(path, **options):
-    from .dh import load_dh_yaml
-
     from dataclasses import replace
 
+    from .dh import load_dh_yaml
     from .urdf import parse_gravity
 
     gravity = options.pop("gravity", None)

@@ -1,78 +1,35 @@
 """The internal robot model: an immutable serial (tree-ready) chain of bodies.
 
 Each body is moved by one joint. A joint is a fixed transform from its parent body's frame to the joint
-frame, followed by a motion along a unit axis expressed in the joint frame (rotation for revolute,
-translation for prismatic). The body frame is the joint frame after the motion, and the body's inertial
-data are expressed in it. DH tables (standard and modified) and URDF files are only two ways to fill this
-model; nothing downstream knows about DH.
+frame, followed by a motion along a unit axis expressed in the joint frame, defined by the joint's kind
+(:mod:`.joints`: revolute, prismatic). The body frame is the joint frame after the motion, and the body's
+inertial data are expressed in it. DH tables (standard and modified) and URDF files are only two ways to
+fill this model; nothing downstream knows about DH.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import Mapping
 
 import sympy as sp
 
-REVOLUTE = "revolute"
-PRISMATIC = "prismatic"
-JOINT_TYPES = (REVOLUTE, PRISMATIC)
+from .joints import JointKind, Units, joint_kind
+from .transforms import Transform, rot_x, rot_y, rot_z, rpy, rpy_from_matrix, translation  # noqa: F401 (re-exported)
+
 DEFAULT_GRAVITY = (0, 0, sp.Rational("-9.81"))  # base coordinates, when a description gives none
 
-
-@dataclass(frozen=True)
-class Transform:
-    """A rigid transform: rotation ``R`` (3x3, columns = child axes in parent coordinates), offset ``p``."""
-
-    R: sp.ImmutableMatrix
-    p: sp.ImmutableMatrix
-
-    @staticmethod
-    def identity() -> "Transform":
-        return Transform(sp.ImmutableMatrix(sp.eye(3)), sp.ImmutableMatrix(sp.zeros(3, 1)))
-
-    def __matmul__(self, other: "Transform") -> "Transform":
-        return Transform(
-            sp.ImmutableMatrix(self.R * other.R), sp.ImmutableMatrix(self.R * other.p + self.p)
-        )
-
-    def matrix(self) -> sp.Matrix:
-        """The 4x4 homogeneous matrix."""
-        m = sp.eye(4)
-        m[:3, :3] = self.R
-        m[:3, 3] = self.p
-        return m
-
-    def xreplace(self, mapping) -> "Transform":
-        return Transform(self.R.xreplace(mapping), self.p.xreplace(mapping))
-
-    def is_identity(self) -> bool:
-        return self.R == sp.eye(3) and self.p == sp.zeros(3, 1)
+INERTIA_ENTRIES = {"ixx": (0, 0), "ixy": (0, 1), "ixz": (0, 2), "iyy": (1, 1), "iyz": (1, 2), "izz": (2, 2)}
+"""The six independent entries of a symmetric rotational inertia, by the names robot files use."""
+INERTIA_KEYS = tuple(INERTIA_ENTRIES)
 
 
-def rot_x(a) -> Transform:
-    c, s = sp.cos(a), sp.sin(a)
-    return Transform(sp.ImmutableMatrix([[1, 0, 0], [0, c, -s], [0, s, c]]), sp.ImmutableMatrix([0, 0, 0]))
-
-
-def rot_y(a) -> Transform:
-    c, s = sp.cos(a), sp.sin(a)
-    return Transform(sp.ImmutableMatrix([[c, 0, s], [0, 1, 0], [-s, 0, c]]), sp.ImmutableMatrix([0, 0, 0]))
-
-
-def rot_z(a) -> Transform:
-    c, s = sp.cos(a), sp.sin(a)
-    return Transform(sp.ImmutableMatrix([[c, -s, 0], [s, c, 0], [0, 0, 1]]), sp.ImmutableMatrix([0, 0, 0]))
-
-
-def translation(x, y, z) -> Transform:
-    return Transform(sp.ImmutableMatrix(sp.eye(3)), sp.ImmutableMatrix([x, y, z]))
-
-
-def rpy(xyz, angles) -> Transform:
-    """URDF origin: translation, then fixed-axis roll-pitch-yaw, R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    r, p, y = angles
-    return translation(*xyz) @ rot_z(y) @ rot_y(p) @ rot_x(r)
+def inertia_matrix(v: Mapping) -> sp.ImmutableMatrix:
+    """The symmetric 3x3 inertia from its six entries ``v`` (keyed by :data:`INERTIA_KEYS`)."""
+    return sp.ImmutableMatrix(
+        [[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]], [v["ixz"], v["iyz"], v["izz"]]]
+    )
 
 
 def inertia_problem(I) -> str | None:
@@ -116,9 +73,10 @@ class Inertial:
 class JointDrive:
     """Optional actuator and friction data of one joint (all zero: a bare rigid-body joint).
 
-    ``armature`` is the reflected rotor inertia G² J_m added to M's diagonal (seed 002 Ex. 6.11; for a lead
-    screw of pitch c, G = 1/c, Ex. 6.13). Friction τ_f = F_v q̇ + F_c sign(q̇), or F_c tanh(q̇/ε) when the
-    smoothing velocity ε > 0 (differentiable, for optimisers); τ_f is part of the inverse dynamics.
+    ``armature`` is the reflected rotor inertia G² J_m added to M's diagonal (Kurdila & Ben-Tzvi, *Dynamics
+    and Control of Robotic Systems*, Ex. 6.11; for a lead screw of pitch c, G = 1/c, Ex. 6.13). Friction
+    τ_f = F_v q̇ + F_c sign(q̇), or F_c tanh(q̇/ε) when the smoothing velocity ε > 0 (differentiable, for
+    optimisers); τ_f is part of the inverse dynamics.
     """
 
     armature: sp.Expr = sp.S.Zero
@@ -140,7 +98,11 @@ class JointDrive:
 
 @dataclass(frozen=True)
 class Joint:
-    """One joint: fixed transform from the parent body frame to the joint frame, then motion along ``axis``."""
+    """One joint: fixed transform from the parent body frame to the joint frame, then motion along ``axis``.
+
+    ``type`` is the name of the joint's kind (``"revolute"``, ``"prismatic"``: :mod:`.joints`); ``kind`` is
+    that class, ``motion`` its instance for this joint's axis and offset, ``units`` its units.
+    """
 
     name: str
     type: str
@@ -150,6 +112,22 @@ class Joint:
     """Constant added to the joint variable before the motion (DH theta for revolute, d for prismatic)."""
     drive: JointDrive = field(default_factory=JointDrive)
     """Actuator (reflected rotor inertia) and friction; zero by default."""
+
+    def __post_init__(self):
+        joint_kind(self.type)  # an unknown name fails here, not in the first algorithm
+
+    @property
+    def kind(self) -> type[JointKind]:
+        return joint_kind(self.type)
+
+    @cached_property
+    def motion(self) -> JointKind:
+        """The joint's motion (symbolic axis and offset): transform, subspace, capabilities."""
+        return self.kind(self.axis, self.offset)
+
+    @property
+    def units(self) -> Units:
+        return self.kind.units
 
 
 @dataclass(frozen=True)

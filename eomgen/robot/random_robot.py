@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from .dh import _Context, build_dh_model
-from .model import RobotModel
+from .joints import Prismatic, Revolute
+from .model import INERTIA_ENTRIES, RobotModel
 
 
 def _round(x, digits=3):
@@ -22,7 +23,7 @@ def random_inertia(rng, mass):
     principal = mass / 12 * np.array([dims[1] ** 2 + dims[2] ** 2, dims[0] ** 2 + dims[2] ** 2, dims[0] ** 2 + dims[1] ** 2])
     Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
     I = Q @ np.diag(principal) @ Q.T
-    return {k: float(v) for k, v in zip(("ixx", "iyy", "izz", "ixy", "ixz", "iyz"), (I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]))}
+    return {k: float(I[r, c]) for k, (r, c) in INERTIA_ENTRIES.items()}
 
 
 def random_dh_data(seed: int, dof: int, convention: str = "standard", prismatic: float = 0.25) -> dict:
@@ -32,7 +33,7 @@ def random_dh_data(seed: int, dof: int, convention: str = "standard", prismatic:
         mass = _round(rng.uniform(0.2, 3.0))
         links.append(
             {
-                "joint": "prismatic" if rng.random() < prismatic else "revolute",
+                "joint": Prismatic.name if rng.random() < prismatic else Revolute.name,
                 "a": _round(rng.uniform(-0.5, 0.5)),
                 "alpha": str(rng.choice(["0", "pi/2", "-pi/2", "pi"])) if rng.random() < 0.5 else _round(rng.uniform(-3, 3)),
                 "d": _round(rng.uniform(-0.4, 0.4)),

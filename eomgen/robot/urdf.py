@@ -28,23 +28,23 @@ import sympy as sp
 
 from ..errors import EomgenWarning, RobotFileError
 from .expressions import number
+from .joints import Prismatic, Revolute
 from .model import (
     DEFAULT_GRAVITY,
-    PRISMATIC,
-    REVOLUTE,
+    INERTIA_KEYS,
     Body,
     Inertial,
     Joint,
     RobotModel,
     Transform,
+    inertia_matrix,
     inertia_problem,
-    translation,
+    rpy,
 )
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
-MOVING = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}
-INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-_SNAP = 1e-10  # cos/sin of an rpy angle within this of 0 or ±1 is taken as exact (UR5: 1.57079632679 rad)
+MOVING = {"revolute": Revolute.name, "continuous": Revolute.name, "prismatic": Prismatic.name}
+"""URDF joint types eomgen models → the name of their joint kind."""
 
 
 # ---------------------------------------------------------------------------------------- parsed file
@@ -259,8 +259,7 @@ def _inertial(ctx, link_el, label) -> UrdfInertial | None:
 
 
 def _check_inertia(ctx, v, label):
-    I = [[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]], [v["ixz"], v["iyz"], v["izz"]]]
-    problem = inertia_problem(I)
+    problem = inertia_problem(inertia_matrix(v).tolist())
     if problem:
         raise ctx.error(problem, label, "inertial/inertia")
 
@@ -301,29 +300,9 @@ def _names(items, limit=8) -> str:
 
 
 # ---------------------------------------------------------------------------------------- numbers
-def _exact(v: float):
-    """cos/sin values within rounding of 0 or ±1 become exact, so axis-aligned frames stay sparse."""
-    for target in (0, 1, -1):
-        if abs(v - target) < _SNAP:
-            return sp.Integer(target)
-    return sp.Float(v)
-
-
-def _rot(axis: int, angle: float) -> sp.ImmutableMatrix:
-    if angle == 0:
-        return sp.ImmutableMatrix(sp.eye(3))
-    c, s = _exact(math.cos(angle)), _exact(math.sin(angle))
-    m = sp.eye(3)
-    i, j = [(1, 2), (2, 0), (0, 1)][axis]
-    m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
-    return sp.ImmutableMatrix(m)
-
-
-def origin_transform(xyz, rpy) -> Transform:
-    """URDF ``<origin>``: translate by xyz, then R = Rz(yaw) Ry(pitch) Rx(roll) (fixed axes X, Y, Z)."""
-    r, p, y = rpy
-    R = _rot(2, y) * _rot(1, p) * _rot(0, r)
-    return translation(*(number(v) for v in xyz)) @ Transform(sp.ImmutableMatrix(R), sp.ImmutableMatrix([0, 0, 0]))
+def origin_transform(xyz, angles) -> Transform:
+    """URDF ``<origin>`` (floats): translate by xyz (exact rationals), then roll-pitch-yaw (:func:`.model.rpy`)."""
+    return rpy([number(v) for v in xyz], angles)
 
 
 def _link_inertial(link: UrdfLink) -> Inertial:
@@ -332,8 +311,7 @@ def _link_inertial(link: UrdfLink) -> Inertial:
         return Inertial(sp.S.Zero, sp.ImmutableMatrix([0, 0, 0]), sp.ImmutableMatrix(sp.zeros(3)))
     u = link.inertial
     v = {k: number(x) for k, x in u.inertia.items()}
-    I = sp.ImmutableMatrix([[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]], [v["ixz"], v["iyz"], v["izz"]]])
-    local = Inertial(number(u.mass), sp.ImmutableMatrix([0, 0, 0]), I)
+    local = Inertial(number(u.mass), sp.ImmutableMatrix([0, 0, 0]), inertia_matrix(v))
     return local.transformed(origin_transform(u.xyz, u.rpy))
 
 

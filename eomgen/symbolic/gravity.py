@@ -2,9 +2,10 @@
 
 In body coordinates, with a_i = the base acceleration −g expressed in frame i (a_i = R_iᵀ a_parent), the
 composite mass m̄_i and first moment h̄_i = Σ_{k ⪰ i} m_k (c_k − o_i) of the subtree of body i satisfy
-h̄_parent = h_parent + Σ_children (R h̄_c + m̄_c p_c), and the gravity torque is
+h̄_parent = h_parent + Σ_children (R h̄_c + m̄_c p_c), and the gravity torque with joint i's subspace
+S_i = (s_ω, s_v) is
 
-    revolute:  g_i = z_i · (h̄_i × a_i)        prismatic:  g_i = z_i · (m̄_i a_i),
+    g_i = s_ω · (h̄_i × a_i) + m̄_i (s_v · a_i)      (revolute: the first term, prismatic: the second),
 
 which is exactly RNEA's τ(q, 0, 0) (same forces and moments, summed once per subtree instead of carried
 as forces and torques joint by joint).
@@ -39,9 +40,11 @@ def gravity_torques(P: Program, model: RobotModel, kin: Kinematics, inertials):
         mc[par] = P.let(mc[par] + mc[i])
     tau = []
     for i in range(n):
-        z = kin.axis(i)
-        if kin.is_prismatic(i):
-            tau.append(P.let(mc[i] * la.dot(z, a[i])))
-        else:
-            tau.append(P.let(la.dot(z, la.cross(hc[i], a[i]))))
+        Sw, Sv = kin.subspace(i)
+        terms = []
+        if Sw is not None:
+            terms.append(la.dot(Sw, la.cross(hc[i], a[i])))
+        if Sv is not None:
+            terms.append(mc[i] * la.dot(Sv, a[i]))
+        tau.append(P.let(sp.Add(*terms)))
     return tau

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..robot.model import PRISMATIC
 from . import linalg as la
 
 _OTHERS = {0: (1, 2), 1: (2, 0), 2: (0, 1)}
@@ -25,8 +24,9 @@ def axis_index(b):
 
 
 def axisymmetric(b, A) -> bool:
-    """True if A is unchanged by rotations about body b's (coordinate-axis) revolute joint axis."""
-    if b.joint.type == PRISMATIC:
+    """True if A is unchanged by rotations about body b's joint axis, which its motion rotates about and
+    which is a coordinate axis (False for a joint whose motion does not rotate: nothing to skip)."""
+    if b.joint.motion.rotation_axis is None:
         return False
     a = axis_index(b)
     if a is None:
@@ -35,10 +35,11 @@ def axisymmetric(b, A) -> bool:
     return sp.sympify(A[u][u] - A[v][v]) == 0 and all(sp.sympify(A[x][y]) == 0 for x, y in ((u, v), (u, a), (v, a)))
 
 
-def rotated_symmetric(P, kin, i, A):
-    """R_i A R_iᵀ (nested lists, symmetric, entries not yet temporaries) with R_i = kin.rel[i][0]."""
+def rotated_symmetric(P, kin, i, A, shortcut=True):
+    """R_i A R_iᵀ (nested lists, symmetric, entries not yet temporaries) with R_i = kin.rel[i][0];
+    ``shortcut=False`` always multiplies (the algorithms' ``axisymmetric`` option)."""
     b = kin.model.bodies[i]
-    if axisymmetric(b, A):
+    if shortcut and axisymmetric(b, A):
         R0 = la.tolist(b.joint.origin.R)
         return la.matmul(R0, la.matmul(A, la.transpose(R0)))
     R = kin.rel[i][0]
@@ -46,14 +47,14 @@ def rotated_symmetric(P, kin, i, A):
     return [[la.dot(RA[r], R[k]) for k in range(3)] for r in range(3)]
 
 
-def tip_frame(kin, i, inertial):
-    """(R, p) to carry body i's wrench and motion with: the joint frame before the joint rotation (R0, p0)
-    when body i is a tip (no children) whose inertia about its origin (m, h, I_o) is symmetric about its
-    revolute coordinate joint axis (h on the axis) — its dynamics are the same in that frame and need no
-    sin/cos of q_i — else the body frame ``kin.rel[i]``."""
+def tip_frame(kin, i, inertial, shortcut=True):
+    """(R, p) to carry body i's wrench and motion with: the joint frame before the joint rotation (R0, p)
+    when body i is a tip (no children) whose inertia about its origin (m, h, I_o) is symmetric about the
+    coordinate axis its joint rotates about (h on the axis) — its dynamics are the same in that frame and
+    need no sin/cos of q_i — else the body frame ``kin.rel[i]``. ``shortcut=False``: always the body frame."""
     model = kin.model
     b = model.bodies[i]
-    if any(c.parent == i for c in model.bodies) or not axisymmetric(b, inertial[2]):
+    if not shortcut or any(c.parent == i for c in model.bodies) or not axisymmetric(b, inertial[2]):
         return kin.rel[i]
     a = axis_index(b)
     if any(sp.sympify(inertial[1][k]) != 0 for k in range(3) if k != a):

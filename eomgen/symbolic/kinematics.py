@@ -1,28 +1,18 @@
 """Symbolic kinematics on the general model: joint transforms, world poses, velocities, Jacobians.
 
 Everything is written into a :class:`Program`, so each rotation entry, position and velocity is one
-temporary; sin/cos of every joint angle are created once per program.
+temporary; sin/cos of every joint angle are created once per program. What a joint's motion is comes
+from its kind (:mod:`eomgen.robot.joints`): angle, displacement and motion subspace.
 """
 
 from __future__ import annotations
 
 import sympy as sp
 
-from ..robot.model import PRISMATIC, RobotModel
+from ..robot.model import RobotModel
 from . import linalg as la
+from . import spatial as sv
 from .program import Program
-
-
-def axis_rotation(P: Program, axis, angle):
-    """Rotation about a unit axis by ``angle`` (Rodrigues), with cos/sin as temporaries."""
-    c, s = P.let(sp.cos(angle)), P.let(sp.sin(angle))
-    x, y, z = axis
-    v = 1 - c
-    return [
-        [c + x * x * v, x * y * v - z * s, x * z * v + y * s],
-        [y * x * v + z * s, c + y * y * v, y * z * v - x * s],
-        [z * x * v - y * s, z * y * v + x * s, c + z * z * v],
-    ]
 
 
 class Kinematics:
@@ -30,28 +20,27 @@ class Kinematics:
 
     def __init__(self, P: Program, model: RobotModel, q):
         self.P, self.model, self.q = P, model, list(q)
+        self.motions = [b.joint.motion for b in model.bodies]
         self.rel = [self._joint_transform(i) for i in range(model.dof)]
         self._world = None
 
     def _joint_transform(self, i):
-        P = self.P
-        b = self.model.bodies[i]
-        R0 = la.tolist(b.joint.origin.R)
-        p0 = la.tolist(b.joint.origin.p)
-        axis = la.tolist(b.joint.axis)
-        if b.joint.type == PRISMATIC:
+        """(R, p) of body i in its parent: the joint origin, then rotation about / translation along the axis."""
+        P, motion = self.P, self.motions[i]
+        origin = self.model.bodies[i].joint.origin
+        R0, p0 = la.tolist(origin.R), la.tolist(origin.p)
+        angle = motion.angle(self.q[i])
+        if angle is None:
             R = P.mat(R0)
-            p = P.vec(la.add(p0, la.scale(self.q[i] + b.joint.offset, la.matvec(R0, axis))))
         else:
-            R = P.mat(la.matmul(R0, axis_rotation(P, axis, self.q[i] + b.joint.offset)))
-            p = P.vec(p0)
+            R = P.mat(la.matmul(R0, motion.rotation(P.let(sp.cos(angle)), P.let(sp.sin(angle)))))
+        d = motion.displacement(self.q[i])
+        p = P.vec(p0) if d is None else P.vec(la.add(p0, la.scale(d, la.matvec(R0, list(motion.axis)))))
         return R, p
 
-    def axis(self, i):
-        return la.tolist(self.model.bodies[i].joint.axis)
-
-    def is_prismatic(self, i):
-        return self.model.bodies[i].joint.type == PRISMATIC
+    def subspace(self, i):
+        """Motion subspace (angular, linear) of joint i in body i's frame; None parts are structural zeros."""
+        return self.motions[i].subspace
 
     @property
     def world(self):
@@ -68,8 +57,10 @@ class Kinematics:
             self._world = out
         return self._world
 
-    def world_axis(self, i):
-        return self.P.vec(la.matvec(self.world[i][0], self.axis(i)))
+    def world_subspace(self, i):
+        """Joint i's motion subspace in world coordinates (temporaries; None parts stay None)."""
+        R = self.world[i][0]
+        return tuple(sv.vec(self.P, sv.matvec(R, s)) for s in self.subspace(i))
 
     def ee_pose(self):
         R, p = self.world[-1]
@@ -79,17 +70,17 @@ class Kinematics:
         return Re, pe
 
     def point_jacobian(self, point, body):
-        """Geometric Jacobian (rows [linear; angular], 6 x n) of a world point moving with ``body``."""
+        """Geometric Jacobian (rows [linear; angular], 6 x n) of a world point moving with ``body``:
+        column j is (s_v + s_ω × (point − o_j), s_ω) with joint j's world subspace (s_ω, s_v)."""
         n = self.model.dof
         J = [[sp.S.Zero] * n for _ in range(6)]
         for j in self.model.chain(body):
-            z = self.world_axis(j)
-            if self.is_prismatic(j):
-                lin = z
-            else:
-                lin = self.P.vec(la.cross(z, la.sub(point, self.world[j][1])))
+            w, v = self.world_subspace(j)
+            if w is not None:
                 for r in range(3):
-                    J[3 + r][j] = z[r]
+                    J[3 + r][j] = w[r]
+                w = sv.cross(w, la.sub(point, self.world[j][1]))
+            lin = self.P.vec(sv.add(v, w))
             for r in range(3):
                 J[r][j] = lin[r]
         return J

@@ -9,24 +9,13 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..robot.model import PRISMATIC, RobotModel
-
-
-def _motion(joint, qi):
-    a = sp.Matrix(joint.axis)
-    T = sp.eye(4)
-    if joint.type == PRISMATIC:
-        T[:3, 3] = a * qi
-    else:
-        K = sp.Matrix([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-        T[:3, :3] = sp.eye(3) + sp.sin(qi) * K + (1 - sp.cos(qi)) * K * K
-    return T
+from ..robot.model import RobotModel
 
 
 def world_transforms(model: RobotModel, q):
     out = []
     for i, b in enumerate(model.bodies):
-        T = b.joint.origin.matrix() * _motion(b.joint, q[i] + b.joint.offset)
+        T = b.joint.origin.matrix() * b.joint.motion.transform(q[i]).matrix()
         if b.parent >= 0:
             T = out[b.parent] * T
         out.append(T)
@@ -46,10 +35,7 @@ def lagrange_terms(model: RobotModel, q, qd):
         R = T[:3, :3]
         pc = T[:3, :3] * sp.Matrix(b.inertial.com) + T[:3, 3]
         Jv = pc.jacobian(qv)
-        Jw = sp.zeros(3, n)
-        for j in model.chain(i):
-            if model.bodies[j].joint.type != PRISMATIC:
-                Jw[:, j] = Ts[j][:3, :3] * sp.Matrix(model.bodies[j].joint.axis)
+        Jw = _angular_jacobian(model, Ts, i)
         m = b.inertial.mass
         M += m * Jv.T * Jv + Jw.T * (R * sp.Matrix(b.inertial.inertia) * R.T) * Jw
         V += -m * (g_vec.T * pc)[0]
@@ -71,7 +57,15 @@ def lagrange_kinematics(model: RobotModel, q):
     T = Ts[-1] * model.tool.matrix()
     J = sp.zeros(6, n)
     J[:3, :] = T[:3, 3].jacobian(sp.Matrix(q))
-    for j in model.chain(n - 1):
-        if model.bodies[j].joint.type != PRISMATIC:
-            J[3:, j] = Ts[j][:3, :3] * sp.Matrix(model.bodies[j].joint.axis)
+    J[3:, :] = _angular_jacobian(model, Ts, n - 1)
     return T, J
+
+
+def _angular_jacobian(model: RobotModel, Ts, i):
+    """J_ω of body i (3 x n): the world angular part of each ancestor's motion subspace."""
+    Jw = sp.zeros(3, model.dof)
+    for j in model.chain(i):
+        Sw = model.bodies[j].joint.motion.subspace[0]
+        if Sw is not None:
+            Jw[:, j] = Ts[j][:3, :3] * sp.Matrix(Sw)
+    return Jw

@@ -10,7 +10,8 @@ import sympy as sp
 
 from ..robot.model import RobotModel
 from . import linalg as la
-from . import regroup
+from . import regroup as regrouping
+from . import spatial as sv
 from .inertia_rotation import rotated_symmetric, tip_frame
 from .kinematics import Kinematics
 from .program import Program
@@ -22,9 +23,9 @@ def _shorter(e):
     return x if sp.count_ops(x) < sp.count_ops(e) else e
 
 
-def origin_inertials(P: Program, model: RobotModel):
-    """Per body: (m, h, I_o) with h = m c and I_o = I_c + m(|c|² 1 − c cᵀ), as temporaries; regrouped
-    (:mod:`.regroup`: same joint-space dynamics, sparser parameters) when they are all numbers."""
+def origin_inertials(P: Program, model: RobotModel, regroup: bool = True):
+    """Per body: (m, h, I_o) with h = m c and I_o = I_c + m(|c|² 1 − c cᵀ), as temporaries; with ``regroup``,
+    regrouped (:mod:`.regroup`: same joint-space dynamics, sparser parameters) when they are all numbers."""
     raw = []
     for b in model.bodies:
         m = sp.sympify(b.inertial.mass)
@@ -33,36 +34,42 @@ def origin_inertials(P: Program, model: RobotModel):
         cc = la.dot(c, c)
         Io = [[_shorter(Ic[r][k] + m * ((cc if r == k else 0) - c[r] * c[k])) for k in range(3)] for r in range(3)]
         raw.append((m, la.scale(m, c), Io))
-    if regroup.applicable(model):
-        raw = regroup.regroup(model, raw)
+    if regroup and regrouping.applicable(model):
+        raw = regrouping.regroup(model, raw)
     return [(P.let(m), P.vec(h), P.mat(Io)) for m, h, Io in raw]
 
 
-def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None, khalil=False):
+def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None, khalil=False,
+         axisymmetric=True):
     """τ(q, q̇, q̈) as a list of expressions in ``P``'s temporaries.
 
+    With joint i's subspace S_i = (s_ω, s_v) (body frame): ω_i = Rᵀω_p + s_ω q̇_i, ω̇_i = Rᵀω̇_p + s_ω q̈_i +
+    Rᵀω_p × s_ω q̇_i, a_i = Rᵀ(a_p + ω̇_p × p + ω_p × (ω_p × p)) + s_v q̈_i + 2 Rᵀω_p × s_v q̇_i, and
+    τ_i = s_ω·n_i + s_v·f_i.
     ``khalil``: form ω̇ × h + ω × (ω × h) as U h with U = [ω̇]× + ω ωᵀ − |ω|² 1 (Khalil & Kleinfinger);
     fewer multiplications when h is dense (symbolic parameters), more for some numeric robots.
+    ``axisymmetric``: carry tip bodies symmetric about their rotation axis in the frame before the joint
+    rotation (:func:`.inertia_rotation.tip_frame`).
     """
     n = model.dof
     inertials = inertials or origin_inertials(P, model)
-    frames = [tip_frame(kin, i, inertials[i]) for i in range(n)]
+    frames = [tip_frame(kin, i, inertials[i], axisymmetric) for i in range(n)]
     zero = [sp.S.Zero] * 3
     a_base = [-g for g in model.gravity] if gravity else zero
     w, wd, a, f, t = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
     for i, b in enumerate(model.bodies):
         R, p = frames[i]
         wp, wdp, ap = (w[b.parent], wd[b.parent], a[b.parent]) if b.parent >= 0 else (zero, zero, a_base)
-        z = kin.axis(i)
+        Sw, Sv = kin.subspace(i)
         wi = P.vec(la.matTvec(R, wp))
         wdi = la.matTvec(R, wdp)
         acc = P.vec(la.add(ap, la.cross(wdp, p), la.cross(wp, P.vec(la.cross(wp, p)))))
         ai = la.matTvec(R, acc)
-        if kin.is_prismatic(i):
-            ai = la.add(ai, la.scale(2, la.cross(wi, la.scale(qd[i], z))), la.scale(qdd[i], z))
-        else:
-            wdi = la.add(wdi, la.scale(qdd[i], z), la.cross(wi, la.scale(qd[i], z)))
-            wi = P.vec(la.add(wi, la.scale(qd[i], z)))
+        if Sv is not None:
+            ai = la.add(ai, la.scale(2, la.cross(wi, la.scale(qd[i], Sv))), la.scale(qdd[i], Sv))
+        if Sw is not None:
+            wdi = la.add(wdi, la.scale(qdd[i], Sw), la.cross(wi, la.scale(qd[i], Sw)))
+            wi = P.vec(la.add(wi, la.scale(qd[i], Sw)))
         wdi, ai = P.vec(wdi), P.vec(ai)
         w[i], wd[i], a[i] = wi, wdi, ai
         m, h, Io = inertials[i]
@@ -77,8 +84,7 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
     tau = [None] * n
     for i in reversed(range(n)):
         b = model.bodies[i]
-        z = kin.axis(i)
-        tau[i] = P.let(la.dot(f[i] if kin.is_prismatic(i) else t[i], z))
+        tau[i] = P.let(sv.pair(kin.subspace(i), (t[i], f[i])))
         if b.parent >= 0:
             R, p = frames[i]
             fp = P.vec(la.matvec(R, f[i]))
@@ -87,13 +93,18 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
     return tau
 
 
-def rnea_khalil(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None):
+def rnea_khalil(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None, axisymmetric=True):
     """:func:`rnea` with Khalil's U matrix (the ``rnea_khalil`` variant of inverse dynamics)."""
-    return rnea(P, model, kin, qd, qdd, gravity, inertials, khalil=True)
+    return rnea(P, model, kin, qd, qdd, gravity, inertials, khalil=True, axisymmetric=axisymmetric)
 
 
-def crba(P: Program, model: RobotModel, kin: Kinematics, inertials=None):
-    """M(q) (complete and symmetric, n x n nested lists) by the composite-rigid-body algorithm."""
+def crba(P: Program, model: RobotModel, kin: Kinematics, inertials=None, axisymmetric=True):
+    """M(q) (complete and symmetric, n x n nested lists) by the composite-rigid-body algorithm.
+
+    Column i is the composite inertia of body i's subtree times S_i, (n, f) = (I s_ω + h × s_v, m s_v + s_ω × h),
+    carried to each ancestor j and projected, M_ji = s_ω·n + s_v·f. ``axisymmetric``: skip the joint rotation
+    of composite inertias symmetric about their rotation axis (:func:`.inertia_rotation.rotated_symmetric`).
+    """
     n = model.dof
     inertials = inertials or origin_inertials(P, model)
     mc = [m for m, _, _ in inertials]
@@ -105,7 +116,7 @@ def crba(P: Program, model: RobotModel, kin: Kinematics, inertials=None):
             continue
         R, p = kin.rel[i]
         h = P.vec(la.matvec(R, hc[i]))
-        RIRt = rotated_symmetric(P, kin, i, Ic[i])
+        RIRt = rotated_symmetric(P, kin, i, Ic[i], axisymmetric)
         Sp, Sh = la.skew(p), la.skew(h)
         SpSp, SpSh = la.matmul(Sp, Sp), la.matmul(Sp, Sh)
         new_I = [[None] * 3 for _ in range(3)]
@@ -118,14 +129,12 @@ def crba(P: Program, model: RobotModel, kin: Kinematics, inertials=None):
         Ic[par] = new_I
     M = [[sp.S.Zero] * n for _ in range(n)]
     for i in range(n):
-        z = kin.axis(i)
-        if kin.is_prismatic(i):
-            f, t = P.vec(la.scale(mc[i], z)), P.vec(la.cross(hc[i], z))
-        else:
-            f, t = P.vec(la.cross(z, hc[i])), P.vec(la.matvec(Ic[i], z))
+        Sw, Sv = kin.subspace(i)
+        f = P.vec(sv.dense(sv.add(sv.scale(mc[i], Sv), sv.cross(Sw, hc[i]))))
+        t = P.vec(sv.dense(sv.add(sv.matvec(Ic[i], Sw), sv.cross(hc[i], Sv))))
         j = i
         while j >= 0:
-            M[j][i] = M[i][j] = P.let(la.dot(f if kin.is_prismatic(j) else t, kin.axis(j)))
+            M[j][i] = M[i][j] = P.let(sv.pair(kin.subspace(j), (t, f)))
             par = model.bodies[j].parent
             if par >= 0:
                 R, p = kin.rel[j]

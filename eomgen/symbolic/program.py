@@ -41,12 +41,15 @@ def _is_product(r) -> bool:
 
 
 class Program:
-    """An append-only list of assignments ``temporary = expression``."""
+    """An append-only list of assignments ``temporary = expression``.
 
-    share_products = False
+    ``prefix`` names the temporaries; ``share_products`` also hash-conses the product part of each term of a
+    sum (see the module docstring; off by default).
+    """
 
-    def __init__(self, prefix: str = "_x"):
+    def __init__(self, prefix: str = "_x", share_products: bool = False):
         self.prefix = prefix
+        self.share_products = share_products
         self.assignments: list[tuple[sp.Symbol, sp.Expr]] = []
         self._cache: dict = {}
 

@@ -6,11 +6,12 @@ grouping rules follow from one observation: the part of body i's spatial inertia
 the body origin) that is invariant under body i's own joint motion moves exactly as if it were fixed to
 the parent, so it can be added to the parent's inertia through the fixed joint transform:
 
-- revolute joint about axis a: all of the mass (placed on the axis), the first moment along a, and an
+- joint rotating about axis a (revolute): all of the mass (placed on the axis), the first moment along a, and an
   inertia α(1 − a aᵀ) with no part about a (α = the second diagonal entry perpendicular to a for a
   coordinate axis, so that entry becomes 0; 0 for an oblique axis). Body i keeps
   (0, h − (h·a) a, I_o − α(1 − a aᵀ)).
-- prismatic joint: the whole rotational inertia I_o; body i keeps (m, h, 0).
+- joint translating along a (prismatic): the whole rotational inertia I_o; body i keeps (m, h, 0).
+- a motion that both rotates and translates (a screw): nothing is grouped.
 
 Bodies on the fixed base hand their share to the base, where it does nothing; for them only the terms
 their own torque sees survive (revolute: aᵀ I_o a about the axis and, when gravity is not along the axis,
@@ -19,26 +20,26 @@ the first moment perpendicular to it; prismatic: the mass). Kinetic and potentia
 the parameters become sparser: no m·v̇ force for most bodies, zero inertia entries, fewer products.
 Link wrenches are not invariant; eomgen emits none.
 
-Applied when the inertial data and joint transforms are numbers (``--numeric``, or a robot without
-symbolic parameters): with symbolic parameters the grouped sums would cost operations of their own.
+Applied by :func:`.newton_euler.origin_inertials` (unless ``regroup=False``) when the inertial data and
+joint transforms are numbers (``--numeric``, or a robot without symbolic parameters): with symbolic
+parameters the grouped sums would cost operations of their own.
 """
 
 from __future__ import annotations
 
 import sympy as sp
 
-from ..robot.model import PRISMATIC, RobotModel
+from ..robot.model import RobotModel
 from . import linalg as la
 from .inertia_rotation import axis_index
 
-ENABLED = True
-"""Module switch (the benchmark's lever table turns it off to measure it)."""
+
+def _zero3():
+    return [[sp.S.Zero] * 3 for _ in range(3)]
 
 
 def applicable(model: RobotModel) -> bool:
     """True when regrouping is exact arithmetic on numbers (no symbols in inertials, origins, axes, gravity)."""
-    if not ENABLED:
-        return False
     parts = [model.gravity]
     for b in model.bodies:
         j, I = b.joint, b.inertial
@@ -48,9 +49,12 @@ def applicable(model: RobotModel) -> bool:
 
 def _invariant_part(b, m, h, I):
     """(m', h', I') of body b's inertia that its own joint motion leaves unchanged (body coordinates)."""
-    if b.joint.type == PRISMATIC:
+    Sw, Sv = b.joint.motion.subspace
+    if Sw is None:  # a translation: the rotational inertia about the origin moves with the parent
         return sp.S.Zero, [sp.S.Zero] * 3, [list(row) for row in I]
-    a = [sp.sympify(x) for x in la.tolist(b.joint.axis)]
+    if Sv is not None:  # rotation and translation together: no first-order rule
+        return sp.S.Zero, [sp.S.Zero] * 3, _zero3()
+    a = [sp.sympify(x) for x in Sw]
     k = axis_index(b)
     u = None if k is None else max(x for x in range(3) if x != k)  # the second coordinate axis perpendicular to a
     alpha = sp.S.Zero if u is None else I[u][u]
@@ -71,10 +75,12 @@ def _to_parent(R, p, m, h, I):
 def _root_part(b, gravity, m, h, I):
     """What of a body on the fixed base its own joint torque sees."""
     zero = [sp.S.Zero] * 3
-    zero3 = [[sp.S.Zero] * 3 for _ in range(3)]
-    a = [sp.sympify(x) for x in la.tolist(b.joint.axis)]
-    if b.joint.type == PRISMATIC:
-        return m, zero, zero3
+    Sw, Sv = b.joint.motion.subspace
+    if Sw is None:  # a translation: its force sees the mass only
+        return m, zero, _zero3()
+    if Sv is not None:  # rotation and translation together: keep everything
+        return m, h, I
+    a = [sp.sympify(x) for x in Sw]
     Izz = la.dot(a, la.matvec(I, a))
     I_axis = [[Izz * a[r] * a[c] for c in range(3)] for r in range(3)]
     # gravity in joint (= body, up to the rotation about a) coordinates; the torque sees a·(h × (−g)).

@@ -1,0 +1,61 @@
+"""The one builder of a ``pinocchio.Model`` from an eomgen robot model, joint by joint.
+
+Placement of each joint = its origin with the constant offset folded in (the joint kind's NumPy twin),
+axis-aligned joints as RX/RY/RZ/PX/PY/PZ and others unaligned, each body's inertial data on its joint, and
+an operational frame ``tool`` at the end effector, so Pinocchio runs exactly the robot eomgen generated code
+for (parameters at their defaults). Used by the benchmark peers and by ``eomgen check --against pinocchio``;
+Pinocchio itself is imported by the caller (each reports a missing install its own way).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..robot.model import Joint, RobotModel
+
+TOOL_FRAME = "tool"
+
+
+def _f(m):
+    return np.array(m.tolist(), dtype=float)
+
+
+def pinocchio_joint_kind(joint: Joint) -> str:
+    """Pinocchio's joint model for ``joint``: R (rotation) or P (translation), then X/Y/Z for a coordinate
+    axis or U (unaligned)."""
+    motion = joint.motion
+    if motion.rotates == motion.translates:
+        raise ValueError(f"joint '{joint.name}': no single-axis Pinocchio joint model for a {joint.type} joint")
+    prefix = "R" if motion.rotates else "P"
+    axis = [float(x) for x in joint.axis]
+    for k, name in enumerate("XYZ"):
+        if axis[k] == 1.0 and all(axis[j] == 0.0 for j in range(3) if j != k):
+            return prefix + name
+    return prefix + "U"
+
+
+def build_pinocchio_model(pin, model: RobotModel):
+    """(pinocchio.Model, id of the ``tool`` frame) of ``model`` with its parameters at their defaults."""
+    model = model.numeric()
+    pm = pin.Model()
+    pm.gravity = pin.Motion(np.array([float(x) for x in model.gravity]), np.zeros(3))
+    models = {
+        "RX": pin.JointModelRX, "RY": pin.JointModelRY, "RZ": pin.JointModelRZ,
+        "PX": pin.JointModelPX, "PY": pin.JointModelPY, "PZ": pin.JointModelPZ,
+        "RU": pin.JointModelRevoluteUnaligned, "PU": pin.JointModelPrismaticUnaligned,
+    }
+    ids = []
+    for i, b in enumerate(model.bodies):
+        axis = _f(b.joint.axis).reshape(3)
+        R0, p0 = _f(b.joint.origin.R), _f(b.joint.origin.p).reshape(3)
+        R, p = b.joint.kind(axis, float(b.joint.offset)).placed_numeric(R0, p0, 0.0)
+        kind = pinocchio_joint_kind(b.joint)
+        jm = models[kind](axis) if kind.endswith("U") else models[kind]()
+        parent = ids[b.parent] if b.parent >= 0 else 0
+        jid = pm.addJoint(parent, jm, pin.SE3(R, p), f"j{i + 1}")
+        ine = b.inertial
+        pm.appendBodyToJoint(jid, pin.Inertia(float(ine.mass), _f(ine.com).reshape(3), _f(ine.inertia)), pin.SE3.Identity())
+        ids.append(jid)
+    tool = pin.SE3(_f(model.tool.R), _f(model.tool.p).reshape(3))
+    frame = pm.addFrame(pin.Frame(TOOL_FRAME, ids[-1], tool, pin.FrameType.OP_FRAME))
+    return pm, frame

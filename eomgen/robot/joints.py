@@ -1,0 +1,172 @@
+"""Joint kinds: a joint's motion in one place.
+
+A joint moves its body relative to the joint frame along a unit ``axis`` (joint-frame coordinates) by
+the joint variable q plus a constant ``offset``. Each kind is one class that knows its motion at q (the
+offset is folded in here, by :meth:`JointKind.variable`, and nowhere else) symbolically and as a NumPy
+twin, its motion subspace S = (angular, linear) in the body frame (None: a structural zero), and the
+units of its variable and effort. Readers look a kind up by name (:func:`joint_kind`); the algorithms
+use the subspace and the capability properties, never the name. A new kind (say helical: rotation about
+and translation along the axis) is one more class here plus the readers' name tables.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+import sympy as sp
+
+from .transforms import Transform
+
+
+@dataclass(frozen=True)
+class Units:
+    """Units of a joint's variable, its derivatives and its effort (plain text, e.g. ``"rad/s^2"``)."""
+
+    position: str
+    velocity: str
+    acceleration: str
+    effort: str
+
+
+KINDS: dict[str, type["JointKind"]] = {}
+
+
+def register(cls):
+    """Class decorator: make a joint kind known under ``cls.name``."""
+    KINDS[cls.name] = cls
+    return cls
+
+
+def joint_kind(name: str) -> type["JointKind"]:
+    """The joint kind registered under ``name`` (ValueError naming the known ones otherwise)."""
+    try:
+        return KINDS[name]
+    except KeyError:
+        raise ValueError(f"unknown joint type {name!r}; expected one of {', '.join(KINDS)}") from None
+
+
+def _skew(a):
+    return np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]], dtype=float)
+
+
+class JointKind:
+    """The motion of one joint about/along ``axis`` at joint variable q (+ ``offset``).
+
+    ``axis`` and ``offset`` are SymPy values for the symbolic methods and plain numbers for the NumPy twin
+    (:meth:`numeric`, :meth:`placed_numeric`), e.g. ``joint.kind(axis_array, offset_float)``.
+    """
+
+    name: ClassVar[str]
+    units: ClassVar[Units]
+
+    def __init__(self, axis, offset=sp.S.Zero):
+        self.axis = tuple(axis)
+        self.offset = offset
+
+    def __repr__(self):
+        return f"{type(self).__name__}(axis={list(self.axis)}, offset={self.offset})"
+
+    # ---------------------------------------------------------------- the motion
+    def variable(self, q):
+        """The joint variable with the constant offset folded in (the only place it is added)."""
+        return q + self.offset
+
+    def angle(self, q):
+        """Rotation angle about the axis at joint variable q, or None if the motion does not rotate."""
+        return None
+
+    def displacement(self, q):
+        """Translation along the axis at joint variable q, or None if the motion does not translate."""
+        return None
+
+    @property
+    def subspace(self):
+        """Motion subspace S = (angular, linear) in the body frame: the body's spatial velocity relative to
+        the joint frame is S q̇. Each part is a 3-list, or None where it is structurally zero."""
+        raise NotImplementedError
+
+    # ---------------------------------------------------------------- capabilities (properties of the motion)
+    @property
+    def rotates(self) -> bool:
+        """Does the motion rotate the body frame (S has an angular part)?"""
+        return self.subspace[0] is not None
+
+    @property
+    def translates(self) -> bool:
+        """Does the motion move the body origin (S has a linear part)?"""
+        return self.subspace[1] is not None
+
+    @property
+    def rotation_axis(self):
+        """The axis the motion rotates about (3-list), or None when it does not rotate."""
+        return self.subspace[0]
+
+    # ---------------------------------------------------------------- symbolic
+    def rotation(self, c, s):
+        """Rodrigues' rotation about the unit axis by the angle with cosine ``c`` and sine ``s`` (nested
+        lists; ``c``/``s`` may be temporaries)."""
+        x, y, z = self.axis
+        v = 1 - c
+        return [
+            [c + x * x * v, x * y * v - z * s, x * z * v + y * s],
+            [y * x * v + z * s, c + y * y * v, y * z * v - x * s],
+            [z * x * v - y * s, z * y * v + x * s, c + z * z * v],
+        ]
+
+    def transform(self, q) -> Transform:
+        """The motion at symbolic joint variable q: joint frame → body frame (the origin is not included)."""
+        angle, d = self.angle(q), self.displacement(q)
+        R = sp.eye(3) if angle is None else self.rotation(sp.cos(angle), sp.sin(angle))
+        p = [0, 0, 0] if d is None else [d * a for a in self.axis]
+        return Transform(sp.ImmutableMatrix(R), sp.ImmutableMatrix(p))
+
+    # ---------------------------------------------------------------- numeric twin
+    def numeric(self, q):
+        """NumPy (R, p) of the motion at joint variable q (float or complex, for complex steps)."""
+        raise NotImplementedError
+
+    def placed_numeric(self, R0, p0, q):
+        """NumPy (R, p) of the body frame in the parent frame: the fixed origin (R0, p0), then the motion."""
+        R, p = self.numeric(q)
+        dt = np.result_type(q, float)
+        return (R0 @ R if self.rotates else R0.astype(dt)), (p0 + R0 @ p if self.translates else p0.astype(dt))
+
+
+@register
+class Revolute(JointKind):
+    """Rotation about the axis by q + offset."""
+
+    name = "revolute"
+    units = Units(position="rad", velocity="rad/s", acceleration="rad/s^2", effort="N m")
+
+    def angle(self, q):
+        return self.variable(q)
+
+    @property
+    def subspace(self):
+        return list(self.axis), None
+
+    def numeric(self, q):
+        K = _skew(np.asarray(self.axis, dtype=float))
+        t = self.variable(q)
+        return np.eye(3) + np.sin(t) * K + (1 - np.cos(t)) * (K @ K), np.zeros(3, dtype=np.result_type(q, float))
+
+
+@register
+class Prismatic(JointKind):
+    """Translation along the axis by q + offset."""
+
+    name = "prismatic"
+    units = Units(position="m", velocity="m/s", acceleration="m/s^2", effort="N")
+
+    def displacement(self, q):
+        return self.variable(q)
+
+    @property
+    def subspace(self):
+        return None, list(self.axis)
+
+    def numeric(self, q):
+        return np.eye(3, dtype=np.result_type(q, float)), np.asarray(self.axis, dtype=float) * self.variable(q)
