@@ -233,6 +233,22 @@ def test_panda_fixed_fingers_equal_pinocchio_locked_joints(tmp_path_factory):
         assert rel(module.inverse_dynamics(q, qd, qdd), pin.rnea(reduced, data, q, qd, qdd)) < TOL
 
 
+@pytest.mark.parametrize("robot", ["shipped_ur5", "shipped_panda_arm", "double_pendulum_continuous"])
+def test_builder_is_the_robot_pinocchio_reads_from_the_urdf(robot, tmp_path_factory):
+    """The one builder of a Pinocchio model from an eomgen model (joint by joint, used by the benchmark and by
+    the DH check) gives the robot Pinocchio's own URDF parser builds."""
+    from eomgen.check.pinocchio_build import build_pinocchio_model
+
+    _skip_missing(robot)
+    model, _, _, pmodel, frame = _robot(robot, tmp_path_factory)
+    built, tool = build_pinocchio_model(pin, model)
+    assert built.nq == built.nv == model.dof
+    for q, qd, qdd, tau in states(model.dof, 5):
+        for what in QUANTITIES:
+            got = pinocchio_quantity(built, tool, what, q, qd, qdd, tau)
+            assert rel(got, pinocchio_quantity(pmodel, frame, what, q, qd, qdd, tau)) < TOL, (robot, what)
+
+
 # ------------------------------------------------------------------ DH -> URDF, loaded by Pinocchio
 DH_ROBOTS = sorted(p.stem for p in (ROOT / "robots").glob("*.yaml"))
 
