@@ -9,8 +9,11 @@ passes pay for themselves on the shipped robots.
 
 from __future__ import annotations
 
+import functools
+import importlib
 from dataclasses import replace
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import pytest
