@@ -98,8 +98,10 @@ def cmd_info(args) -> int:
 
 
 def cmd_convert(args) -> int:
+    from .robot.convert import WRITERS
+
     model = _load(args)
-    text = CONVERSIONS[args.to](model)
+    text = WRITERS[args.to](model)
     if args.out:
         from .writer import write_file
 
@@ -109,22 +111,6 @@ def cmd_convert(args) -> int:
     else:
         sys.stdout.write(text)
     return 0
-
-
-def _to_urdf(model):
-    from .robot.convert import model_to_urdf
-
-    return model_to_urdf(model)
-
-
-def _to_dh(model):
-    from .robot.convert import model_to_dh
-
-    return model_to_dh(model)
-
-
-CONVERSIONS = {"urdf": _to_urdf, "dh": _to_dh}
-"""``eomgen convert --to``: the description writers."""
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -141,6 +127,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     from .pipeline import CHECK_PEERS
+    from .robot.convert import FORMATS
     from .simulate import INTEGRATORS
     from .targets import targets
     from .trajectory import TRAJECTORIES
@@ -182,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=cmd_check)
 
     v = robot_command("convert", "Write the robot in another description format (DH YAML -> URDF, URDF -> DH YAML).")
-    v.add_argument("--to", required=True, choices=sorted(CONVERSIONS), help="output format")
+    v.add_argument("--to", required=True, choices=FORMATS, help="output format")
     v.add_argument("--out", help="output file (default: standard output)")
     v.set_defaults(func=cmd_convert)
 
@@ -276,12 +263,12 @@ def cmd_torques(args) -> int:
         write_csv(args.csv, names, [t, q, qd, qdd, tau])
         progress(f"wrote {args.csv}")
     if args.plot:
-        prismatic = [b.joint.type == "prismatic" for b in model.bodies]
-        plot_joints(args.plot, t, {"tau": tau}, prismatic, f"{model.name}: joint torques/forces, cycloidal trajectory (T = {args.T:g} s)")
+        units = [b.joint.units for b in model.bodies]
+        plot_joints(args.plot, t, {"tau": tau}, units, f"{model.name}: joint torques/forces, cycloidal trajectory (T = {args.T:g} s)")
         progress(f"wrote {args.plot}")
     print(f"eomgen torques {model.name}: {len(t)} samples, t = 0..{args.T:g} s")
     for i in range(n):
-        unit = "N" if model.bodies[i].joint.type == "prismatic" else "N m"
+        unit = model.bodies[i].joint.units.effort
         print(f"  tau{i + 1}: min {tau[:, i].min():12.6g}  max {tau[:, i].max():12.6g}  [{unit}]")
     return 0
 
@@ -303,8 +290,8 @@ def cmd_simulate(args) -> int:
         write_csv(args.csv, names, [sim.t, sim.q, sim.qd])
         progress(f"wrote {args.csv}")
     if args.plot:
-        prismatic = [b.joint.type == "prismatic" for b in model.bodies]
-        plot_joints(args.plot, sim.t, {"q": sim.q}, prismatic, f"{model.name}: simulation ({args.integrator}, torque {args.torque})")
+        units = [b.joint.units for b in model.bodies]
+        plot_joints(args.plot, sim.t, {"q": sim.q}, units, f"{model.name}: simulation ({args.integrator}, torque {args.torque})")
         progress(f"wrote {args.plot}")
     print(f"eomgen simulate {model.name}: {args.integrator}, {len(sim.t)} samples, t = 0..{args.T:g} s")
     print("  final q  " + ", ".join(f"{v:.6g}" for v in sim.q[-1]))

@@ -1,4 +1,4 @@
-"""Plots of joint time histories (matplotlib, an optional extra: ``pip install eomgen[plot]``).
+"""Plots of joint time histories (matplotlib, the optional `plot` extra: ``pip install -e ".[plot]"``).
 
 One panel per joint, shared time axis, every axis labelled with its quantity and the unit its joint
 gives (``joint.units``: rad or m for positions, N m or N for torques/forces). Files are written with the
@@ -8,7 +8,7 @@ non-interactive Agg backend, so no display is needed.
 from __future__ import annotations
 
 from .errors import EomgenError
-from .robot.joints import Prismatic, Revolute, Units
+from .robot.joints import Units
 
 UNIT_FIELD = {"q": "position", "qd": "velocity", "qdd": "acceleration", "tau": "effort"}
 SYMBOLS = {"q": r"q", "qd": r"\dot q", "qdd": r"\ddot q", "tau": r"\tau"}  # matplotlib mathtext
@@ -18,31 +18,30 @@ def _pyplot():
     try:
         import matplotlib
     except ImportError:
-        raise EomgenError("plotting needs matplotlib, which is not installed; install it with: pip install eomgen[plot]") from None
+        raise EomgenError("plotting needs matplotlib, which is not installed; install it with: pip install matplotlib "
+                          "(or, in the eomgen source folder, pip install -e '.[plot]')") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     return plt
 
 
-def _units(u) -> Units:
-    """A joint's :class:`Units`; a bool is the per-joint "prismatic" flag callers passed before
-    ``joint.units`` existed (still accepted until they all pass units)."""
-    if isinstance(u, bool):
-        return (Prismatic if u else Revolute).units
-    return u
-
-
-def axis_label(kind: str, joint: int, units) -> str:
-    unit = getattr(_units(units), UNIT_FIELD[kind]).replace("^2", "$^2$")  # mathtext superscript
+def axis_label(kind: str, joint: int, units: Units) -> str:
+    unit = getattr(units, UNIT_FIELD[kind]).replace("^2", "$^2$")  # mathtext superscript
     return f"${SYMBOLS[kind]}_{{{joint + 1}}}$ [{unit}]"
 
 
 def plot_joints(path, t, series, units, title=""):
-    """Write a PNG with one panel per joint (see :func:`figure_joints`)."""
+    """Write a PNG with one panel per joint (see :func:`figure_joints`) through :mod:`eomgen.writer`."""
+    import io
+
+    from .writer import write_file
+
     plt = _pyplot()
     fig = figure_joints(t, series, units, title)
-    fig.savefig(path, dpi=110)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    write_file(path, buffer.getvalue())
     plt.close(fig)
 
 

@@ -25,7 +25,7 @@ from eomgen.robot import load_robot
 from eomgen.robot.joints import KINDS, JointKind, Prismatic, Revolute, Units, joint_kind, register
 from eomgen.robot.model import Body, Inertial, Joint, RobotModel, Transform
 from eomgen.robot.random_robot import random_dh_robot
-from eomgen.symbolic import derive
+from eomgen import derive
 from eomgen.symbolic.kinematics import Kinematics
 from eomgen.symbolic.program import Program
 
@@ -343,10 +343,6 @@ KIND_NAMES = {"revolute", "prismatic"}
 # Readers and writers map file-format names onto kind names in module-level tables (NAME = {...}); a kind
 # name literal is allowed there and nowhere else.
 TABLE = re.compile(r"^[A-Z_]+\s*=")
-PENDING = {
-    "eomgen/cli.py": "prints units and picks plot units by `joint.type == \"prismatic\"`; switched to joint.units "
-                     "by the CLI rework (another branch) — remove this entry then",
-}
 
 
 def _violations(path: Path):
@@ -371,7 +367,7 @@ def test_no_module_outside_the_joint_module_branches_on_the_joint_type():
     found = {}
     for path in sorted(PACKAGE.rglob("*.py")):
         rel = path.relative_to(ROOT).as_posix()
-        if rel == "eomgen/robot/joints.py" or rel in PENDING:
+        if rel == "eomgen/robot/joints.py":
             continue
         hits = _violations(path)
         if hits:

@@ -206,16 +206,15 @@ def test_plot_has_one_panel_per_joint_with_units():
         plt.close(fig)
 
 
-def test_plot_labels_from_joint_units_and_legacy_flags():
-    """Labels come from ``joint.units``; the per-joint prismatic flags older callers pass give the same."""
+def test_plot_labels_from_joint_units():
+    """Labels come from ``joint.units``."""
     from eomgen.plotting import axis_label
     from eomgen.robot.joints import Prismatic, Revolute
 
     assert axis_label("qdd", 0, Prismatic.units) == "$\\ddot q_{1}$ [m/s$^2$]"
     assert axis_label("q", 1, Revolute.units) == "$q_{2}$ [rad]"
-    for kind in ("q", "qd", "qdd", "tau"):
-        assert axis_label(kind, 2, True) == axis_label(kind, 2, Prismatic.units)
-        assert axis_label(kind, 2, False) == axis_label(kind, 2, Revolute.units)
+    assert axis_label("tau", 2, Prismatic.units) == "$\\tau_{3}$ [N]"
+    assert axis_label("tau", 2, Revolute.units) == "$\\tau_{3}$ [N m]"
 
 
 def test_plot_without_matplotlib_says_how_to_install(tmp_path, monkeypatch, capsys):
@@ -227,5 +226,5 @@ def test_plot_without_matplotlib_says_how_to_install(tmp_path, monkeypatch, caps
     argv = ["simulate", str(ROOT / "robots" / "saha_one_link.yaml"), "--q0", "0.1", "--T", "0.1", "--plot", str(tmp_path / "x.png"), "--quiet"]
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert "pip install eomgen[plot]" in err and "Traceback" not in err
+    assert "pip install matplotlib" in err and "Traceback" not in err
     assert not (tmp_path / "x.png").exists()

@@ -271,3 +271,8 @@ def _clean(v) -> float | int:
     """Rounding residue (|v| < 1e-15, e.g. cos(pi/2)) becomes an exact 0 in the written file."""
     v = float(v)
     return 0 if abs(v) < 1e-15 else v
+
+
+WRITERS = {"urdf": model_to_urdf, "dh": model_to_dh}
+"""``eomgen convert --to``: the description writers by format name."""
+FORMATS = tuple(WRITERS)

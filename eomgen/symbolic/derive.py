@@ -71,7 +71,7 @@ class Equations:
         key = name if variant is None or variant == options[0] else f"{name}:{variant}"
         if key not in self._programs:
             self.progress(f"derive {name} ({self.method}{', ' + variant if variant else ''})")
-            P = Program()  # TODO(options): share_products
+            P = Program(share_products=self.options.share_products)
             out = getattr(self, f"_{self.method}")(P, name, variant)
             self._programs[key] = (P.assignments, sp.Matrix(out))
         return self._programs[key]
@@ -91,19 +91,23 @@ class Equations:
         return getattr(self, f"_ne_{name}")(P, kin, variant)
 
     def _inertials(self, P: Program):
-        return origin_inertials(P, self.model)
+        return origin_inertials(P, self.model, regroup=self.options.regroup)
 
-    def _coriolis(self, P: Program, kin):
-        return coriolis_matrix(P, self.model, kin, self.qd, algorithm=self.options.coriolis)
+    def _coriolis(self, P: Program, kin, inertials=None):
+        o = self.options
+        if o.coriolis == "jacobian":
+            return coriolis_matrix(P, self.model, kin, self.qd, algorithm="jacobian")
+        return coriolis_matrix(P, self.model, kin, self.qd, algorithm="recursive",
+                               inertials=inertials or self._inertials(P), axisymmetric=o.axisymmetric)
 
     def _gravity(self, P: Program, kin, inertials):
         if self.options.gravity == "rnea":
             zeros = [sp.S.Zero] * self.model.dof
-            return rnea(P, self.model, kin, zeros, zeros, True, inertials)
+            return rnea(P, self.model, kin, zeros, zeros, True, inertials, axisymmetric=self.options.axisymmetric)
         return gravity_torques(P, self.model, kin, inertials)
 
     def _mass(self, P: Program, kin, inertials):
-        return self._add_armature(P, crba(P, self.model, kin, inertials))
+        return self._add_armature(P, crba(P, self.model, kin, inertials, axisymmetric=self.options.axisymmetric))
 
     def _ne_ee_pose(self, P, kin, variant):
         R, p = kin.ee_pose()
@@ -124,13 +128,14 @@ class Equations:
     def _ne_all_dynamics(self, P, kin, variant):
         inertials = self._inertials(P)
         M = self._mass(P, kin, inertials)
-        C = self._coriolis(P, kin)
+        C = self._coriolis(P, kin, inertials)
         return [list(row) for row in M] + [list(row) for row in C] + [list(self._gravity(P, kin, inertials))]
 
     def _ne_inverse_dynamics(self, P, kin, variant):
         arm, fric = self._armature(), self._friction()
         algorithm = rnea_khalil if variant == "rnea_khalil" else rnea
-        tau = algorithm(P, self.model, kin, self.qd, self.qdd, True, self._inertials(P))
+        tau = algorithm(P, self.model, kin, self.qd, self.qdd, True, self._inertials(P),
+                        axisymmetric=self.options.axisymmetric)
         return [[P.let(t + arm[i] * self.qdd[i] + fric[i])] for i, t in enumerate(tau)]
 
     def _ne_forward_dynamics(self, P, kin, variant):
@@ -139,7 +144,8 @@ class Equations:
         if variant == "aba":
             return [[x] for x in aba(P, model, kin, self.qd, self.tau, inertials, arm, [P.let(f) for f in fric])]
         zeros = [sp.S.Zero] * model.dof
-        h = [P.let(t + fric[i]) for i, t in enumerate(rnea(P, model, kin, self.qd, zeros, True, inertials))]
+        bias = rnea(P, model, kin, self.qd, zeros, True, inertials, axisymmetric=self.options.axisymmetric)
+        h = [P.let(t + fric[i]) for i, t in enumerate(bias)]
         M = self._mass(P, kin, inertials)
         return [[x] for x in ldlt_solve(P, M, la.sub(self.tau, h))]
 
