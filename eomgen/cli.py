@@ -125,29 +125,11 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from .pipeline import CHECK_PEERS
-    from .robot.convert import FORMATS
-    from .simulate import INTEGRATORS
+def _add_generate(g) -> None:
+    """``eomgen generate``: the target, the output, and every target's option flags."""
     from .targets import targets
-    from .trajectory import TRAJECTORIES
-
-    parser = _Parser(prog="eomgen", description="Symbolic equations of motion and code for robot manipulators.")
-    parser.add_argument("--version", action="version", version=f"eomgen {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
-    def robot_command(name, help_text):
-        p = sub.add_parser(name, help=help_text, description=help_text)
-        p.add_argument("robot", help="robot description file (DH table in YAML, or URDF)")
-        p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-        p.add_argument("--base", metavar="LINK", help="URDF: first (fixed) link of the chain (default: the root link)")
-        p.add_argument("--tip", metavar="LINK", help="URDF: last link; its frame is the end-effector frame (default: the unique leaf)")
-        p.add_argument("--gravity", metavar="X,Y,Z", help="gravity in base coordinates, e.g. 0,0,-9.81 (URDF default; "
-                       "overrides a DH file's gravity)")
-        return p
 
     available = targets()
-    g = robot_command("generate", "Derive the equations of motion and write code for a target.")
     g.add_argument("--target", required=True, choices=sorted(available),
                    help="code to emit: " + "; ".join(f"{n}: {t.summary}" for n, t in sorted(available.items()) if t.summary))
     g.add_argument("--out", required=True, help="output directory (created if missing)")
@@ -162,21 +144,12 @@ def build_parser() -> argparse.ArgumentParser:
             g.add_argument(flag, type=f.kind, choices=f.choices, metavar=f.metavar, **kwargs)
     g.set_defaults(func=cmd_generate)
 
-    c = robot_command("check", "Cross-check every derivation path against the numeric reference.")
-    c.add_argument("--samples", type=int, default=5, help="random states (default 5)")
-    c.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    c.add_argument("--against", choices=CHECK_PEERS, help="compare the generated code with Pinocchio (optional package 'pin')")
-    c.set_defaults(func=cmd_check)
 
-    v = robot_command("convert", "Write the robot in another description format (DH YAML -> URDF, URDF -> DH YAML).")
-    v.add_argument("--to", required=True, choices=FORMATS, help="output format")
-    v.add_argument("--out", help="output file (default: standard output)")
-    v.set_defaults(func=cmd_convert)
 
-    i = robot_command("info", "Print DOF, joints, parameters and the operation count of each function.")
-    i.add_argument("--numeric", action="store_true", help="count with the parameter defaults baked in")
-    i.add_argument("--no-sizes", action="store_true", help="skip the Cortex-M4F text sizes of the C target")
-    i.set_defaults(func=cmd_info)
+def _add_trajectory_commands(robot_command) -> None:
+    """``eomgen torques`` and ``eomgen simulate``."""
+    from .simulate import INTEGRATORS
+    from .trajectory import TRAJECTORIES
 
     tq = robot_command("torques", "Joint torques (inverse dynamics) along a prescribed joint trajectory.")
     tq.add_argument("--trajectory", choices=TRAJECTORIES, default=TRAJECTORIES[0],
@@ -202,6 +175,44 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--csv", help="write t,q1..qn,qd1..qdn")
     sm.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
     sm.set_defaults(func=cmd_simulate)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .pipeline import CHECK_PEERS
+    from .robot.convert import FORMATS
+
+    parser = _Parser(prog="eomgen", description="Symbolic equations of motion and code for robot manipulators.")
+    parser.add_argument("--version", action="version", version=f"eomgen {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    def robot_command(name, help_text):
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        p.add_argument("robot", help="robot description file (DH table in YAML, or URDF)")
+        p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+        p.add_argument("--base", metavar="LINK", help="URDF: first (fixed) link of the chain (default: the root link)")
+        p.add_argument("--tip", metavar="LINK", help="URDF: last link; its frame is the end-effector frame (default: the unique leaf)")
+        p.add_argument("--gravity", metavar="X,Y,Z", help="gravity in base coordinates, e.g. 0,0,-9.81 (URDF default; "
+                       "overrides a DH file's gravity)")
+        return p
+
+    _add_generate(robot_command("generate", "Derive the equations of motion and write code for a target."))
+    c = robot_command("check", "Cross-check every derivation path against the numeric reference.")
+    c.add_argument("--samples", type=int, default=5, help="random states (default 5)")
+    c.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    c.add_argument("--against", choices=CHECK_PEERS, help="compare the generated code with Pinocchio (optional package 'pin')")
+    c.set_defaults(func=cmd_check)
+
+    v = robot_command("convert", "Write the robot in another description format (DH YAML -> URDF, URDF -> DH YAML).")
+    v.add_argument("--to", required=True, choices=FORMATS, help="output format")
+    v.add_argument("--out", help="output file (default: standard output)")
+    v.set_defaults(func=cmd_convert)
+
+    i = robot_command("info", "Print DOF, joints, parameters and the operation count of each function.")
+    i.add_argument("--numeric", action="store_true", help="count with the parameter defaults baked in")
+    i.add_argument("--no-sizes", action="store_true", help="skip the Cortex-M4F text sizes of the C target")
+    i.set_defaults(func=cmd_info)
+
+    _add_trajectory_commands(robot_command)
 
     rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robot file in robots/).",
                         description="Rewrite generated/ (C and NumPy code of every robot file in robots/); removes stale files.")

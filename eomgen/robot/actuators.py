@@ -5,8 +5,8 @@ Per link, both optional (omitted: a bare rigid-body joint)::
     actuator: {rotor_inertia: J_m, gear_ratio: G}        # reflected inertia G² J_m on M's diagonal
     friction: {viscous: F_v, coulomb: F_c, smoothing: ε}  # τ_f = F_v q̇ + F_c sign(q̇)  (ε > 0: tanh(q̇/ε))
 
-G is motor rotation per unit joint motion (rad/rad; for a lead screw of pitch c m/rad, G = 1/c, seed 002
-Ex. 6.13). Every value may be a number or an expression of the file's parameters; at the parameter
+G is motor rotation per unit joint motion (rad/rad; for a lead screw of pitch c m/rad, G = 1/c, Kurdila &
+Ben-Tzvi, *Dynamics and Control of Robotic Systems*, Ex. 6.13). Every value may be a number or an expression of the file's parameters; at the parameter
 defaults J_m, F_v, F_c and ε must be >= 0.
 """
 
