@@ -10,14 +10,14 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
-from sympy.printing.precedence import PRECEDENCE
 
 from ...errors import EomgenError
+from ..arithmetic import ExplicitArithmetic
 
 REALS = ("double", "float")
 
 
-class CPrinter(C99CodePrinter):
+class CPrinter(ExplicitArithmetic, C99CodePrinter):
     """C99 expressions in ``double`` or ``float``: typed literals, products for integer powers, ``*f`` math.
 
     ``names`` maps symbols to the C identifier to print (parameters become ``p_<name>`` locals).
@@ -80,47 +80,9 @@ class CPrinter(C99CodePrinter):
         zero, one = self.literal(0.0), self.literal(1.0)
         return f"(({x}) > {zero} ? {one} : (({x}) < {zero} ? -{one} : {zero}))"
 
-    # ------------------------------------------------------------------ arithmetic
-    def _power(self, base, k: int) -> str:
-        """``base**k`` for an integer k >= 1 as a parenthesised product."""
-        if k == 1:
-            return self.parenthesize(base, PRECEDENCE["Mul"])
-        b = self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
-        return "(" + "*".join([b] * k) + ")"
+    # ------------------------------------------------------------------ arithmetic (ExplicitArithmetic)
+    def one(self) -> str:
+        return self.literal(1.0)
 
-    def _print_Pow(self, expr, rational=False):
-        base, ex = expr.args
-        if ex == sp.S.Half:
-            return self._func("sqrt", base)
-        if ex == -sp.S.Half:
-            return f"({self.literal(1.0)}/{self._func('sqrt', base)})"
-        if ex.is_Integer and ex > 0:
-            return self._power(base, int(ex))
-        if ex.is_Integer and ex < 0:
-            k = -int(ex)
-            den = self._power(base, k) if k > 1 else self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
-            return f"({self.literal(1.0)}/{den})"
-        return self._func("pow", base, ex)
-
-    def _print_Mul(self, expr):
-        coeff, rest = expr.as_coeff_Mul()
-        sign = ""
-        if coeff < 0:
-            sign, coeff = "-", -coeff
-        num, den = [], []
-        for f in (rest.as_ordered_factors() if rest != 1 else []):
-            if f.is_Pow and f.exp.is_Integer and f.exp < 0:
-                den.append((f.base, -int(f.exp)))
-            else:
-                num.append(f)
-        parts = [] if coeff == 1 else [self._print(coeff)]
-        parts += [self.parenthesize(f, PRECEDENCE["Mul"]) for f in num]
-        text = "*".join(parts) if parts else self.literal(1.0)
-        if den:
-            if len(den) == 1:
-                b, k = den[0]
-                d = self._power(b, k) if k > 1 else self.parenthesize(b, PRECEDENCE["Pow"], strict=True)
-            else:
-                d = "(" + "*".join(self._power(b, k) if k > 1 else self.parenthesize(b, PRECEDENCE["Mul"]) for b, k in den) + ")"
-            text = f"{text}/{d}"
-        return sign + text
+    def general_power(self, base, exponent) -> str:
+        return self._func("pow", base, exponent)

@@ -17,6 +17,7 @@ from sympy.printing.octave import OctaveCodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
 from ...errors import EomgenError
+from ..arithmetic import ExplicitArithmetic
 
 NAME_LENGTH_MAX = 63
 """``namelengthmax`` of MATLAB and Octave: longer identifiers (and function names) are truncated by MATLAB."""
@@ -67,7 +68,7 @@ def string(value) -> str:
 
 
 # ---------------------------------------------------------------------------------- expressions
-class OctavePrinter(OctaveCodePrinter):
+class OctavePrinter(ExplicitArithmetic, OctaveCodePrinter):
     """Elementwise Octave expressions; ``names`` maps symbols to the variable to print (else the symbol's name)."""
 
     _FUNCS = {"sin": "sin", "cos": "cos", "tan": "tan", "tanh": "tanh", "Abs": "abs", "sign": "sign"}
@@ -124,49 +125,12 @@ class OctavePrinter(OctaveCodePrinter):
 
     _print_sin = _print_cos = _print_tan = _print_tanh = _print_Abs = _print_sign = _print_Function
 
-    # ------------------------------------------------------------------ arithmetic (all elementwise)
-    def _power(self, base, k: int) -> str:
-        """``base**k`` for an integer k >= 1 as a parenthesised elementwise product."""
-        if k == 1:
-            return self.parenthesize(base, PRECEDENCE["Mul"])
-        b = self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
-        return "(" + ".*".join([b] * k) + ")"
+    # ------------------------------------------------------------------ arithmetic (ExplicitArithmetic, elementwise)
+    MUL = ".*"
+    DIV = "./"
 
-    def _print_Pow(self, expr, rational=False):
-        base, ex = expr.args
-        if ex == sp.S.Half:
-            return self._func("sqrt", base)
-        if ex == -sp.S.Half:
-            return f"(1.0./{self._func('sqrt', base)})"
-        if ex.is_Integer and ex > 0:
-            return self._power(base, int(ex))
-        if ex.is_Integer and ex < 0:
-            k = -int(ex)
-            den = self._power(base, k) if k > 1 else self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
-            return f"(1.0./{den})"
-        b = self.parenthesize(base, PRECEDENCE["Pow"], strict=True)
-        return f"{b}.^({self._print(ex)})"
+    def one(self) -> str:
+        return "1.0"
 
-    def _print_Mul(self, expr):
-        coeff, rest = expr.as_coeff_Mul()
-        sign = ""
-        if coeff < 0:
-            sign, coeff = "-", -coeff
-        num, den = [], []
-        for f in (rest.as_ordered_factors() if rest != 1 else []):
-            if f.is_Pow and f.exp.is_Integer and f.exp < 0:
-                den.append((f.base, -int(f.exp)))
-            else:
-                num.append(f)
-        parts = [] if coeff == 1 else [self._print(coeff)]
-        parts += [self.parenthesize(f, PRECEDENCE["Mul"]) for f in num]
-        out = ".*".join(parts) if parts else "1.0"
-        if den:
-            if len(den) == 1:
-                b, k = den[0]
-                d = self._power(b, k) if k > 1 else self.parenthesize(b, PRECEDENCE["Pow"], strict=True)
-            else:
-                d = "(" + ".*".join(self._power(b, k) if k > 1 else self.parenthesize(b, PRECEDENCE["Mul"])
-                                    for b, k in den) + ")"
-            out = f"{out}./{d}"
-        return sign + out
+    def general_power(self, base, exponent) -> str:
+        return f"{self.parenthesize(base, PRECEDENCE['Pow'], strict=True)}.^({self._print(exponent)})"
