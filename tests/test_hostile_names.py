@@ -143,7 +143,13 @@ def test_parameter_names_the_generated_code_uses(tmp_path, parameter, target):
         eomgen.generate(path, target)
 
 
-@pytest.mark.parametrize("name, target", [("numpy", "numpy"), ("math", "c"), ("errno", "c"), ("code", "numpy")])
+@pytest.mark.parametrize("name, target", [("numpy", "numpy"), ("math", "c"), ("errno", "c"), ("code", "numpy"),
+                                          ("class", "numpy"), ("errno", "numpy")])
 def test_robot_names_that_would_shadow_a_module(tmp_path, name, target):
     with pytest.raises(eomgen.EomgenError, match=f"robot name '{name}' would give the {target} target a file"):
         eomgen.generate(_robot_with(tmp_path, name=name), target)
+
+
+def test_long_robot_names_are_refused(tmp_path):
+    with pytest.raises(eomgen.EomgenError, match="at most 63 characters"):
+        eomgen.generate(_robot_with(tmp_path, name="r" * 300), "c")

@@ -93,9 +93,10 @@ class Target:
     def validate(self, module: Module) -> None:
         """Refuse a module whose robot or parameter names would break or shadow this target's code."""
         check_identifier(module.name, "robot name", module.provenance.source)
-        if module.name.lower() in self.reserved_file_names:
+        if module.name in self.reserved_file_names or module.name.lower() in self.reserved_file_names:
             raise EomgenError(f"{module.provenance.source}: robot name {module.name!r} would give the {self.name} "
-                              f"target a file that shadows the module or header {module.name!r}; rename the robot")
+                              f"target a file that shadows the module or header {module.name!r}, or that cannot be "
+                              "imported by its name; rename the robot")
         for p in module.parameters:
             check_identifier(p.name, "parameter name", module.provenance.source)
             if p.name in self.reserved_names or (self.reserved_pattern and re.fullmatch(self.reserved_pattern, p.name)):
@@ -143,6 +144,8 @@ PYTHON_RESERVED = frozenset(keyword.kwlist) | frozenset(keyword.softkwlist) | fr
 """Python keywords and builtins: no parameter of a Python target may be called so."""
 PYTHON_MODULES = frozenset(sys.stdlib_module_names) | {"numpy", "casadi", "sympy", "scipy", "eomgen"}
 """Modules a generated ``<robot>.py`` must not shadow."""
+PYTHON_KEYWORDS = frozenset(keyword.kwlist)
+"""Names a generated ``<robot>.py`` cannot be imported by."""
 INPUT_NAMES = frozenset({"q", "qd", "qdd", "tau", "p"})
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from ...ir.module import Module
 from ...ir.routine import Routine
-from ..base import INPUT_NAMES, PYTHON_MODULES, PYTHON_RESERVED, Target, TargetOptions, common_context
+from ..base import INPUT_NAMES, PYTHON_KEYWORDS, PYTHON_MODULES, PYTHON_RESERVED, Target, TargetOptions, common_context
 from .kernel import Kernel, element
 from .printer import NumPyPrinter
 
@@ -54,7 +54,7 @@ class NumPyTarget(Target):
     summary = "vectorised NumPy module <name>.py (batched over any leading shape)"
     reserved_names = PYTHON_RESERVED | INPUT_NAMES | {"math", "np", "DOF", "PARAMETERS", "DEFAULT_PARAMETERS"}
     reserved_pattern = r"[tw]\d+|_.*"
-    reserved_file_names = PYTHON_MODULES
+    reserved_file_names = PYTHON_MODULES | PYTHON_KEYWORDS
 
     def files(self, module: Module, options: TargetOptions = TargetOptions()) -> dict[str, str]:
         printer = NumPyPrinter({"fully_qualified_modules": False})
