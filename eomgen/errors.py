@@ -1,6 +1,14 @@
 """Error types that reach the user: each names the file, the element and what was expected."""
 
 
+def one_line(text: str) -> str:
+    """``text`` with every non-printable character (newline, control, bidi override) written as an escape, so an
+    error message naming untrusted input stays one line."""
+    if text.isprintable():
+        return text
+    return "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in text)
+
+
 class EomgenError(Exception):
     """Base class of every error eomgen reports to the user (the CLI prints it without a traceback)."""
 
@@ -17,7 +25,7 @@ class RobotFileError(EomgenError):
             where.append(link)
         if field is not None:
             where.append(f"field '{field}'")
-        super().__init__(f"{': '.join(where)}: {message}")
+        super().__init__(one_line(f"{': '.join(where)}: {message}"))
 
 
 class ExpressionError(EomgenError):

@@ -20,28 +20,40 @@ ACTUATOR_KEYS = ("rotor_inertia", "gear_ratio")
 FRICTION_KEYS = ("viscous", "coulomb", "smoothing")
 
 
-def parse_drive(row: dict, expr, error, label: str, defaults: dict) -> JointDrive:
+KINDS = {"rotor_inertia": "rotor_inertia", "gear_ratio": "gear_ratio", "viscous": "friction", "coulomb": "friction",
+         "smoothing": "smoothing"}
+"""The range (``dh.RANGES`` kind) each value must lie in at the parameter defaults."""
+
+
+def parse_drive(row: dict, expr, error, label: str, defaults: dict, check=None) -> JointDrive:
     """The :class:`JointDrive` of one link row; ``expr(value, field, link)`` parses, ``error(msg, link, field)``
-    builds the RobotFileError."""
+    builds the RobotFileError, ``check(expr, field, link, kind)`` checks the value at the defaults is finite,
+    real and in range (without it: a finite real value, >= 0 but for the gear ratio)."""
+    from .expressions import numeric_value
+    from ..errors import ExpressionError
+
     values = {}
     for key, allowed, defaults_here in (("actuator", ACTUATOR_KEYS, {"gear_ratio": 1}), ("friction", FRICTION_KEYS, {})):
         raw = row.get(key)
         if raw is None:
             continue
         if not isinstance(raw, dict):
-            raise error(f"expected a mapping with keys {', '.join(allowed)}, got {raw!r}", label, key)
-        unknown = sorted(set(map(str, raw)) - set(allowed))
+            raise error(f"expected a mapping with keys {', '.join(allowed)}, got {_shown(raw)}", label, key)
+        unknown = ", ".join(sorted(_shown(k) for k in raw if not (isinstance(k, str) and k in allowed)))
         if unknown:
-            raise error(f"unknown key(s) {', '.join(unknown)}; expected some of {', '.join(allowed)}", label, key)
+            raise error(f"unknown key(s) {unknown}; expected some of {', '.join(allowed)}", label, key)
         for name in allowed:
             field = f"{key}.{name}"
             value = expr(raw.get(name, defaults_here.get(name, 0)), field, label)
-            try:
-                number = float(sp.sympify(value).xreplace(defaults))
-            except (TypeError, ValueError):
-                raise error("the value does not evaluate to a real number with the parameter defaults", label, field) from None
-            if name != "gear_ratio" and not number >= 0:
-                raise error(f"expected a value >= 0, got {number}", label, field)
+            if check is not None:
+                check(value, field, label, KINDS[name])
+            else:
+                try:
+                    number = numeric_value(value, defaults)
+                except ExpressionError as exc:
+                    raise error(f"the value does not evaluate to a real number with the parameter defaults: {exc}", label, field) from None
+                if name != "gear_ratio" and not number >= 0:
+                    raise error(f"expected a value >= 0, got {number}", label, field)
             values[name] = value
     if not values:
         return JointDrive()
@@ -52,3 +64,10 @@ def parse_drive(row: dict, expr, error, label: str, defaults: dict) -> JointDriv
         coulomb=values.get("coulomb", sp.S.Zero),
         smoothing=values.get("smoothing", sp.S.Zero),
     )
+
+
+def _shown(value, limit: int = 60) -> str:
+    if isinstance(value, str) and value.isprintable() and len(value) <= limit:
+        return value
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."

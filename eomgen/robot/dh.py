@@ -20,7 +20,7 @@ import yaml
 
 from ..errors import ExpressionError, RobotFileError
 from .actuators import parse_drive
-from .expressions import parse_expression
+from .expressions import MAX_DIGITS, LongNumber, numeric_value, parse_expression
 from .joints import Prismatic, Revolute
 from .model import (
     DEFAULT_GRAVITY,
@@ -44,9 +44,119 @@ LINK_KEYS = {"name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inerti
 VARIABLE = {Revolute.name: "theta", Prismatic.name: "d"}
 """The joint kinds a DH row can hold, by name, and the DH parameter their joint variable adds to."""
 CONVENTIONS = ("standard", "modified")
-IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")  # always with fullmatch (a $ would accept a trailing newline)
 # Names the generated code or the derivation uses for its own symbols.
-RESERVED = re.compile(r"^((q|qd|qdd|tau|t|x)\d+|pi|p|q|qd|qdd|tau|np|sqrt|sin|cos|DOF|PARAMETERS)$")
+RESERVED = re.compile(r"(q|qd|qdd|tau|t|x)\d+|pi|p|q|qd|qdd|tau|np|sqrt|sin|cos|DOF|PARAMETERS")
+
+MAX_FILE_BYTES = 1 << 20
+"""Largest robot file read (1 MiB)."""
+MAX_YAML_DEPTH = 20
+"""Deepest nesting of YAML collections in a robot file."""
+MAX_SCALAR_NUMBER = 100
+"""Characters of a YAML number."""
+
+RANGES = {
+    # kind: (lowest, highest, what) -- the value of a field at the parameter defaults must lie inside
+    "length": (-1e4, 1e4, "a length in m with |value| <= 1e4"),
+    "angle": (-1e3, 1e3, "an angle in rad with |value| <= 1e3"),
+    "mass": (0.0, 1e6, "a non-negative mass in kg, 0 <= value <= 1e6"),
+    "inertia": (-1e9, 1e9, "an inertia entry in kg m^2 with |value| <= 1e9"),
+    "gravity": (-1e3, 1e3, "a gravity component in m/s^2 with |value| <= 1e3"),
+    "parameter": (-1e9, 1e9, "a parameter default with |value| <= 1e9"),
+    "rotor_inertia": (0.0, 1e9, "a value >= 0 and <= 1e9 (rotor inertia, kg m^2)"),
+    "gear_ratio": (-1e6, 1e6, "a gear ratio with |value| <= 1e6"),
+    "friction": (0.0, 1e6, "a value >= 0 and <= 1e6 (friction coefficient)"),
+    "smoothing": (0.0, 1e3, "a value >= 0 and <= 1e3 (smoothing, joint velocity units)"),
+}
+"""The accepted range of every numeric field, checked at the parameter defaults (README, "Robot files")."""
+DH_KINDS = {"a": "length", "d": "length", "alpha": "angle", "theta": "angle"}
+
+
+def shown(value, limit: int = 60) -> str:
+    """A key or name as it appears in an error: as is when it is a short printable string, else a cut repr
+    (so every message stays one line)."""
+    if isinstance(value, str) and value.isprintable() and len(value) <= limit:
+        return value
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+class _RobotFileLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` for untrusted robot files: no anchors, aliases or merge keys (so no alias bombs),
+    no duplicate keys, collections nested at most MAX_YAML_DEPTH deep, numbers of bounded size."""
+
+    _depth = 0
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None) is not None:
+            raise yaml.composer.ComposerError(
+                None, None, "anchors and aliases (&name, *name) are not allowed in robot files; write the value out",
+                event.start_mark,
+            )
+        self._depth += 1
+        try:
+            if self._depth > MAX_YAML_DEPTH:
+                raise yaml.composer.ComposerError(
+                    None, None, f"collections nested deeper than {MAX_YAML_DEPTH} levels", event.start_mark
+                )
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    raise yaml.constructor.ConstructorError(
+                        None, None, "merge keys (<<) are not allowed in robot files", key_node.start_mark
+                    )
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.get(key)
+                except TypeError:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, "a mapping key must be a string", key_node.start_mark
+                    ) from None
+                if first is not None:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key {shown(key)} (first given at line {first.line + 1}); give each key once",
+                        key_node.start_mark,
+                    )
+                seen[key] = key_node.start_mark
+        return super().construct_mapping(node, deep=deep)
+
+    # Numbers too long to convert safely (Python's int() refuses > 4300 digits, sexagesimal 1:2:3... is slow)
+    # stay text, marked, so the field's parser reports them with file, link and field.
+    def construct_yaml_int(self, node):
+        if len(node.value) > MAX_SCALAR_NUMBER or sum(ch.isalnum() for ch in node.value) > MAX_DIGITS + 2:
+            return LongNumber(node.value)
+        return super().construct_yaml_int(node)
+
+    def construct_yaml_float(self, node):
+        if len(node.value) > MAX_SCALAR_NUMBER:
+            return LongNumber(node.value)
+        return super().construct_yaml_float(node)
+
+
+_RobotFileLoader.add_constructor("tag:yaml.org,2002:int", _RobotFileLoader.construct_yaml_int)
+_RobotFileLoader.add_constructor("tag:yaml.org,2002:float", _RobotFileLoader.construct_yaml_float)
+
+
+def load_yaml_text(text: str, ctx: "_Context"):
+    """The data of a robot file's YAML text; every problem is a RobotFileError."""
+    try:
+        return yaml.load(text, Loader=_RobotFileLoader)  # noqa: S506 -- a SafeLoader subclass
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ctx.error(f"not valid YAML{where}: {' '.join(str(problem).split())}") from None
+    except (RecursionError, MemoryError):
+        raise ctx.error(f"the YAML is nested too deeply (at most {MAX_YAML_DEPTH} levels)") from None
+    except (ValueError, TypeError, OverflowError) as exc:  # a scalar the constructors cannot convert
+        raise ctx.error(f"not valid YAML: {' '.join(str(exc).split())[:200]}") from None
 
 
 class _Context:
@@ -64,52 +174,66 @@ def load_dh_yaml(path) -> RobotModel:
     path = Path(path)
     ctx = _Context(path)
     try:
-        raw = path.read_bytes()
+        with path.open("rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ctx.error(f"cannot read the file ({exc.strerror})") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ctx.error(f"the file is larger than {MAX_FILE_BYTES // (1 << 20)} MiB; robot files are limited to that size")
     try:
-        data = yaml.safe_load(raw.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise ctx.error("the file is not UTF-8 text") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise ctx.error(f"not valid YAML{where}: {problem}") from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ctx.error(f"the file is not UTF-8 text (invalid byte at offset {exc.start}); expected a UTF-8 YAML file") from None
+    data = load_yaml_text(text, ctx)
     return build_dh_model(data, ctx, hashlib.sha256(raw).hexdigest())
 
 
 class _Fields:
     """Expressions and vectors of one file's fields, parsed with its parameter symbols; errors name the field."""
 
-    def __init__(self, ctx: _Context, symbols):
-        self.ctx, self.symbols = ctx, symbols
+    def __init__(self, ctx: _Context, symbols, defaults):
+        self.ctx, self.symbols, self.defaults = ctx, symbols, defaults
 
-    def expr(self, value, field, link=None):
+    def expr(self, value, field, link=None, kind=None):
+        """The expression of one field; with ``kind`` (a key of RANGES) its value at the defaults must be in range."""
         try:
-            return parse_expression(value, self.symbols)
+            out = parse_expression(value, self.symbols)
         except ExpressionError as exc:
             raise self.ctx.error(str(exc), link=link, field=field) from None
+        if kind is not None:
+            self.value(out, field, link, kind)
+        return out
 
-    def vector(self, value, field, link=None, length=3):
+    def value(self, expr, field, link, kind) -> float:
+        """The value of ``expr`` at the parameter defaults: finite, real and within RANGES[kind]."""
+        lo, hi, what = RANGES[kind]
+        try:
+            x = numeric_value(expr, self.defaults)
+        except ExpressionError as exc:
+            raise self.ctx.error(f"expected {what} at the parameter defaults: {exc}", link=link, field=field) from None
+        if not lo <= x <= hi:
+            raise self.ctx.error(f"expected {what} at the parameter defaults, got {x:.6g}", link=link, field=field)
+        return x
+
+    def vector(self, value, field, link=None, length=3, kind=None):
         if not isinstance(value, (list, tuple)) or len(value) != length:
-            raise self.ctx.error(f"expected a list of {length} numbers or expressions, got {value!r}", link=link, field=field)
-        return [self.expr(v, f"{field}[{k}]", link) for k, v in enumerate(value)]
+            raise self.ctx.error(f"expected a list of {length} numbers or expressions, got {shown(value)}", link=link, field=field)
+        return [self.expr(v, f"{field}[{k}]", link, kind) for k, v in enumerate(value)]
 
 
 def build_dh_model(data, ctx: _Context, source_hash: str = "") -> RobotModel:
     name, convention = _header(data, ctx)
     params = _parameters(data.get("parameters"), ctx)
-    fields = _Fields(ctx, {p.name: p.symbol for p in params})
+    defaults = {p.symbol: p.default for p in params}
+    fields = _Fields(ctx, {p.name: p.symbol for p in params}, defaults)
 
     gravity = data.get("gravity")
-    gravity = sp.ImmutableMatrix(DEFAULT_GRAVITY if gravity is None else fields.vector(gravity, "gravity"))
+    gravity = sp.ImmutableMatrix(DEFAULT_GRAVITY if gravity is None else fields.vector(gravity, "gravity", kind="gravity"))
 
     links = data.get("links")
     if not isinstance(links, list) or not links:
         raise ctx.error("expected a non-empty list of link rows", field="links")
 
-    defaults = {p.symbol: p.default for p in params}
     bodies = []
     post_prev = Transform.identity()
     for i, row in enumerate(links):
@@ -120,7 +244,7 @@ def build_dh_model(data, ctx: _Context, source_hash: str = "") -> RobotModel:
     tool = _tool(data.get("tool"), fields)
     description = data.get("description", "")
     if not isinstance(description, str):
-        raise ctx.error(f"expected a string, got {description!r}", field="description")
+        raise ctx.error(f"expected a string, got {shown(description)}", field="description")
     return RobotModel(
         name=name,
         bodies=tuple(bodies),
@@ -137,16 +261,21 @@ def _header(data, ctx: _Context):
     """(name, convention) of the file, after checking its top-level keys."""
     if not isinstance(data, dict):
         raise ctx.error("expected a mapping at the top level with keys name, convention, links, ...")
-    unknown = sorted(set(map(str, data)) - TOP_KEYS)
+    unknown = _unknown(data, TOP_KEYS)
     if unknown:
-        raise ctx.error(f"unknown key(s) {', '.join(unknown)}; expected some of {', '.join(sorted(TOP_KEYS))}")
+        raise ctx.error(f"unknown key(s) {unknown}; expected some of {', '.join(sorted(TOP_KEYS))}")
     name = data.get("name")
-    if not isinstance(name, str) or not IDENTIFIER.match(name):
-        raise ctx.error(f"expected an identifier (letters, digits, _; starting with a letter), got {name!r}", field="name")
+    if not isinstance(name, str) or not IDENTIFIER.fullmatch(name):
+        raise ctx.error(f"expected an identifier (letters, digits, _; starting with a letter), got {shown(name)!s}", field="name")
     convention = data.get("convention", "standard")
-    if convention not in CONVENTIONS:
-        raise ctx.error(f"expected one of {', '.join(CONVENTIONS)}, got {convention!r}", field="convention")
+    if not isinstance(convention, str) or convention not in CONVENTIONS:
+        raise ctx.error(f"expected one of {', '.join(CONVENTIONS)}, got {shown(convention)}", field="convention")
     return name, convention
+
+
+def _unknown(mapping, allowed) -> str:
+    """The keys of ``mapping`` not in ``allowed``, as they appear in an error ("" if none)."""
+    return ", ".join(sorted(shown(k) for k in mapping if not (isinstance(k, str) and k in allowed)))
 
 
 def _body(i, row, convention, post_prev: Transform, fields: _Fields, defaults) -> Body:
@@ -154,28 +283,29 @@ def _body(i, row, convention, post_prev: Transform, fields: _Fields, defaults) -
     ctx = fields.ctx
     label = f"link {i + 1}"
     if isinstance(row, dict) and isinstance(row.get("name"), str):
-        label += f" ({row['name']})"
+        label += f" ({shown(row['name'])})"
     if not isinstance(row, dict):
-        raise ctx.error(f"expected a mapping with joint, a, alpha, d, theta, mass, com, inertia; got {row!r}", link=label)
-    unknown = sorted(set(map(str, row)) - LINK_KEYS)
+        raise ctx.error(f"expected a mapping with joint, a, alpha, d, theta, mass, com, inertia; got {shown(row)}", link=label)
+    unknown = _unknown(row, LINK_KEYS)
     if unknown:
-        raise ctx.error(f"unknown key(s) {', '.join(unknown)}; expected some of {', '.join(sorted(LINK_KEYS))}", link=label)
+        raise ctx.error(f"unknown key(s) {unknown}; expected some of {', '.join(sorted(LINK_KEYS))}", link=label)
     link_name = row.get("name", f"link{i + 1}")
     if not isinstance(link_name, str) or not link_name:
-        raise ctx.error(f"expected a non-empty string, got {link_name!r}", link=label, field="name")
+        raise ctx.error(f"expected a non-empty string, got {shown(link_name)}", link=label, field="name")
     jtype = row.get("joint", Revolute.name)
-    if jtype not in VARIABLE:
-        raise ctx.error(f"unknown joint type {jtype!r}; expected {' or '.join(VARIABLE)}", link=label, field="joint")
-    dh = {k: fields.expr(row.get(k, 0), k, label) for k in ("a", "alpha", "d", "theta")}
+    if not isinstance(jtype, str) or jtype not in VARIABLE:
+        raise ctx.error(f"unknown joint type {shown(jtype)!r}; expected {' or '.join(VARIABLE)}", link=label, field="joint")
+    dh = {k: fields.expr(row.get(k, 0), k, label, DH_KINDS[k]) for k in ("a", "alpha", "d", "theta")}
     if "mass" not in row:
         raise ctx.error("missing; expected the link's mass in kg (a number or expression)", link=label, field="mass")
-    mass = fields.expr(row["mass"], "mass", label)
-    com = sp.ImmutableMatrix(fields.vector(row.get("com", [0, 0, 0]), "com", label))
-    inertia = _inertia(row.get("inertia", {}), fields.expr, ctx, label)
+    mass = fields.expr(row["mass"], "mass", label, "mass")
+    com = sp.ImmutableMatrix(fields.vector(row.get("com", [0, 0, 0]), "com", label, kind="length"))
+    inertia = _inertia(row.get("inertia", {}), lambda v, f, l: fields.expr(v, f, l, "inertia"), ctx, label, defaults)
     _check_physical(mass, inertia, defaults, ctx, label)
 
     origin, offset, post = _placement(convention, VARIABLE[jtype], post_prev, **dh)
-    drive = parse_drive(row, fields.expr, lambda msg, link, field: ctx.error(msg, link=link, field=field), label, defaults)
+    drive = parse_drive(row, fields.expr, lambda msg, link, field: ctx.error(msg, link=link, field=field), label, defaults,
+                        check=fields.value)
     joint = Joint(name=f"joint{i + 1}", type=jtype, origin=origin, axis=sp.ImmutableMatrix([0, 0, 1]), offset=offset, drive=drive)
     inertial = Inertial(mass, com, inertia).transformed(post)
     return Body(name=link_name, parent=i - 1, joint=joint, inertial=inertial, frame=post)
@@ -198,41 +328,46 @@ def _tool(t, fields: _Fields) -> Transform:
     """The tool transform (last DH frame → end effector) from the file's ``tool`` mapping."""
     if t is None:
         return Transform.identity()
-    if not isinstance(t, dict) or set(map(str, t)) - {"xyz", "rpy"}:
-        raise fields.ctx.error(f"expected a mapping with keys xyz and rpy, got {t!r}", field="tool")
-    return rpy(fields.vector(t.get("xyz", [0, 0, 0]), "tool.xyz"), fields.vector(t.get("rpy", [0, 0, 0]), "tool.rpy"))
+    if not isinstance(t, dict) or _unknown(t, {"xyz", "rpy"}):
+        raise fields.ctx.error(f"expected a mapping with keys xyz and rpy, got {shown(t)}", field="tool")
+    return rpy(fields.vector(t.get("xyz", [0, 0, 0]), "tool.xyz", kind="length"),
+               fields.vector(t.get("rpy", [0, 0, 0]), "tool.rpy", kind="angle"))
 
 
 def _parameters(raw, ctx) -> tuple[Parameter, ...]:
     if raw is None:
         return ()
     if not isinstance(raw, dict):
-        raise ctx.error(f"expected a mapping of parameter name -> default value, got {raw!r}", field="parameters")
+        raise ctx.error(f"expected a mapping of parameter name -> default value, got {shown(raw)}", field="parameters")
     out = []
+    lo, hi, what = RANGES["parameter"]
     for key, value in raw.items():
-        field = f"parameters.{key}"
-        if not isinstance(key, str) or not IDENTIFIER.match(key) or keyword.iskeyword(key):
+        field = f"parameters.{shown(key)}"
+        if not isinstance(key, str) or not IDENTIFIER.fullmatch(key) or keyword.iskeyword(key):
             raise ctx.error("expected an identifier (letters, digits, _; starting with a letter)", field=field)
-        if RESERVED.match(key):
+        if RESERVED.fullmatch(key):
             raise ctx.error("this name is reserved for eomgen's own symbols (q1, qd1, t1, p, pi, ...); rename it", field=field)
         try:
             default = parse_expression(value, {})
+            x = numeric_value(default, {})
         except ExpressionError as exc:
-            raise ctx.error(f"expected a numeric default value: {exc}", field=field) from None
+            raise ctx.error(f"expected a numeric default value ({what}): {exc}", field=field) from None
+        if not lo <= x <= hi:
+            raise ctx.error(f"expected a numeric default value ({what}), got {x:.6g}", field=field)
         out.append(Parameter(key, sp.Symbol(key, real=True), default))
     return tuple(out)
 
 
-def _inertia(raw, expr, ctx, label) -> sp.ImmutableMatrix:
+def _inertia(raw, expr, ctx, label, defaults) -> sp.ImmutableMatrix:
     if isinstance(raw, dict):
-        unknown = sorted(set(map(str, raw)) - set(INERTIA_KEYS))
+        unknown = _unknown(raw, set(INERTIA_KEYS))
         if unknown:
-            raise ctx.error(f"unknown key(s) {', '.join(unknown)}; expected some of {', '.join(INERTIA_KEYS)}", link=label, field="inertia")
+            raise ctx.error(f"unknown key(s) {unknown}; expected some of {', '.join(INERTIA_KEYS)}", link=label, field="inertia")
         return inertia_matrix({k: expr(raw.get(k, 0), f"inertia.{k}", label) for k in INERTIA_KEYS})
     if isinstance(raw, list) and len(raw) == 3 and all(isinstance(r, list) and len(r) == 3 for r in raw):
         m = sp.ImmutableMatrix([[expr(raw[r][c], f"inertia[{r}][{c}]", label) for c in range(3)] for r in range(3)])
         for r, c in ((0, 1), (0, 2), (1, 2)):
-            if sp.simplify(m[r, c] - m[c, r]) != 0:
+            if not _same(m[r, c], m[c, r], defaults):
                 raise ctx.error(
                     f"the inertia matrix is not symmetric: entry [{r}][{c}] = {m[r, c]} but [{c}][{r}] = {m[c, r]}",
                     link=label,
@@ -240,10 +375,33 @@ def _inertia(raw, expr, ctx, label) -> sp.ImmutableMatrix:
                 )
         return m
     raise ctx.error(
-        f"expected a mapping with keys {', '.join(INERTIA_KEYS)} (omitted keys are 0) or a symmetric 3x3 list, got {raw!r}",
+        f"expected a mapping with keys {', '.join(INERTIA_KEYS)} (omitted keys are 0) or a symmetric 3x3 list, got {shown(raw)}",
         link=label,
         field="inertia",
     )
+
+
+def _same(x, y, defaults) -> bool:
+    """Whether two field expressions are equal: identical, or (without a slow ``simplify`` on untrusted input)
+    equal to 1e-12 at the parameter defaults and at two other parameter points."""
+    diff = sp.sympify(x - y)
+    if diff == 0:
+        return True
+    symbols = sorted(diff.free_symbols, key=str)
+    points = [dict(defaults)] + [
+        {s: sp.sympify(defaults.get(s, 0)) * sp.Rational(11 + k, 10) + sp.Rational(37 * (j + 1) + 5 * k, 100)
+         for j, s in enumerate(symbols)}
+        for k in (1, 2)
+    ]
+    scale = max(1.0, *(abs(complex(sp.sympify(e).xreplace(points[0]).evalf(30))) for e in (x, y)))
+    for point in points if symbols else points[:1]:
+        try:
+            d = complex(diff.xreplace(point).evalf(30))
+        except (TypeError, ValueError, OverflowError, ArithmeticError):
+            return False
+        if not abs(d) <= 1e-12 * scale:
+            return False
+    return True
 
 
 def _check_physical(mass, inertia, defaults, ctx, label):

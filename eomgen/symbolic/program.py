@@ -124,7 +124,7 @@ def substitute_all(assignments, exprs):
     return [sp.sympify(e).xreplace(full) for e in exprs]
 
 
-_SE_NAME = re.compile(r"^x\d+$")
+_SE_NAME = re.compile(r"x\d+")
 
 
 def cse(exprs, symbols, backend: str = "auto"):
@@ -146,7 +146,7 @@ def cse(exprs, symbols, backend: str = "auto"):
     for e in exprs:
         for sym in e.free_symbols:
             names[sym.name] = sym
-    if se is None or backend == "sympy" or any(_SE_NAME.match(n) for n in names):
+    if se is None or backend == "sympy" or any(_SE_NAME.fullmatch(n) for n in names):
         return sp.cse(exprs, symbols=symbols, optimizations=None, order="none")
     converted = [se.sympify(e) for e in exprs]
     se_repl, se_reduced = se.cse(converted)

@@ -21,7 +21,7 @@ from ...errors import EomgenError
 NAME_LENGTH_MAX = 63
 """``namelengthmax`` of MATLAB and Octave: longer identifiers (and function names) are truncated by MATLAB."""
 
-IDENTIFIER = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+IDENTIFIER = re.compile(r"[A-Za-z][A-Za-z0-9_]*")  # fullmatch: a $ would accept a trailing newline
 
 KEYWORDS = frozenset(
     """__FILE__ __LINE__ arguments break case catch classdef continue do else elseif end end_try_catch
@@ -35,7 +35,7 @@ KEYWORDS = frozenset(
 
 def is_identifier(name: str) -> bool:
     """A name usable as an Octave/MATLAB variable or function: letters, digits, _; at most 63; no keyword."""
-    return bool(IDENTIFIER.match(name)) and len(name) <= NAME_LENGTH_MAX and name not in KEYWORDS
+    return bool(IDENTIFIER.fullmatch(name)) and len(name) <= NAME_LENGTH_MAX and name not in KEYWORDS
 
 
 # ---------------------------------------------------------------------------------- text from robot files
