@@ -113,9 +113,15 @@ def cmd_convert(args) -> int:
     return 0
 
 
+def _one_line(message) -> str:
+    """``message`` as one line: newlines and other unprintable characters (e.g. from a file name) escaped."""
+    return "".join(c if c.isprintable() else c.encode("unicode_escape", "backslashreplace").decode("ascii")
+                   for c in str(message))
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """Warnings as one line: ``eomgen: warning: ...``."""
-    print(f"eomgen: warning: {message}", file=sys.stderr)
+    print(f"eomgen: warning: {_one_line(message)}", file=sys.stderr)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -347,7 +353,7 @@ def main(argv=None) -> int:
     try:
         return args.func(args)
     except EomgenError as exc:
-        print(f"eomgen: error: {exc}", file=sys.stderr)
+        print(f"eomgen: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("eomgen: interrupted", file=sys.stderr)

@@ -363,3 +363,111 @@ def test_missing_pinocchio_is_reported_as_optional(monkeypatch, capsys):
     err = capsys.readouterr().err
     assert code == 2
     assert "optional" in err and "pip install pin" in err and len(err.strip().splitlines()) == 1
+
+
+# ------------------------------------------------------------------ the check on everything eomgen accepts
+def _check_ok(path, capsys, *extra):
+    from eomgen.cli import main
+
+    code = main(["check", str(path), "--against", "pinocchio", "--samples", "2", "--quiet", *extra])
+    captured = capsys.readouterr()
+    rows = [line for line in captured.out.splitlines() if " vs pin." in line]
+    assert "Traceback" not in captured.err
+    assert code == 0 and len(rows) == 8 and all(line.rstrip().endswith("ok") for line in rows), captured
+    return captured
+
+
+LOOSE = """<?xml version="1.0"?>
+<robot name="loose" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <link name="b&#228;se &quot;1&quot;"><visual><geometry><mesh filename="package://nowhere/x.stl"/></geometry></visual></link>
+  <joint name="j&lt;1&gt;" type="revolute">
+    <parent link="b&#228;se &quot;1&quot;"/><child link="l1"/><axis xyz="0 0 2"/>
+  </joint>
+  <link name="l1"><inertial><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  <joint name="j2" type="prismatic">
+    <parent link="l1"/><child link="l2"/><origin xyz="0.5 0 0"/><axis xyz="1 1 0"/>
+    <dynamics damping="0.1"/>
+  </joint>
+  <link name="l2"><inertial><origin xyz="0.1 0 0" rpy="0.1 0.2 0.3"/><mass value="1"/>
+    <inertia ixx="0.01" ixy="0.001" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial></link>
+  <joint name="j3" type="continuous"><parent link="l2"/><child link="l3"/><origin rpy="0 1.5707963267948966 0"/></joint>
+  <link name="l3"><inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="tcp_joint" type="fixed"><parent link="l3"/><child link="tcp"/><origin xyz="0 0 0.1"/></joint>
+  <link name="tcp"/>
+  <gazebo reference="l1"><material>Gazebo/Orange</material></gazebo>
+  <transmission name="t"><type>transmission_interface/SimpleTransmission</type></transmission>
+</robot>
+"""
+
+
+def test_check_works_without_limits_and_on_anything_eomgen_reads(tmp_path, capsys):
+    """Revolute and prismatic joints without <limit>, default origins and axes, non-unit axes, quotes,
+    non-ASCII and '<' in names, meshes, gazebo and transmission elements: Pinocchio gets the normalised
+    URDF and agrees."""
+    path = tmp_path / "loose.urdf"
+    path.write_text(LOOSE, encoding="utf-8")
+    _check_ok(path, capsys)
+
+
+def test_one_dof_jacobian_shape(tmp_path, capsys):
+    """eigenpy hands a 6x1 Jacobian back as a vector; the check reshapes it (it used to FAIL at error 1)."""
+    path = tmp_path / "one.urdf"
+    path.write_text('<robot name="one"><link name="a"/><joint name="j" type="revolute"><parent link="a"/>'
+                    '<child link="b"/><origin xyz="0.1 0.2 0.3"/><axis xyz="0 1 0"/></joint><link name="b">'
+                    '<inertial><origin xyz="0.3 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" '
+                    'iyy="0.01" iyz="0" izz="0.01"/></inertial></link></robot>')
+    _check_ok(path, capsys)
+
+
+def test_normalised_urdf_holds_only_what_eomgen_models(tmp_path):
+    from eomgen.checks.pinocchio_check import normalised_urdf
+
+    path = tmp_path / "branched.urdf"
+    path.write_text(BRANCHED)
+    text, tip = normalised_urdf(path, "base_link", "tool0")
+    root = ET.fromstring(text)
+    assert [el.get("name") for el in root.iter("link")] == ["L0", "L1", "L2", "L3", "L4", "L5"]
+    assert [el.get("type") for el in root.iter("joint")] == ["continuous", "fixed", "prismatic", "revolute", "fixed"]
+    assert tip == "L5" and len(root.findall(".//limit")) == 2
+
+
+def test_pinocchio_refusing_the_urdf_falls_back_to_the_builder(tmp_path, capsys, monkeypatch):
+    def refuse(*_args, **_kwargs):
+        raise ValueError("The XML stream does not contain a valid URDF model.")
+
+    monkeypatch.setattr(pin, "buildModelFromXML", refuse)
+    path = tmp_path / "loose.urdf"
+    path.write_text(LOOSE, encoding="utf-8")
+    captured = _check_ok(path, capsys)
+    warning = [line for line in captured.err.splitlines() if "refused the normalised URDF" in line]
+    assert len(warning) == 1 and "joint by joint" in warning[0]
+
+
+def test_pinocchio_failure_is_one_line(tmp_path, capsys, monkeypatch):
+    from eomgen.cli import main
+
+    def broken(*_args, **_kwargs):
+        raise RuntimeError("something inside Pinocchio\nwith a second line")
+
+    monkeypatch.setattr(pin, "crba", broken)
+    code = main(["check", str(ROOT / "robots/saha_planar2r.yaml"), "--against", "pinocchio", "--quiet"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "Pinocchio could not evaluate the model: something inside" in err[0], err
+
+
+def test_written_urdf_with_hostile_names_loads_in_pinocchio(tmp_path):
+    from test_urdf import HOSTILE_NAMES, hostile_model
+
+    model = hostile_model(HOSTILE_NAMES, source=str(tmp_path / "a--b\n\x01\udcff.yaml"))
+    text = model_to_urdf(model)
+    ET.fromstring(text.encode("utf-8"))
+    pmodel = pin.buildModelFromXML(text)
+    pmodel.gravity.linear = np.array([float(g) for g in model.numeric().gravity])
+    assert pmodel.nv == model.dof
+    ref = ReferenceDynamics(model)
+    for q, _, _, _ in states(model.dof, 2):
+        data = pmodel.createData()
+        qp = pin_q(pmodel, q)
+        M = pin.crba(pmodel, data, qp)
+        assert rel(np.triu(M) + np.triu(M, 1).T, ref.mass_matrix(q)) < TOL
+        assert rel(pin.computeGeneralizedGravity(pmodel, data, qp), ref.gravity_torque(q)) < TOL

@@ -450,3 +450,263 @@ def test_cli_convert_urdf_to_dh(tmp_path, capsys):
     path = write(tmp_path, robot(link("base") + joint("tilted", "base", "l1", axis="1 0 0") + link("l1", 1.0)))
     assert main(["convert", str(path), "--to", "dh"]) == 2
     assert "joint 'tilted' does not fit" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ hardening: numbers, limits, encodings, names
+from eomgen.robot import urdf as urdf_mod  # noqa: E402
+
+
+def numeric_robot(joint_xyz="0 0 0.1", joint_rpy="0 0 0", axis="0 0 1", com="0.1 0 0", com_rpy="0 0 0", mass="1",
+                  ixx="0.01", lower="-3"):
+    return robot(
+        '<link name="base"/>'
+        f'<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>'
+        f'<origin xyz="{joint_xyz}" rpy="{joint_rpy}"/><axis xyz="{axis}"/>'
+        f'<limit effort="1" velocity="1" lower="{lower}" upper="3"/></joint>'
+        f'<link name="l1"><inertial><origin xyz="{com}" rpy="{com_rpy}"/><mass value="{mass}"/>'
+        f'<inertia ixx="{ixx}" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>'
+    )
+
+
+# keyword of numeric_robot -> (element, field, how one bad value is written into it, range text)
+NUMERIC_FIELDS = {
+    "joint_xyz": ("joint 'j1'", "origin xyz", "{} 0 0.1", "a position from -10000 to 10000 m"),
+    "joint_rpy": ("joint 'j1'", "origin rpy", "0 {} 0", "an angle from -1000 to 1000 rad"),
+    "axis": ("joint 'j1'", "axis xyz", "0 0 {}", "an axis component from -10000 to 10000"),
+    "com": ("link 'l1'", "origin xyz", "0.1 {} 0", "a position from -10000 to 10000 m"),
+    "com_rpy": ("link 'l1'", "origin rpy", "0 0 {}", "an angle from -1000 to 1000 rad"),
+    "mass": ("link 'l1'", "inertial/mass", "{}", "a mass from 0 to 1e+06 kg"),
+    "ixx": ("link 'l1'", "inertial/inertia ixx", "{}", "an inertia entry from -1e+09 to 1e+09 kg m^2"),
+    "lower": ("joint 'j1'", "limit lower", "{}", "a limit from -1e+30 to 1e+30"),
+}
+BAD_NUMBERS = {
+    "nan": "NaN and infinity are not allowed",
+    "NaN": "NaN and infinity are not allowed",
+    "inf": "NaN and infinity are not allowed",
+    "-Infinity": "NaN and infinity are not allowed",
+    "1e400": "cannot be held by a double",
+    "1e-400": "cannot be held by a double",
+    "2e-310": "cannot be held by a double",  # subnormal: a double holds it only with lost digits
+    "0x10": "is not a decimal number",
+    "1_0": "is not a decimal number",
+    "\u0661": "is not a decimal number",  # ARABIC-INDIC DIGIT ONE, which float() would accept
+    "1e31": "is out of range",
+}
+
+
+@pytest.mark.parametrize("field", list(NUMERIC_FIELDS))
+@pytest.mark.parametrize("bad", list(BAD_NUMBERS))
+def test_bad_number_in_any_field_names_file_element_field_and_range(tmp_path, field, bad):
+    element, name, template, expected = NUMERIC_FIELDS[field]
+    path = write(tmp_path, numeric_robot(**{field: template.format(bad)}))
+    with pytest.raises(RobotFileError) as info:
+        load_robot(path)
+    message = str(info.value)
+    assert message.startswith(f"{path}: {element}: field '{name}': expected ")
+    assert expected in message and BAD_NUMBERS[bad] in message and "\n" not in message, message
+
+
+@pytest.mark.parametrize("field, value, ok", [
+    ("joint_xyz", "10000 0 0", True), ("joint_xyz", "10000.001 0 0", False), ("joint_xyz", "0 -1e5 0", False),
+    ("joint_rpy", "1000 0 0", True), ("joint_rpy", "0 0 -1000.5", False),
+    ("mass", "1e6", True), ("mass", "1.5e6", False), ("mass", "0", True), ("mass", "-0", True),
+    ("ixx", "0.015", True), ("ixx", "2e9", False),
+    ("axis", "0 0 1e4", True), ("axis", "0 0 2e4", False),
+    ("joint_xyz", "1e-300 0 0", True), ("joint_xyz", "0.0e-999 0 0", True), ("joint_xyz", "+.5 -0. 1E+1", True),
+])
+def test_physical_ranges_are_inclusive(tmp_path, field, value, ok):
+    path = write(tmp_path, numeric_robot(**{field: value}))
+    if ok:
+        assert load_robot(path).dof == 1
+    else:
+        with pytest.raises(RobotFileError, match="is out of range"):
+            load_robot(path)
+
+
+@pytest.mark.parametrize("field, bad", [("joint_xyz", "nan 0 0"), ("mass", "inf"), ("axis", "0 0 0"), ("ixx", "1e400")])
+def test_bad_number_cli_is_one_line_exit_2(tmp_path, capsys, field, bad):
+    from eomgen.cli import main
+
+    path = write(tmp_path, numeric_robot(**{field: bad}))
+    for argv in (["info", str(path)], ["generate", str(path), "--target", "numpy", "--out", str(tmp_path / "g")],
+                 ["check", str(path), "--against", "pinocchio"], ["convert", str(path), "--to", "urdf"]):
+        assert main(argv + ["--quiet"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"eomgen: error: {path}: "), err
+
+
+def _assert_one_error(path, *parts):
+    with pytest.raises(RobotFileError) as info:
+        load_robot(path)
+    message = str(info.value)
+    assert message.startswith(str(path)) and "\n" not in message and len(message) < 600, message
+    for part in parts:
+        assert part in message, message
+    return message
+
+
+def test_file_size_limit_before_parsing(tmp_path):
+    path = tmp_path / "huge.urdf"
+    with open(path, "wb") as f:
+        f.write(robot(link("base")).encode())
+        f.write(b" " * (urdf_mod.MAX_FILE_BYTES + 1))
+    _assert_one_error(path, "bytes; expected at most", "10 MiB")
+
+
+def test_link_and_joint_count_limits(tmp_path):
+    many = "".join(link(f"l{k}") for k in range(urdf_mod.MAX_LINKS + 1))
+    _assert_one_error(write(tmp_path, robot(many)), "robot", "1001 <link> elements; expected at most 1000")
+    many = link("a") + "".join(joint(f"j{k}", "a", "a") for k in range(urdf_mod.MAX_JOINTS + 1))
+    _assert_one_error(write(tmp_path, robot(many), "j.urdf"), "1001 <joint> elements; expected at most 1000")
+
+
+def test_element_count_and_depth_limits(tmp_path):
+    deep = "<gazebo>" * 70 + "</gazebo>" * 70
+    _assert_one_error(write(tmp_path, robot(link("base") + deep)), "nested more than 64 deep")
+    wide = "<gazebo/>" * (urdf_mod.MAX_ELEMENTS + 1)
+    _assert_one_error(write(tmp_path, robot(link("base") + wide), "w.urdf"), "more than 100000 XML elements")
+
+
+def test_dof_limit(tmp_path):
+    n = urdf_mod.MAX_DOF + 1
+    body = link("l0") + "".join(joint(f"j{k}", f"l{k}", f"l{k + 1}") + link(f"l{k + 1}", 1.0) for k in range(n))
+    path = write(tmp_path, robot(body))
+    _assert_one_error(path, "field '--tip'", f"has {n} moving joints; expected at most {urdf_mod.MAX_DOF}")
+    assert load_robot(path, tip=f"l{n - 1}").dof == urdf_mod.MAX_DOF  # a shorter chain is fine
+
+
+def test_name_length_limit(tmp_path):
+    long = "x" * (urdf_mod.MAX_NAME_CHARS + 1)
+    msg = _assert_one_error(write(tmp_path, robot(link(long))), "field 'name'", "expected at most 256")
+    assert long not in msg  # shortened in the message
+
+
+@pytest.mark.parametrize("data, expected", [
+    (robot(link("base")).replace('"t"', '"caf\xe9"').encode("latin-1"), "not UTF-8 text: byte 0xe9"),
+    (robot(link("base")).encode("utf-16"), "not UTF-8 text: byte 0xff at offset 0"),
+    (b"\xff\xfe\x00" + robot(link("base")).encode(), "not UTF-8 text"),
+    (robot(link("base")).replace('version="1.0"', 'version="1.0" encoding="ISO-8859-1"').encode(),
+     "the XML declaration names the encoding 'ISO-8859-1'; expected UTF-8"),
+])
+def test_undecodable_input_is_one_clear_error(tmp_path, data, expected):
+    path = tmp_path / "enc.urdf"
+    path.write_bytes(data)
+    _assert_one_error(path, expected)
+
+
+def test_utf8_declaration_and_bom_are_fine(tmp_path):
+    text = robot(link("base") + joint("j1", "base", "l\u00fc") + link("l\u00fc", 1.0))
+    path = tmp_path / "bom.urdf"
+    path.write_bytes(b"\xef\xbb\xbf" + text.replace('version="1.0"', 'version="1.0" encoding="utf-8"').encode())
+    assert load_robot(path).dof == 1
+
+
+@pytest.mark.parametrize("name", ["a\nb", "x\x85\x9b[31m", "t\tab", "q'uote\"", "\u202e", "e" * 300])
+def test_hostile_names_in_errors_stay_one_line(tmp_path, name):
+    from xml.sax.saxutils import quoteattr
+
+    attr = quoteattr(name[:256])
+    text = robot(f"<link name={attr}/><link name={attr}/>")
+    _assert_one_error(write(tmp_path, text), "defined twice")
+
+
+# identifier(): the robot name in the generated code
+import keyword  # noqa: E402
+import re  # noqa: E402
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from eomgen.robot.urdf import MAX_IDENTIFIER, RESERVED_IDENTIFIERS, identifier  # noqa: E402
+
+
+@pytest.mark.parametrize("name, expected", [
+    ("ur5", "ur5"), ("panda", "panda"), ("2dof_planar", "robot_2dof_planar"), ("", "robot_"),
+    ("class", "robot_class"), ("None", "robot_None"), ("int", "robot_int"), ("while", "robot_while"),
+    ("end", "robot_end"), ("endfunction", "robot_endfunction"), ("_x", "robot__x"), ("ünï", "robot__n_"),
+    ("a b-c", "a_b_c"),
+])
+def test_identifier_examples(name, expected):
+    assert identifier(name) == expected
+
+
+def test_identifier_long_names_are_cut_with_a_hash():
+    a, b = identifier("arm" + "x" * 100), identifier("arm" + "x" * 101)
+    assert len(a) == len(b) == MAX_IDENTIFIER and a != b and a[:40] == b[:40]
+
+
+@settings(derandomize=True, max_examples=300, deadline=None)
+@given(st.text(max_size=120))
+def test_identifier_is_always_a_valid_short_non_keyword(name):
+    ident = identifier(name)
+    assert re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", ident) and len(ident) <= MAX_IDENTIFIER
+    assert ident not in RESERVED_IDENTIFIERS and not keyword.iskeyword(ident)
+    assert ident.isidentifier()
+
+
+def test_long_or_keyword_robot_name_generates_code(tmp_path):
+    import eomgen
+
+    for name in ("class", "r" * 200 + "&<>'\""):
+        from xml.sax.saxutils import quoteattr
+
+        text = two_link().replace('<robot name="t">', f"<robot name={quoteattr(name)}>")
+        model = load_robot(write(tmp_path, text, "named.urdf"))
+        module = eomgen.numpy_module(model, numeric=True)
+        q = np.array([0.3, -0.4])
+        assert rel(module.mass_matrix(q), ReferenceDynamics(model).mass_matrix(q)) < TOL
+
+
+# ------------------------------------------------------------------ the URDF writer: well-formed XML always
+HOSTILE_NAMES = ['q"uote\'s', "<tag>&amp;", "a--b--", "-", "ctl\x00\x01\x1b\x7f\x85", "new\nline\r\ttab",
+                 "\ud800lone", "\ufffe\uffff", "ünïcødé ☃ \u202e", "", "tool", "base_link", "tool_joint", "]]>"]
+
+
+def hostile_model(names, source="<memory>"):
+    from dataclasses import replace
+
+    base = load_robot(ROOT / "robots" / "saha_planar3r.yaml")
+    bodies = []
+    for k, b in enumerate(base.bodies):
+        bodies.append(replace(b, name=names[k % len(names)], joint=replace(b.joint, name=names[(k + 1) % len(names)])))
+    return replace(base, bodies=tuple(bodies), source=source)
+
+
+@pytest.mark.parametrize("start", range(0, len(HOSTILE_NAMES), 3))
+def test_written_urdf_is_well_formed_whatever_the_names(tmp_path, start):
+    import xml.etree.ElementTree as ET
+
+    names = HOSTILE_NAMES[start:] + HOSTILE_NAMES[:start]
+    model = hostile_model(names, source=str(tmp_path / "we--ird\n\x01\udcff-.yaml"))
+    text = model_to_urdf(model)
+    root = ET.fromstring(text.encode("utf-8"))  # also: every character is encodable
+    links = [el.get("name") for el in root.iter("link")]
+    joints = [el.get("name") for el in root.iter("joint")]
+    assert len(set(links)) == len(links) == model.dof + 2 and len(set(joints)) == len(joints) == model.dof + 1
+    for comment in re.findall(r"<!--(.*?)-->", text, re.S):
+        assert "--" not in comment and "\n" not in comment and not comment.endswith("-")
+    path = write(tmp_path, text, "hostile.urdf")
+    back = load_robot(path, gravity=[float(g) for g in model.numeric().gravity])
+    _same_dynamics(model, back)
+    for ours, theirs in zip(links[1:-1], [b.name for b in model.bodies]):
+        if all(c.isprintable() and c not in "\x7f\ufffe\uffff" and not "\ud800" <= c <= "\udfff" for c in theirs) and theirs \
+                and theirs not in ("tool", "base_link"):
+            assert ours == theirs  # printable names survive unchanged (quoted, escaped)
+
+
+def test_to_dh_header_is_comment_lines_only(tmp_path):
+    import yaml
+
+    model = load_robot(ROOT / "robots/ur5.urdf")
+    from dataclasses import replace
+
+    text = model_to_dh(replace(model, source="/x/evil\nname: pwned\r.urdf"))
+    header = [line for line in text.splitlines() if not line.startswith("#")][0]
+    assert yaml.safe_load(text)["name"] == model.name and header.startswith("name:")
+
+
+def test_default_namespace_does_not_hide_inertials(tmp_path):
+    plain = load_robot(write(tmp_path, two_link(), "plain.urdf"))
+    text = two_link().replace('<robot name="t">', '<robot name="t" xmlns="http://example.org/urdf" xmlns:x="urn:x">')
+    spaced = load_robot(write(tmp_path, text, "spaced.urdf"))
+    _same_dynamics(plain, spaced)

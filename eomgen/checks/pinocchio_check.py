@@ -1,10 +1,16 @@
 """``eomgen check ROBOT --against pinocchio``: eomgen's generated code against Pinocchio (optional).
 
-For a URDF robot Pinocchio (PyPI ``pin``) parses the file itself, independently of eomgen's reader; eomgen
-only hands it the part of the file it models: the links of the chosen chain and everything attached to
-them by fixed joints (links above ``--base`` and behind off-chain moving joints are dropped from the XML,
-nothing else is changed). A DH robot is built joint by joint by :mod:`.pinocchio_build`, the one builder
-of a Pinocchio model from an eomgen model. Compared at random states, to 1e-9 (relative):
+For a URDF robot Pinocchio (PyPI ``pin``) parses a URDF itself, so the URDF conventions (rpy, inertial
+frames, fixed-joint merging, axes) are applied by Pinocchio independently of eomgen's model building. It
+gets a *normalised* URDF of the part of the file eomgen models (:func:`normalised_urdf`): the links of the
+chosen chain and everything attached to them by fixed joints (links above ``--base`` and behind off-chain
+moving joints dropped), each number as eomgen read it (validated, written with ``repr``), links and
+joints renamed ``L<k>``/``J<k>`` (so no name can upset Pinocchio's parser), a placeholder ``<limit>`` on
+every revolute and prismatic joint (Pinocchio requires one, eomgen does not) and nothing else (visuals,
+gazebo, transmissions, ...). Should Pinocchio still refuse it, the robot is built joint by joint by
+:mod:`.pinocchio_build` instead (with a warning line); any other Pinocchio failure is one
+:class:`EomgenError` line. A DH robot is always built by :mod:`.pinocchio_build`, the one builder of a
+Pinocchio model from an eomgen model. Compared at random states, to 1e-9 (relative):
 M with ``pin.crba`` (upper triangle symmetrised), C q̇ and the full C with ``pin.computeCoriolisMatrix``,
 g with ``pin.computeGeneralizedGravity``, τ with ``pin.rnea``, q̈ with ``pin.aba``, the end-effector pose
 with ``pin.forwardKinematics`` + ``pin.updateFramePlacements`` and the Jacobian with
@@ -13,12 +19,12 @@ with ``pin.forwardKinematics`` + ``pin.updateFramePlacements`` and the Jacobian 
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import EomgenError
+from ..errors import EomgenError, EomgenWarning
 from ..robot.model import RobotModel
 from ..pipeline import numpy_module
 from .pinocchio_build import build_pinocchio_model
@@ -42,38 +48,87 @@ def import_pinocchio():
     return pinocchio
 
 
-def pruned_urdf(path, base=None, tip=None) -> tuple[str, str]:
-    """(URDF text with only the modelled links and the joints between them, tip link name)."""
-    from ..robot.urdf import parse_urdf, read_xml, select_chain
+PLACEHOLDER_LIMIT = '<limit lower="-1000000" upper="1000000" effort="0" velocity="0"/>'
+"""What the normalised URDF gives every revolute/prismatic joint (Pinocchio's dynamics do not use limits)."""
+NEEDS_LIMIT = frozenset({"revolute", "prismatic"})
+"""URDF joint types whose ``<limit>`` Pinocchio's URDF parser requires."""
+
+
+def _v(values) -> str:
+    return " ".join(repr(float(v)) for v in values)
+
+
+def normalised_urdf(path, base=None, tip=None) -> tuple[str, str]:
+    """(URDF text of the part of ``path`` eomgen models, name of the tip link in it): kept links ``L<k>`` and
+    the joints between them ``J<k>`` in file order, the numbers eomgen read, placeholder limits; see the
+    module docstring."""
+    from ..robot.urdf import parse_urdf, select_chain
 
     robot = parse_urdf(path)
     chain = select_chain(robot, base, tip)
     keep = set().union(*chain.groups)
-    root, _ = read_xml(Path(path))
-    for el in list(root):
-        tag = el.tag.rsplit("}", 1)[-1]
-        if tag == "link" and el.get("name") not in keep:
-            root.remove(el)
-        elif tag == "joint":
-            parent, child = el.find("parent"), el.find("child")
-            if parent.get("link") not in keep or child.get("link") not in keep:
-                root.remove(el)
-    return ET.tostring(root, encoding="unicode"), chain.tip
+    names = {name: f"L{k}" for k, name in enumerate(n for n in robot.links if n in keep)}
+    lines = ['<?xml version="1.0"?>', '<robot name="eomgen_normalised">']
+    for name, new in names.items():
+        u = robot.links[name].inertial
+        if u is None:
+            lines.append(f'  <link name="{new}"/>')
+            continue
+        i = u.inertia
+        lines += [
+            f'  <link name="{new}"><inertial>',
+            f'    <origin xyz="{_v(u.xyz)}" rpy="{_v(u.rpy)}"/><mass value="{float(u.mass)!r}"/>',
+            f'    <inertia ixx="{i["ixx"]!r}" ixy="{i["ixy"]!r}" ixz="{i["ixz"]!r}" iyy="{i["iyy"]!r}" '
+            f'iyz="{i["iyz"]!r}" izz="{i["izz"]!r}"/>',
+            "  </inertial></link>",
+        ]
+    kept = [j for j in robot.joints if j.parent in keep and j.child in keep]
+    for k, j in enumerate(kept):
+        lines += [
+            f'  <joint name="J{k}" type="{j.type}">',
+            f'    <parent link="{names[j.parent]}"/><child link="{names[j.child]}"/>',
+            f'    <origin xyz="{_v(j.xyz)}" rpy="{_v(j.rpy)}"/>',
+        ]
+        if j.type != "fixed":
+            lines.append(f'    <axis xyz="{_v(j.axis)}"/>')
+        if j.type in NEEDS_LIMIT:
+            lines.append(f"    {PLACEHOLDER_LIMIT}")
+        lines.append("  </joint>")
+    lines.append("</robot>")
+    return "\n".join(lines) + "\n", names[chain.tip]
+
+
+def _pinocchio_failed(source, what, exc) -> EomgenError:
+    first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+    return EomgenError(f"{source}: Pinocchio could not {what}: {first[:200]}")
 
 
 def pinocchio_model(model: RobotModel, base=None, tip=None):
     """(pinocchio Model, end-effector frame id) of the robot ``model`` was loaded from."""
     pin = import_pinocchio()
     source = Path(model.source)
+    pmodel = None
     if source.suffix.lower() == ".urdf":
-        text, tip_link = pruned_urdf(source, base, tip)
-        pmodel = pin.buildModelFromXML(text)
-        pmodel.gravity.linear = np.array([float(g) for g in model.numeric().gravity])
-        frame = pmodel.getFrameId(tip_link)
-    else:
-        pmodel, frame = build_pinocchio_model(pin, model)
+        text, tip_link = normalised_urdf(source, base, tip)
+        try:
+            pmodel = pin.buildModelFromXML(text)
+        except (ValueError, RuntimeError) as exc:
+            warnings.warn(
+                EomgenWarning(f"{source}: Pinocchio's URDF parser refused the normalised URDF ({str(exc).strip()[:120]}); "
+                              "comparing with the model built joint by joint from eomgen's model instead"),
+                stacklevel=2,
+            )
+        else:
+            pmodel.gravity.linear = np.array([float(g) for g in model.numeric().gravity])
+            frame = pmodel.getFrameId(tip_link)
+    if pmodel is None:
+        try:
+            pmodel, frame = build_pinocchio_model(pin, model)
+        except (ValueError, RuntimeError, TypeError) as exc:
+            raise _pinocchio_failed(source, "build the model joint by joint", exc) from None
     if pmodel.nv != model.dof:
-        raise EomgenError(f"Pinocchio built {pmodel.nv} velocity coordinates from {source.name}, eomgen {model.dof}")
+        raise EomgenError(f"{source}: Pinocchio built {pmodel.nv} velocity coordinates, eomgen {model.dof} "
+                          "(load the robot with the same --base/--tip)")
     return pmodel, frame
 
 
@@ -90,18 +145,19 @@ def pin_configuration(pmodel, q):
 
 def pinocchio_values(pin, pmodel, frame, q, qd, qdd, tau):
     """Every compared quantity at one state, from Pinocchio."""
+    n = pmodel.nv
     data = pmodel.createData()
     qp = pin_configuration(pmodel, q)
-    M = pin.crba(pmodel, data, qp).copy()
+    M = np.array(pin.crba(pmodel, data, qp)).reshape(n, n)  # (eigenpy hands a 1-column matrix back as a vector)
     M = np.triu(M) + np.triu(M, 1).T
-    C = pin.computeCoriolisMatrix(pmodel, data, qp, qd).copy()
-    g = pin.computeGeneralizedGravity(pmodel, data, qp).copy()
-    t = pin.rnea(pmodel, data, qp, qd, qdd).copy()
-    a = pin.aba(pmodel, data, qp, qd, tau).copy()
+    C = np.array(pin.computeCoriolisMatrix(pmodel, data, qp, qd)).reshape(n, n)
+    g = np.array(pin.computeGeneralizedGravity(pmodel, data, qp)).reshape(n)
+    t = np.array(pin.rnea(pmodel, data, qp, qd, qdd)).reshape(n)
+    a = np.array(pin.aba(pmodel, data, qp, qd, tau)).reshape(n)
     pin.forwardKinematics(pmodel, data, qp)
     pin.updateFramePlacements(pmodel, data)
-    T = data.oMf[frame].homogeneous.copy()
-    J = pin.computeFrameJacobian(pmodel, data, qp, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED).copy()
+    T = np.array(data.oMf[frame].homogeneous).reshape(4, 4)
+    J = np.array(pin.computeFrameJacobian(pmodel, data, qp, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)).reshape(6, n)
     return {"M": M, "C": C, "Cqd": C @ qd, "g": g, "tau": t, "qdd": a, "T": T, "J": J}
 
 
@@ -140,8 +196,13 @@ def run_pinocchio_checks(model: RobotModel, base=None, tip=None, samples=5, seed
     q, qd, qdd, tau = random_states(model.dof, samples, seed)
     errors = {k: 0.0 for k in LABELS}
     for s in range(samples):
-        ref = pinocchio_values(pin, pmodel, frame, q[s], qd[s], qdd[s], tau[s])
-        got = eomgen_values(module, q[s], qd[s], qdd[s], tau[s])
-        for k in LABELS:
-            errors[k] = max(errors[k], rel_error(got[k], ref[k]))
+        with np.errstate(all="ignore"):  # a massless chain has a singular M: non-finite values FAIL below
+            try:
+                ref = pinocchio_values(pin, pmodel, frame, q[s], qd[s], qdd[s], tau[s])
+            except (ValueError, RuntimeError, ArithmeticError) as exc:
+                raise _pinocchio_failed(model.source, "evaluate the model", exc) from None
+            got = eomgen_values(module, q[s], qd[s], qdd[s], tau[s])
+            for k in LABELS:
+                e = rel_error(got[k], ref[k])
+                errors[k] = max(errors[k], e) if np.isfinite(e) else float("inf")
     return [CheckResult(f"{LABELS[k]} (numpy)", errors[k], TOL) for k in LABELS]

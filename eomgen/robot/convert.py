@@ -11,11 +11,17 @@ normal from axis i to axis i+1, origin at its foot; for parallel axes where x_{i
 possible for every serial chain; inertial data and the tool are re-expressed in those frames. A DH table has
 no base transform, so the first joint axis must be perpendicular to the base x axis and meet it; when it
 does not, the error names that joint.
+
+The written URDF is well-formed XML whatever the names hold: names are attribute values escaped like
+:func:`xml.sax.saxutils.quoteattr` (quotes, ``<``, ``&``, tabs and newlines as character references),
+characters XML 1.0 cannot hold at all (other control characters, lone surrogates, U+FFFE/U+FFFF) become
+``_`` (names stay unique), and text in comments is one line of printable text without ``--``.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -33,6 +39,7 @@ URDF_TYPE = {Revolute.name: "continuous", Prismatic.name: "prismatic"}
 
 BASE_LINK = "base_link"
 TOOL_LINK = "tool"
+TOOL_JOINT = "tool_joint"
 FIT_TOL = 1e-9  # absolute tolerance (m, and unitless for rotation entries) for the first joint to fit a DH row
 
 
@@ -60,9 +67,27 @@ def _body_placement(b):
     return R, p, axis
 
 
-def _unique(names):
-    out, seen = [], {BASE_LINK, TOOL_LINK}
+_NOT_XML = re.compile("[^\t\n\r\x20-\x7e\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+"""Characters XML 1.0 cannot hold (plus DEL and the C1 controls, which it only discourages)."""
+
+
+def xml_name(name) -> str:
+    """``name`` as XML 1.0 can hold it: every character it cannot hold becomes ``_`` (empty → ``_``)."""
+    return _NOT_XML.sub("_", str(name)) or "_"
+
+
+def one_line(text) -> str:
+    """``text`` as one line of printable characters: control, unprintable and non-XML characters escaped."""
+    return "".join(
+        c if c.isprintable() and not _NOT_XML.match(c) else c.encode("unicode_escape", "backslashreplace").decode("ascii")
+        for c in str(text)
+    )
+
+
+def _unique(names, reserved=(BASE_LINK, TOOL_LINK)):
+    out, seen = [], set(reserved)
     for n in names:
+        n = xml_name(n)
         cand, k = n, 2
         while cand in seen:
             cand, k = f"{n}_{k}", k + 1
@@ -72,7 +97,9 @@ def _unique(names):
 
 
 def _comment(text: str) -> str:
-    """An XML comment (which may not contain '--')."""
+    """An XML comment: one line of printable text without '--' (which a comment may not contain) and not
+    ending in '-'."""
+    text = one_line(text)
     while "--" in text:
         text = text.replace("--", "- -")
     return f"<!-- {text.rstrip('-')} -->"
@@ -88,7 +115,7 @@ def model_to_urdf(model: RobotModel) -> str:
     baked = model.parameters
     model = model.numeric()
     links = _unique([b.name for b in model.bodies])
-    joints = _unique([b.joint.name for b in model.bodies])
+    joints = _unique([b.joint.name for b in model.bodies], (TOOL_JOINT,))
     lines = [
         '<?xml version="1.0"?>',
         _comment(
@@ -101,10 +128,10 @@ def model_to_urdf(model: RobotModel) -> str:
     if baked:
         values = ", ".join(f"{p.name}={fmt(_f(p.default))}" for p in baked)
         lines.append(_comment(f"Symbolic parameters baked in at their defaults: {values}"))
-    lines += [f"<robot name={quoteattr(model.name)}>", f"  <link name={quoteattr(BASE_LINK)}/>"]
+    lines += [f"<robot name={quoteattr(xml_name(model.name))}>", f"  <link name={quoteattr(BASE_LINK)}/>"]
     for i, b in enumerate(model.bodies):
         if b.joint.type not in URDF_TYPE:
-            raise ConversionError(f"joint '{b.joint.name}': URDF has no joint type for a {b.joint.type} joint")
+            raise ConversionError(f"joint '{one_line(b.joint.name)}': URDF has no joint type for a {b.joint.type} joint")
         R, p, axis = _body_placement(b)
         m = _f(b.inertial.mass)
         c = _arr(b.inertial.com).reshape(3)
@@ -133,7 +160,7 @@ def model_to_urdf(model: RobotModel) -> str:
     Rt, pt = _arr(model.tool.R), _arr(model.tool.p).reshape(3)
     lines += [
         f"  <link name={quoteattr(TOOL_LINK)}/>",
-        '  <joint name="tool_joint" type="fixed">',
+        f"  <joint name={quoteattr(TOOL_JOINT)} type=\"fixed\">",
         f"    <parent link={quoteattr(links[-1])}/>",
         f"    <child link={quoteattr(TOOL_LINK)}/>",
         _origin_xml(Rt, pt, "    "),
@@ -207,14 +234,14 @@ def model_to_dh(model: RobotModel) -> str:
     for i, b in enumerate(model.bodies):
         if b.parent != i - 1:
             raise ConversionError(
-                f"joint '{b.joint.name}': a DH table describes a serial chain; this body's parent is not the previous one"
+                f"joint '{one_line(b.joint.name)}': a DH table describes a serial chain; this body's parent is not the previous one"
             )
         if b.joint.type not in DH_KINDS:
-            raise ConversionError(f"joint '{b.joint.name}': a DH row holds {' or '.join(DH_KINDS)} joints, not {b.joint.type}")
+            raise ConversionError(f"joint '{one_line(b.joint.name)}': a DH row holds {' or '.join(DH_KINDS)} joints, not {b.joint.type}")
     poses, frames = dh_frames(model)
     rows, prev = [], np.eye(4)
     for i, b in enumerate(model.bodies):
-        where = f"joint '{b.joint.name}'"
+        where = f"joint '{one_line(b.joint.name)}'"
         T = np.linalg.solve(prev, frames[i])
         R, p = T[:3, :3], T[:3, 3]
         if abs(R[0, 2]) > FIT_TOL:
@@ -260,7 +287,7 @@ def model_to_dh(model: RobotModel) -> str:
         "tool": {"xyz": [_clean(v) for v in tool[:3, 3]], "rpy": [_clean(v) for v in rpy_from_matrix(tool[:3, :3])]},
     }
     header = (
-        f"# Written by eomgen from {Path(model.source).name}: modified (Craig) DH rows, one per joint.\n"
+        f"# Written by eomgen from {one_line(Path(model.source).name)}: modified (Craig) DH rows, one per joint.\n"
         "# DH frame i lies on joint axis i (x_i along the common normal to axis i+1); inertial data are\n"
         "# expressed in DH frame i, the tool is the end-effector frame in DH frame n.\n"
     )

@@ -11,13 +11,22 @@ body frame of :class:`Joint`/:class:`Body`. ``continuous`` joints are revolute. 
 inertias rotated with R I Rᵀ and moved by the parallel-axis theorem); the fixed transforms stay in the
 next joint's origin and in the tool transform. ``mimic`` joints on the chain, ``floating`` and
 ``planar`` joints on the chain, and kinematic loops are rejected with the joint named.
+
+Input is untrusted and the work is bounded before anything is built: at most :data:`MAX_FILE_BYTES`
+bytes, UTF-8 only, at most :data:`MAX_ELEMENTS` XML elements nested at most :data:`MAX_DEPTH` deep,
+:data:`MAX_LINKS` links, :data:`MAX_JOINTS` joints, names of at most :data:`MAX_NAME_CHARS` characters and
+:data:`MAX_DOF` moving joints on the chain. Every number is a plain decimal (no NaN, infinity, hex or
+``_``), representable as a normal double and within the physical range of its field (:data:`RANGES`);
+each violation is one :class:`RobotFileError` naming the file, the element, the field and what was expected.
 """
 
 from __future__ import annotations
 
 import hashlib
+import keyword
 import math
 import re
+import sys
 import warnings
 import xml.etree.ElementTree as ET
 import xml.parsers.expat
@@ -45,6 +54,51 @@ from .model import (
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 MOVING = {"revolute": Revolute.name, "continuous": Revolute.name, "prismatic": Prismatic.name}
 """URDF joint types eomgen models → the name of their joint kind."""
+
+
+# ---------------------------------------------------------------------------------------- limits
+MAX_FILE_BYTES = 10 * 1024 * 1024
+"""Largest URDF file read (10 MiB; the shipped Panda is 14 kB)."""
+MAX_ELEMENTS = 100_000
+"""Most XML elements in a file (visuals, gazebo blocks and all)."""
+MAX_DEPTH = 64
+"""Deepest element nesting (a URDF needs about 5)."""
+MAX_LINKS = 1000
+MAX_JOINTS = 1000
+MAX_NAME_CHARS = 256
+"""Longest link, joint or robot name."""
+MAX_DOF = 30
+"""Most moving joints on the chosen chain (the symbolic derivation grows steeply with the chain length)."""
+
+RANGES = {
+    # field kind -> (lowest, highest, unit, what)
+    "position": (-1e4, 1e4, "m", "a position"),
+    "angle": (-1e3, 1e3, "rad", "an angle"),
+    "axis": (-1e4, 1e4, "", "an axis component"),
+    "mass": (0.0, 1e6, "kg", "a mass"),
+    "inertia": (-1e9, 1e9, "kg m^2", "an inertia entry"),
+    "limit": (-1e30, 1e30, "", "a limit"),
+}
+"""The physical range of every numeric URDF field eomgen reads (inclusive): origins' ``xyz`` (joint and
+inertial) are positions, ``rpy`` angles, ``<axis xyz>`` components (the axis must also be non-zero),
+``<mass value>`` masses, ``<inertia>`` entries inertias; ``<limit>`` attributes (not used by eomgen, checked
+to be numbers) limits."""
+
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+"""A plain decimal number (full match): what URDF readers (urdfdom) accept, without NaN/inf/hex/``_``."""
+_SHOWN = 60
+
+
+def shown(text, limit=_SHOWN) -> str:
+    """``text`` for one line of an error message: control and other unprintable characters escaped, long
+    text shortened."""
+    text = str(text)
+    short = text if len(text) <= limit else text[:limit] + "..."
+    return "".join(c if c.isprintable() else c.encode("unicode_escape", "backslashreplace").decode("ascii") for c in short)
+
+
+def _label(kind, name) -> str:
+    return f"{kind} '{shown(name)}'"
 
 
 # ---------------------------------------------------------------------------------------- parsed file
@@ -108,29 +162,64 @@ class _Ctx:
 
 # ---------------------------------------------------------------------------------------- reading
 def read_xml(path: Path, ctx: _Ctx | None = None) -> tuple[ET.Element, bytes]:
-    """Parse the file; refuse DOCTYPE/ENTITY declarations before anything is expanded."""
+    """Parse the file; refuse DOCTYPE/ENTITY declarations before anything is expanded, and files that are
+    too large, not UTF-8, or hold too many or too deeply nested elements."""
     ctx = ctx or _Ctx(path)
     try:
-        raw = path.read_bytes()
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ctx.error(f"the file has {size} bytes; expected at most {MAX_FILE_BYTES} ({MAX_FILE_BYTES >> 20} MiB) for a URDF file")
+        with open(path, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ctx.error(f"cannot read the file ({exc.strerror})") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ctx.error(f"the file has more than {MAX_FILE_BYTES} bytes; expected at most {MAX_FILE_BYTES >> 20} MiB for a URDF file")
+    try:
+        raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise ctx.error(
+            f"not UTF-8 text: byte 0x{raw[exc.start]:02x} at offset {exc.start} (line {line}) cannot be decoded; "
+            "expected a UTF-8 encoded URDF file"
+        ) from None
 
     class _Refused(Exception):
         pass
 
     def refuse(*_args):
-        raise _Refused()
+        raise _Refused(
+            "DOCTYPE/ENTITY declarations are not allowed in a URDF file (refused so that entity-expansion "
+            "bombs and external entities are never expanded); remove the <!DOCTYPE ...> block"
+        )
+
+    def declaration(_version, encoding, _standalone):
+        if encoding is not None and encoding.lower().replace("-", "").replace("_", "") not in ("utf8", "usascii", "ascii"):
+            raise _Refused(f"the XML declaration names the encoding {shown(encoding)!r}; expected UTF-8")
+
+    depth, count = [0], [0]
+
+    def start(_name, _attrs):
+        depth[0] += 1
+        count[0] += 1
+        if depth[0] > MAX_DEPTH:
+            raise _Refused(f"elements nested more than {MAX_DEPTH} deep; expected a URDF (about 5 levels)")
+        if count[0] > MAX_ELEMENTS:
+            raise _Refused(f"more than {MAX_ELEMENTS} XML elements; expected at most {MAX_ELEMENTS}")
+
+    def end(_name):
+        depth[0] -= 1
 
     guard = xml.parsers.expat.ParserCreate()
     guard.StartDoctypeDeclHandler = refuse
     guard.EntityDeclHandler = refuse
+    guard.XmlDeclHandler = declaration
+    guard.StartElementHandler = start
+    guard.EndElementHandler = end
     try:
         guard.Parse(raw, True)
-    except _Refused:
-        raise ctx.error(
-            "DOCTYPE/ENTITY declarations are not allowed in a URDF file (refused so that entity-expansion "
-            "bombs and external entities are never expanded); remove the <!DOCTYPE ...> block"
-        ) from None
+    except _Refused as exc:
+        raise ctx.error(str(exc)) from None
     except xml.parsers.expat.ExpatError as exc:
         raise ctx.error(
             f"not well-formed XML at line {exc.lineno}, column {exc.offset + 1}: "
@@ -140,35 +229,60 @@ def read_xml(path: Path, ctx: _Ctx | None = None) -> tuple[ET.Element, bytes]:
         root = ET.fromstring(raw)
     except ET.ParseError as exc:  # pragma: no cover - the guard pass already rejects bad XML
         raise ctx.error(f"not well-formed XML: {exc}") from None
+    for el in root.iter():  # URDF readers ignore XML namespaces: <robot xmlns="..."> holds plain <link>s
+        el.tag = _local(el.tag)
     return root, raw
 
 
-def _floats(ctx, text, count, element, field, default=None):
+def _number(ctx, token, count, text, element, field, kind):
+    """One number of a numeric field: a plain decimal, a normal double, within ``RANGES[kind]``."""
+    low, high, unit, what = RANGES[kind]
+    expected = f"expected {count} finite number(s) separated by spaces, each {what} from {low:g} to {high:g}{' ' + unit if unit else ''}"
+    got = f"got {shown(text)!r}"
+    if not _NUMBER.fullmatch(token):
+        if token.lower().lstrip("+-") in ("nan", "inf", "infinity"):
+            raise ctx.error(f"{expected}; {got}: NaN and infinity are not allowed", element, field)
+        raise ctx.error(f"{expected}; {got}: {shown(token)!r} is not a decimal number", element, field)
+    value = float(token)
+    mantissa = token.lower().split("e")[0]
+    if math.isinf(value) or (value != 0 and abs(value) < sys.float_info.min) or (value == 0 and mantissa.strip("+-.0")):
+        raise ctx.error(f"{expected}; {got}: {shown(token)} cannot be held by a double (it over- or underflows)", element, field)
+    if not low <= value <= high:
+        raise ctx.error(f"{expected}; {got}: {shown(token)} is out of range", element, field)
+    return value
+
+
+def _floats(ctx, text, count, element, field, default=None, kind="position"):
     if text is None:
         if default is None:
             raise ctx.error(f"missing; expected {count} number(s)", element, field)
         return default
     parts = text.split()
-    try:
-        values = tuple(float(v) for v in parts)
-    except ValueError:
-        values = ()
-    if len(values) != count or not all(math.isfinite(v) for v in values):
-        raise ctx.error(f"expected {count} finite number(s) separated by spaces, got {text!r}", element, field)
-    return values
+    if len(parts) != count:
+        raise ctx.error(f"expected {count} finite number(s) separated by spaces, got {shown(text)!r}", element, field)
+    return tuple(_number(ctx, v, count, text, element, field, kind) for v in parts)
 
 
 def _origin(ctx, parent_el, element):
     o = parent_el.find("origin")
     if o is None:
         return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-    xyz = _floats(ctx, o.get("xyz"), 3, element, "origin xyz", (0.0, 0.0, 0.0))
-    rpy = _floats(ctx, o.get("rpy"), 3, element, "origin rpy", (0.0, 0.0, 0.0))
+    xyz = _floats(ctx, o.get("xyz"), 3, element, "origin xyz", (0.0, 0.0, 0.0), "position")
+    rpy = _floats(ctx, o.get("rpy"), 3, element, "origin rpy", (0.0, 0.0, 0.0), "angle")
     return xyz, rpy
 
 
 def _local(tag) -> str:
     return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
+
+
+def _name(ctx, el, kind) -> str:
+    name = el.get("name")
+    if not name:
+        raise ctx.error(f"a <{kind}> without a name attribute", kind, "name")
+    if len(name) > MAX_NAME_CHARS:
+        raise ctx.error(f"a name of {len(name)} characters; expected at most {MAX_NAME_CHARS}", _label(kind, name), "name")
+    return name
 
 
 def parse_urdf(path) -> UrdfRobot:
@@ -177,17 +291,21 @@ def parse_urdf(path) -> UrdfRobot:
     ctx = _Ctx(path)
     root, raw = read_xml(path, ctx)
     if _local(root.tag) != "robot":
-        raise ctx.error(f"expected a <robot> root element, got <{_local(root.tag)}>")
+        raise ctx.error(f"expected a <robot> root element, got <{shown(_local(root.tag))}>")
     robot_name = root.get("name") or path.stem
+    if len(robot_name) > MAX_NAME_CHARS:
+        raise ctx.error(f"a name of {len(robot_name)} characters; expected at most {MAX_NAME_CHARS}", "robot", "name")
+    for kind, limit in (("link", MAX_LINKS), ("joint", MAX_JOINTS)):
+        found = sum(1 for el in root if _local(el.tag) == kind)
+        if found > limit:
+            raise ctx.error(f"{found} <{kind}> elements; expected at most {limit}", "robot")
 
     links: dict[str, UrdfLink] = {}
     for el in root:
         if _local(el.tag) != "link":
             continue
-        name = el.get("name")
-        if not name:
-            raise ctx.error("a <link> without a name attribute", "link", "name")
-        label = f"link '{name}'"
+        name = _name(ctx, el, "link")
+        label = _label("link", name)
         if name in links:
             raise ctx.error("defined twice; link names must be unique", label)
         links[name] = UrdfLink(name, _inertial(ctx, el, label))
@@ -197,33 +315,37 @@ def parse_urdf(path) -> UrdfRobot:
     for el in root:
         if _local(el.tag) != "joint":
             continue
-        name = el.get("name")
-        if not name:
-            raise ctx.error("a <joint> without a name attribute", "joint", "name")
-        label = f"joint '{name}'"
+        name = _name(ctx, el, "joint")
+        label = _label("joint", name)
         if name in seen:
             raise ctx.error("defined twice; joint names must be unique", label)
         seen.add(name)
         jtype = el.get("type")
         if jtype not in JOINT_TYPES:
-            raise ctx.error(f"unknown joint type {jtype!r}; expected one of {', '.join(JOINT_TYPES)}", label, "type")
+            raise ctx.error(f"unknown joint type {shown(jtype)!r}; expected one of {', '.join(JOINT_TYPES)}", label, "type")
         ends = {}
         for end in ("parent", "child"):
             e = el.find(end)
             if e is None or not e.get("link"):
                 raise ctx.error(f'missing <{end} link="..."/>; every joint needs a parent and a child link', label, end)
             if e.get("link") not in links:
-                raise ctx.error(f"{end} link {e.get('link')!r} is not defined by any <link>", label, end)
+                raise ctx.error(f"{end} link {shown(e.get('link'))!r} is not defined by any <link>", label, end)
             ends[end] = e.get("link")
         xyz, rpy = _origin(ctx, el, label)
         axis = (1.0, 0.0, 0.0)
         if jtype in MOVING or jtype == "planar":
             a = el.find("axis")
             if a is not None:
-                axis = _floats(ctx, a.get("xyz"), 3, label, "axis xyz", (1.0, 0.0, 0.0))
+                axis = _floats(ctx, a.get("xyz"), 3, label, "axis xyz", (1.0, 0.0, 0.0), "axis")
             norm = math.sqrt(sum(v * v for v in axis))
             if norm < 1e-12:
-                raise ctx.error(f"the joint axis {' '.join(map(repr, axis))} has zero length", label, "axis xyz")
+                raise ctx.error(f"the joint axis {' '.join(map(repr, axis))} has zero length; expected a non-zero "
+                                "direction", label, "axis xyz")
+        limit = el.find("limit")
+        if limit is not None:
+            for attr in ("lower", "upper", "effort", "velocity"):
+                if limit.get(attr) is not None:
+                    _floats(ctx, limit.get(attr), 1, label, f"limit {attr}", kind="limit")
         mimic = el.find("mimic")
         joints.append(
             UrdfJoint(name, jtype, ends["parent"], ends["child"], xyz, rpy, axis, mimic.get("joint") if mimic is not None else None)
@@ -242,9 +364,9 @@ def _inertial(ctx, link_el, label) -> UrdfInertial | None:
     m = el.find("mass")
     if m is None or m.get("value") is None:
         raise ctx.error('missing <mass value="..."/> in <inertial>', label, "inertial/mass")
-    (mass,) = _floats(ctx, m.get("value"), 1, label, "inertial/mass")
-    if mass < 0:
-        raise ctx.error(f"expected a non-negative mass, got {mass!r}", label, "inertial/mass")
+    if _NUMBER.fullmatch(m.get("value").strip()) and float(m.get("value")) < 0:
+        raise ctx.error(f"expected a non-negative mass, got {float(m.get('value'))!r}", label, "inertial/mass")
+    (mass,) = _floats(ctx, m.get("value"), 1, label, "inertial/mass", kind="mass")
     xyz, rpy = _origin(ctx, el, label)
     i = el.find("inertia")
     if i is None:
@@ -253,7 +375,7 @@ def _inertial(ctx, link_el, label) -> UrdfInertial | None:
     for k in INERTIA_KEYS:
         if i.get(k) is None:
             raise ctx.error(f"missing attribute {k}; expected all of {', '.join(INERTIA_KEYS)}", label, "inertial/inertia")
-        (inertia[k],) = _floats(ctx, i.get(k), 1, label, f"inertial/inertia {k}")
+        (inertia[k],) = _floats(ctx, i.get(k), 1, label, f"inertial/inertia {k}", kind="inertia")
     _check_inertia(ctx, inertia, label)
     return UrdfInertial(mass, xyz, rpy, inertia)
 
@@ -268,12 +390,12 @@ def _check_tree(ctx, links, joints):
     parent_of = {}
     for j in joints:
         if j.parent == j.child:
-            raise ctx.error(f"kinematic loop: link {j.child!r} is its own parent; URDF describes trees only", f"joint '{j.name}'")
+            raise ctx.error(f"kinematic loop: link {shown(j.child)!r} is its own parent; URDF describes trees only", _label("joint", j.name))
         if j.child in parent_of:
             raise ctx.error(
-                f"kinematic loop: link {j.child!r} is already the child of joint '{parent_of[j.child].name}'; "
+                f"kinematic loop: link {shown(j.child)!r} is already the child of {_label('joint', parent_of[j.child].name)}; "
                 "a link has at most one parent joint (URDF describes trees, loops are not supported)",
-                f"joint '{j.name}'",
+                _label("joint", j.name),
             )
         parent_of[j.child] = j
     for start in links:  # follow parent joints upwards; a repeat is a cycle
@@ -283,8 +405,8 @@ def _check_tree(ctx, links, joints):
             if j.name in seen:
                 cycle = seen[seen.index(j.name):]
                 raise ctx.error(
-                    f"kinematic loop: joints {', '.join(cycle)} form a cycle; URDF describes trees only",
-                    f"joint '{cycle[0]}'",
+                    f"kinematic loop: joints {_names(cycle)} form a cycle; URDF describes trees only",
+                    _label("joint", cycle[0]),
                 )
             seen.append(j.name)
             link = j.parent
@@ -295,7 +417,7 @@ def _check_tree(ctx, links, joints):
 
 def _names(items, limit=8) -> str:
     items = list(items)
-    text = ", ".join(items[:limit])
+    text = ", ".join(shown(i, 40) for i in items[:limit])
     return text + (f", ... ({len(items)} in all)" if len(items) > limit else "")
 
 
@@ -345,11 +467,34 @@ def parse_gravity(value, path):
     return sp.ImmutableMatrix([number(v) for v in g])
 
 
+MAX_IDENTIFIER = 63
+"""Longest identifier :func:`identifier` returns (the targets' limit, MATLAB's ``namelengthmax``)."""
+C_KEYWORDS = frozenset(
+    "auto break case char const continue default do double else enum extern float for goto if inline int long "
+    "register restrict return short signed sizeof static struct switch typedef union unsigned void volatile while "
+    "bool true false nullptr alignas alignof constexpr static_assert thread_local typeof typeof_unqual "
+    "asm fortran".split()
+)
+OCTAVE_KEYWORDS = frozenset(
+    "end function endfunction global persistent if elseif else endif for endfor parfor endparfor while endwhile "
+    "do until switch case otherwise endswitch try catch end_try_catch unwind_protect unwind_protect_cleanup "
+    "end_unwind_protect break continue return classdef endclassdef methods endmethods properties endproperties "
+    "events endevents enumeration endenumeration spmd endspmd arguments endarguments".split()
+)
+RESERVED_IDENTIFIERS = frozenset(keyword.kwlist) | C_KEYWORDS | OCTAVE_KEYWORDS
+"""Names that :func:`identifier` prefixes with ``robot_``: Python, C and Octave keywords."""
+
+
 def identifier(name: str) -> str:
-    """A C/Python identifier for the generated code from a URDF robot name."""
+    """A C/Python identifier for the generated code from a URDF robot name: always a full match of
+    ``[A-Za-z][A-Za-z0-9_]*``, at most :data:`MAX_IDENTIFIER` characters (longer ones are cut and end in ``_``
+    and 8 hex digits of the name's SHA-256), never a Python, C or Octave keyword (prefixed ``robot_``)."""
     ident = re.sub(r"[^A-Za-z0-9_]", "_", name)
-    if not ident or not ident[0].isalpha():
+    if not ident or not ("a" <= ident[0].lower() <= "z") or ident in RESERVED_IDENTIFIERS:
         ident = "robot_" + ident
+    if len(ident) > MAX_IDENTIFIER:
+        digest = hashlib.sha256(name.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+        ident = ident[: MAX_IDENTIFIER - 9] + "_" + digest
     return ident
 
 
@@ -369,7 +514,7 @@ def select_chain(robot: UrdfRobot, base: str | None = None, tip: str | None = No
     parents, children = robot.parent_joint(), robot.child_joints()
     for option, name in (("--base", base), ("--tip", tip)):
         if name is not None and name not in robot.links:
-            raise ctx.error(f"no link named {name!r}; links are {_names(robot.links, 20)}", field=option)
+            raise ctx.error(f"no link named {shown(name)!r}; links are {_names(robot.links, 20)}", field=option)
     base = base if base is not None else robot.root()
 
     def path_to(link):
@@ -394,22 +539,28 @@ def select_chain(robot: UrdfRobot, base: str | None = None, tip: str | None = No
             if not children[link] and any(j.type != "fixed" for j in path_to(link))
         ]
         if not candidates:
-            raise ctx.error(f"no moving joint below the base link {base!r}; nothing to model", field="--base")
+            raise ctx.error(f"no moving joint below the base link {shown(base)!r}; nothing to model", field="--base")
         if len(candidates) > 1:
             raise ctx.error(
-                f"the tree below {base!r} has {len(candidates)} leaf links ({_names(candidates, 20)}); "
+                f"the tree below {shown(base)!r} has {len(candidates)} leaf links ({_names(candidates, 20)}); "
                 "choose the end of the chain with --tip LINK",
                 field="--tip",
             )
         tip = candidates[0]
     path = path_to(tip)
     if path is None:
-        raise ctx.error(f"link {tip!r} is not below the base link {base!r}", field="--tip")
+        raise ctx.error(f"link {shown(tip)!r} is not below the base link {shown(base)!r}", field="--tip")
     moving = [j for j in path if j.type != "fixed"]
     if not moving:
-        raise ctx.error(f"no moving joint between the base link {base!r} and the tip link {tip!r}", field="--tip")
+        raise ctx.error(f"no moving joint between the base link {shown(base)!r} and the tip link {shown(tip)!r}", field="--tip")
+    if len(moving) > MAX_DOF:
+        raise ctx.error(
+            f"the chain {shown(base)} -> {shown(tip)} has {len(moving)} moving joints; expected at most {MAX_DOF} "
+            "(choose a shorter chain with --base LINK / --tip LINK)",
+            field="--tip",
+        )
     for j in path:
-        label = f"joint '{j.name}'"
+        label = _label("joint", j.name)
         if j.type in ("floating", "planar"):
             raise ctx.error(
                 f"{j.type} joints are not supported: eomgen models fixed-base serial chains of revolute, continuous "
@@ -419,7 +570,7 @@ def select_chain(robot: UrdfRobot, base: str | None = None, tip: str | None = No
             )
         if j.mimic is not None and j.type != "fixed":
             raise ctx.error(
-                f"mimic joints are not supported (this joint mimics {j.mimic!r}); make it fixed or remove the <mimic> "
+                f"mimic joints are not supported (this joint mimics {shown(j.mimic)!r}); make it fixed or remove the <mimic> "
                 "element to treat it as an independent joint",
                 label,
                 "mimic",
@@ -453,7 +604,7 @@ def build_model(robot: UrdfRobot, chain: Chain, gravity=None) -> RobotModel:
         if norm2 != 1:
             if abs(float(norm2) - 1.0) > 1e-9:
                 warnings.warn(
-                    EomgenWarning(f"{robot.path}: joint '{j.name}': axis {' '.join(map(repr, j.axis))} is not a unit "
+                    EomgenWarning(f"{robot.path}: {_label('joint', j.name)}: axis {' '.join(map(repr, j.axis))} is not a unit "
                                   "vector; normalised"),
                     stacklevel=2,
                 )
@@ -467,7 +618,7 @@ def build_model(robot: UrdfRobot, chain: Chain, gravity=None) -> RobotModel:
         warnings.warn(
             EomgenWarning(
                 f"{Path(robot.path).name}: ignoring {len(chain.ignored)} link(s) not on the chain "
-                f"{chain.base} -> {chain.tip} (above the base or behind other moving joints): {_names(chain.ignored)}"
+                f"{shown(chain.base)} -> {shown(chain.tip)} (above the base or behind other moving joints): {_names(chain.ignored)}"
             ),
             stacklevel=2,
         )
@@ -478,7 +629,7 @@ def build_model(robot: UrdfRobot, chain: Chain, gravity=None) -> RobotModel:
         tool=tool,
         source=robot.path,
         source_hash=robot.source_hash,
-        description=f"URDF robot {robot.name!r}, chain {chain.base} -> {chain.tip}",
+        description=f"URDF robot {shown(robot.name)!r}, chain {shown(chain.base)} -> {shown(chain.tip)}",
     )
 
 
