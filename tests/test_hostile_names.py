@@ -7,6 +7,7 @@ test asserts that nothing in the name ran and that the functions still work."""
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -153,3 +154,32 @@ def test_robot_names_that_would_shadow_a_module(tmp_path, name, target):
 def test_long_robot_names_are_refused(tmp_path):
     with pytest.raises(eomgen.EomgenError, match="at most 63 characters"):
         eomgen.generate(_robot_with(tmp_path, name="r" * 300), "c")
+
+
+@pytest.mark.parametrize("text", HOSTILE + ["r2\n", "name\r"])
+def test_hostile_link_robot_and_parameter_names(tmp_path, text, capsys):
+    """Link names never reach generated code (the files equal the benign ones); a hostile robot or parameter
+    name is one clean error naming the file, never code."""
+    data = yaml.safe_load(SOURCE.read_text())
+    data["links"][0]["name"] = text
+    path = tmp_path / "saha_one_link.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    def nohash(t):  # the file's content (so its sha256) differs; nothing else may
+        return re.sub(r"[0-9a-f]{64}", "HASH", t)
+
+    for target in sorted(eomgen.available_targets()):
+        files, benign = eomgen.generate(path, target), eomgen.generate(SOURCE, target)
+        assert set(files) == set(benign)
+        for n in files:
+            if not n.endswith(".casadi"):
+                assert nohash(files[n]) == nohash(benign[n]), (target, n)
+    from eomgen.cli import main
+
+    for field in ("robot", "parameter"):
+        bad = _robot_with(tmp_path, name=text) if field == "robot" else _robot_with(tmp_path, parameter=text)
+        with pytest.raises(eomgen.EomgenError):
+            eomgen.generate(bad, "numpy")
+        assert main(["generate", str(bad), "--target", "c", "--out", str(tmp_path / "out"), "--quiet"]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "robot.yaml" in err[0], err
+        assert not (tmp_path / "out").exists()
