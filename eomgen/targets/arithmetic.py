@@ -1,12 +1,16 @@
-"""Arithmetic printed explicitly, shared by the printers of languages without a cheap power operator (C, Octave).
+"""Numbers and arithmetic printed explicitly, shared by the printers of C and Octave.
 
-Integer powers become parenthesised products, negative powers one division, ``x**(1/2)`` a square root; a
-product gathers its negative powers into one denominator. A printer mixes :class:`ExplicitArithmetic` in front
-of its sympy base printer and sets ``MUL``/``DIV`` (``*``/``/`` in C, ``.*``/``./`` elementwise in Octave) and
-the hooks ``one()``, ``_func(name, *args)`` and ``general_power(base, exponent)``.
+Every number is a literal of the target's real type (the printer's ``literal(value)``: integers, rationals,
+floats and pi alike); integer powers become parenthesised products, negative powers one division,
+``x**(1/2)`` a square root; a product gathers its negative powers into one denominator. A printer mixes
+:class:`ExplicitArithmetic` in front of its sympy base printer and sets ``MUL``/``DIV`` (``*``/``/`` in C,
+``.*``/``./`` elementwise in Octave) and the hooks ``literal(value)``, ``one()``, ``_func(name, *args)`` and
+``general_power(base, exponent)``.
 """
 
 from __future__ import annotations
+
+import math
 
 import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
@@ -16,8 +20,30 @@ class ExplicitArithmetic:
     MUL = "*"
     DIV = "/"
 
+    def literal(self, value: float) -> str:
+        raise NotImplementedError
+
     def one(self) -> str:
         raise NotImplementedError
+
+    # numbers
+    def _print_Integer(self, expr):
+        return self.literal(float(int(expr)))
+
+    _print_One = _print_Zero = _print_NegativeOne = _print_Integer
+
+    def _print_Rational(self, expr):
+        return self.literal(int(expr.p) / int(expr.q))  # int true division is correctly rounded
+
+    _print_Half = _print_Rational
+
+    def _print_Float(self, expr):
+        return self.literal(float(expr))
+
+    def _print_Pi(self, expr):
+        return self.literal(math.pi)
+
+    # arithmetic
 
     def general_power(self, base, exponent) -> str:
         raise NotImplementedError

@@ -8,7 +8,6 @@ Every number is a literal of the chosen real type (``9.81`` / ``9.81f``), intege
 from __future__ import annotations
 
 import numpy as np
-import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from ...errors import EomgenError
@@ -42,22 +41,6 @@ class CPrinter(ExplicitArithmetic, C99CodePrinter):
         if "." not in text and "e" not in text:
             text += ".0"
         return text + self.suffix
-
-    def _print_Integer(self, expr):
-        return self.literal(float(int(expr)))
-
-    _print_One = _print_Zero = _print_NegativeOne = _print_Integer
-
-    def _print_Rational(self, expr):
-        return self.literal(int(expr.p) / int(expr.q))  # int true division is correctly rounded
-
-    _print_Half = _print_Rational
-
-    def _print_Float(self, expr):
-        return self.literal(float(expr))
-
-    def _print_Pi(self, expr):
-        return self.literal(float(sp.pi.evalf(20)))
 
     # ------------------------------------------------------------------ symbols and functions
     def _print_Symbol(self, expr):

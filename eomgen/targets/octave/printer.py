@@ -86,21 +86,6 @@ class OctavePrinter(ExplicitArithmetic, OctaveCodePrinter):
             raise EomgenError(f"the Octave emitter cannot print the non-finite constant {value!r}")
         return repr(value)
 
-    def _print_Integer(self, expr):
-        return self.literal(float(int(expr)))
-
-    _print_One = _print_Zero = _print_NegativeOne = _print_Integer
-
-    def _print_Rational(self, expr):
-        return self.literal(int(expr.p) / int(expr.q))  # int true division is correctly rounded
-
-    _print_Half = _print_Rational
-
-    def _print_Float(self, expr):
-        return self.literal(float(expr))
-
-    def _print_Pi(self, expr):
-        return self.literal(math.pi)
 
     def _print_Exp1(self, expr):
         return self.literal(math.e)
