@@ -150,26 +150,13 @@ def _run_case(path: Path):
 def test_fuzzed_robot_files_succeed_or_fail_cleanly(case):
     text, valid = case
     with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "fuzz robot.yaml"
-        path.write_text(text, encoding="utf-8")
-        previous = signal.signal(signal.SIGALRM, _alarm)
-        signal.alarm(CASE_SECONDS)
-        try:
-            error = _run_case(path)
-        except _Timeout:
-            pytest.fail(f"case ran longer than {CASE_SECONDS} s:\n{text[:2000]}")
-        finally:
-            signal.alarm(0)
-            signal.signal(signal.SIGALRM, previous)
-    if error is not None:
-        message = str(error)
-        assert "\n" not in message and "\r" not in message, message
-        assert str(path) in message, message
-        assert not valid, f"a valid robot was refused: {message}\n{text}"
+        error = _check_outcome(text, Path(folder), "fuzz robot.yaml")
+    assert error is None or not valid, f"a valid robot was refused: {error}\n{text}"
 
 
-def _check_outcome(text: str, folder: Path):
-    path = folder / "robot.yaml"
+def _check_outcome(text: str, folder: Path, name: str = "robot.yaml"):
+    """Run one case under the alarm; an error must be one line naming the file. Returns the error or None."""
+    path = folder / name
     path.write_text(text, encoding="utf-8")
     previous = signal.signal(signal.SIGALRM, _alarm)
     signal.alarm(CASE_SECONDS)
@@ -183,6 +170,7 @@ def _check_outcome(text: str, folder: Path):
     if error is not None:
         message = str(error)
         assert "\n" not in message and "\r" not in message and str(path) in message, message
+    return error
 
 
 FIELDS = {
