@@ -17,6 +17,7 @@ the same robot derives it once.
 
 from __future__ import annotations
 
+import functools
 from collections import OrderedDict
 from pathlib import Path
 
@@ -118,11 +119,17 @@ class Derivation:
             self._check_invertible()
         return module_of(self.model, self.routines(names), self.numeric)
 
-    def _check_invertible(self):
+    @functools.cached_property
+    def singular_joints(self) -> list[str]:
+        """Joints whose motion M cannot see at any configuration (empty for a regular robot); computed once."""
         from .checks.structure import singular_joints
+
+        return singular_joints(self.model)
+
+    def _check_invertible(self):
         from .errors import EomgenError
 
-        joints = singular_joints(self.model)
+        joints = self.singular_joints
         if joints:
             raise EomgenError(
                 f"{Path(self.model.source).name}: the mass matrix is singular for every q: joint(s) "
