@@ -24,7 +24,7 @@ from pathlib import Path
 from .ir.lower import lower
 from .ir.module import Module, module_of
 from .ir.routine import Routine
-from .quantities import QUANTITIES
+from .quantities import DEFAULT_QUANTITIES
 from .robot import RobotModel, load_robot
 from .symbolic.derive import METHODS, Equations
 from .symbolic.options import DeriveOptions
@@ -107,14 +107,14 @@ class Derivation:
         return self._routines[key]
 
     def routines(self, names=None) -> list[Routine]:
-        return [self.routine(n) for n in (names or QUANTITIES)]
+        return [self.routine(n) for n in (names or DEFAULT_QUANTITIES)]
 
     def module(self, names=None) -> Module:
-        """The IR module of ``names`` (default: every quantity), as the emitters receive it.
+        """The IR module of ``names`` (default: :data:`~eomgen.quantities.DEFAULT_QUANTITIES`), as the emitters receive it.
 
         A robot whose mass matrix is singular at every configuration has no forward dynamics: asking for it is
         an error naming the joints that move no inertia (instead of code that returns NaN)."""
-        names = list(names or QUANTITIES)
+        names = list(names or DEFAULT_QUANTITIES)
         if "forward_dynamics" in names:
             self._check_invertible()
         return module_of(self.model, self.routines(names), self.numeric)

@@ -17,16 +17,24 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class Dim:
-    """One array dimension ``per_dof * n + const`` for a robot of n DOF."""
+    """One array dimension ``per_dof * n + const`` for a robot of n DOF, or the number b of its base
+    parameters (``base``: :mod:`eomgen.identification.base`)."""
 
     per_dof: int = 0
     const: int = 0
+    base: bool = False
 
-    def size(self, n: int) -> int:
+    def size(self, n: int, b: int | None = None) -> int:
+        if self.base:
+            if b is None:
+                raise ValueError("this dimension is the number of base parameters; pass b")
+            return b
         return self.per_dof * n + self.const
 
-    def text(self, n_name: str = "N") -> str:
-        """The dimension as an expression in ``n_name`` (``N``, ``6``, ``(2*N+1)``)."""
+    def text(self, n_name: str = "N", b_name: str = "B") -> str:
+        """The dimension as an expression in ``n_name`` (``N``, ``6``, ``(2*N+1)``, ``B``)."""
+        if self.base:
+            return b_name
         if self.per_dof == 0:
             return str(self.const)
         term = n_name if self.per_dof == 1 else f"{self.per_dof}*{n_name}"
@@ -36,16 +44,18 @@ class Dim:
 
 
 N = Dim(1, 0)
+B = Dim(base=True)
+"""The number of base parameters of the robot."""
 
 
-def shape_text(shape: tuple[Dim, ...], n_name: str = "N", sep: str = "*") -> str:
-    """The number of entries of ``shape`` as an expression (``N*N``, ``16``, ``(2*N+1)*N``)."""
-    if all(d.per_dof == 0 for d in shape):
+def shape_text(shape: tuple[Dim, ...], n_name: str = "N", sep: str = "*", b_name: str = "B") -> str:
+    """The number of entries of ``shape`` as an expression (``N*N``, ``16``, ``(2*N+1)*N``, ``N*B``)."""
+    if all(d.per_dof == 0 and not d.base for d in shape):
         total = 1
         for d in shape:
             total *= d.const
         return str(total)
-    return sep.join(d.text(n_name) for d in shape)
+    return sep.join(d.text(n_name, b_name) for d in shape)
 
 
 @dataclass(frozen=True)
@@ -56,6 +66,8 @@ class Input:
     doc: str
     layout: str
     per_joint: bool = True
+    size: Dim | None = N
+    """Its length (None: the robot's number of symbolic parameters)."""
 
 
 INPUTS = {
@@ -66,7 +78,13 @@ INPUTS = {
         Input("qdd", "joint accelerations [rad/s^2 | m/s^2]", "qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]"),
         Input("tau", "joint torques/forces [N m | N]", "tau[i] joint i+1 torque/force [N m | N]"),
         Input("p", "robot parameters, in the order of PARAMETERS",
-              "p[k] robot parameter k, order and defaults as listed at the top of this header", per_joint=False),
+              "p[k] robot parameter k, order and defaults as listed at the top of this header", per_joint=False, size=None),
+        Input("pi", "standard parameters, in the order of STANDARD_PARAMETERS",
+              "pi[k] standard parameter k (per link m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz about the link "
+              "frame origin; then per joint Ia, Fv, Fc), as STANDARD_PARAMETERS lists", per_joint=False, size=Dim(13)),
+        Input("beta", "base parameters, in the order of BASE_PARAMETERS",
+              "beta[k] base parameter k, the combination of standard parameters BASE_PARAMETERS lists",
+              per_joint=False, size=B),
     )
 }
 """Every input a quantity may take, by name; ``p`` (symbolic parameters) is appended by lowering."""
@@ -85,9 +103,18 @@ class Quantity:
     units: str
     """The output's units (``[N m | N]``: revolute | prismatic); empty when the layout already states them."""
     doc: str
+    default: bool = True
+    """Generated unless a caller names the quantities it wants (the identification functions are asked for)."""
+    tables: tuple[str, ...] = ()
+    """Name tables the module exports with this function (``STANDARD_PARAMETERS``, ``BASE_PARAMETERS``)."""
 
-    def shape_for(self, n: int) -> tuple[int, ...]:
-        return tuple(d.size(n) for d in self.shape)
+    def shape_for(self, n: int, b: int | None = None) -> tuple[int, ...]:
+        return tuple(d.size(n, b) for d in self.shape)
+
+    @property
+    def uses_base(self) -> bool:
+        """True when its shape or an input's size is the number of base parameters."""
+        return any(d.base for d in self.shape) or any(INPUTS[k].size == B for k in self.inputs)
 
     @property
     def description(self) -> str:
@@ -119,9 +146,36 @@ QUANTITIES = {
                  "MCg[N*r + c], row-major (2N+1) x N: rows 0..N-1 M, rows N..2N-1 C (Christoffel), row 2N g", "",
                  "M(q), C(q, qd) and g(q) in one pass (shared kinematics and subexpressions), "
                  "(2n + 1) x n: rows 0..n-1 M, rows n..2n-1 C, row 2n g."),
+        # identification (eomgen.identification; not generated unless asked for)
+        Quantity("inverse_dynamics_regressor", ("q", "qd", "qdd"), "Y", (N, Dim(13)),
+                 "Y[13*N*i + k] = dtau_i/dpi_k, row-major N x 13N; pi in the order of STANDARD_PARAMETERS", "",
+                 "Inverse-dynamics regressor Y(q, qd, qdd), n x 13n: tau = Y pi for the standard parameters pi "
+                 "(per link m, m c, inertia about the link frame origin; per joint Ia, Fv, Fc).",
+                 default=False, tables=("STANDARD_PARAMETERS",)),
+        Quantity("standard_parameters", (), "pi", (Dim(13),),
+                 "pi[k] standard parameter k, in the order of STANDARD_PARAMETERS", "",
+                 "The standard parameter vector pi (13n) of the robot description's own values.",
+                 default=False, tables=("STANDARD_PARAMETERS",)),
+        Quantity("base_regressor", ("q", "qd", "qdd"), "Yb", (N, B),
+                 "Yb[B*i + k] = dtau_i/dbeta_k, row-major N x B; beta in the order of BASE_PARAMETERS", "",
+                 "Base regressor Yb(q, qd, qdd), n x b: tau = Yb beta for the base parameters beta.",
+                 default=False, tables=("BASE_PARAMETERS",)),
+        Quantity("base_parameters", ("pi",), "beta", (B,),
+                 "beta[k] base parameter k, the combination BASE_PARAMETERS lists", "",
+                 "The base parameters beta (b) of standard parameters pi (13n): beta = K pi.",
+                 default=False, tables=("STANDARD_PARAMETERS", "BASE_PARAMETERS")),
+        Quantity("inverse_dynamics_base", ("q", "qd", "qdd", "beta"), "tau", (N,),
+                 "tau[i] joint i+1 torque/force", "[N m | N]",
+                 "Joint torques tau = Yb beta from the base parameters beta at run time (a Newton-Euler pass "
+                 "with beta as its inertial parameters, cheaper than the product), n.",
+                 default=False, tables=("BASE_PARAMETERS",)),
     )
 }
 """Every quantity, in the order the emitters print them."""
+
+DEFAULT_QUANTITIES = tuple(name for name, q in QUANTITIES.items() if q.default)
+"""What is generated when no quantities are named."""
+IDENTIFICATION = tuple(name for name, q in QUANTITIES.items() if not q.default)
 
 
 def quantity(name: str) -> Quantity:

@@ -21,7 +21,7 @@ from eomgen.checks.reference import ReferenceDynamics
 from eomgen import generate
 from eomgen.targets.c import build as c_build
 from eomgen.robot import load_robot
-from eomgen.quantities import QUANTITIES
+from eomgen.quantities import DEFAULT_QUANTITIES as QUANTITIES
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc not installed")

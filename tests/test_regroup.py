@@ -30,7 +30,7 @@ from eomgen import DeriveOptions, derive
 from eomgen.symbolic import regroup
 from eomgen.symbolic.newton_euler import origin_inertials
 from eomgen.symbolic.program import Program
-from eomgen.quantities import QUANTITIES
+from eomgen.quantities import DEFAULT_QUANTITIES as QUANTITIES
 
 ROBOTS = Path(__file__).resolve().parents[1] / "robots"
 

@@ -16,7 +16,7 @@ from dataclasses import replace
 import sympy as sp
 
 from ..pipeline import Derivation
-from ..quantities import QUANTITIES
+from ..quantities import DEFAULT_QUANTITIES as QUANTITIES
 from ..robot.model import Inertial, Parameter, RobotModel
 from ..targets import targets as available_targets
 

@@ -17,7 +17,7 @@ import time
 from sympy.core.cache import clear_cache
 
 from ..pipeline import Derivation
-from ..quantities import QUANTITIES
+from ..quantities import DEFAULT_QUANTITIES as QUANTITIES
 from ..symbolic.options import VARIANTS, DeriveOptions
 
 DEFAULT = DeriveOptions()

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..pipeline import numpy_module
-from ..quantities import QUANTITIES
+from ..quantities import DEFAULT_QUANTITIES as QUANTITIES
 from ..robot.model import RobotModel
 from .reference import ReferenceDynamics
 

@@ -182,14 +182,17 @@ def lower(equations: Equations, name: str, variant: str | None = None, options: 
     assignments = eliminate_dead(assignments, flat)
     assignments, flat = rename(assignments, flat)
     model = equations.model
-    inputs = [_argument(k, tuple(equations.inputs[k])) for k in q.inputs]
+    inputs = [_argument(k, tuple(equations.input_symbols(k))) for k in q.inputs]
     if model.parameters:
         inputs.append(_argument("p", model.parameter_symbols))
-    shape = q.shape_for(model.dof)
+    shape = q.shape_for(model.dof, equations.base.count if q.uses_base else None)
     if tuple(out.shape) != (shape if len(shape) == 2 else (shape[0], 1)):
         raise AssertionError(f"{name}: derived shape {tuple(out.shape)} does not fit the registry's {shape}")
     output = Output(q.output, shape, tuple(flat), q.doc, q.description, q.shape)
     routine = Routine(name, q.doc, tuple(inputs), (output,), tuple(assignments))
+    routine.meta["tables"] = {t: equations.table(t) for t in q.tables}
+    if q.uses_base:
+        routine.meta["base_count"] = equations.base.count
     if variants:
         routine.meta["variant"] = variant or variants[0]
     routine.validate()
@@ -198,4 +201,5 @@ def lower(equations: Equations, name: str, variant: str | None = None, options: 
 
 def _argument(name: str, symbols) -> Argument:
     spec = INPUTS[name]
-    return Argument(name, (len(symbols),), tuple(symbols), spec.doc, spec.layout, spec.per_joint)
+    return Argument(name, (len(symbols),), tuple(symbols), spec.doc, spec.layout, spec.per_joint,
+                    () if spec.size is None else (spec.size,))

@@ -42,6 +42,11 @@ class Module:
     routines: tuple[Routine, ...]
     numeric: bool = False
     """True when the parameters' defaults were baked in (``--numeric``)."""
+    tables: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    """Name tables the module exports (``STANDARD_PARAMETERS``: the names of pi; ``BASE_PARAMETERS``: each base
+    parameter as a combination of them), in the order the routines first need them."""
+    base_count: int | None = None
+    """The number b of base parameters, when a routine's shape or input uses it."""
 
     def routine(self, name: str) -> Routine:
         for r in self.routines:
@@ -56,4 +61,10 @@ def module_of(model, routines, numeric: bool = False) -> Module:
 
     params = tuple(ModuleParameter(p.name, p.symbol, float(p.default)) for p in model.parameters)
     provenance = Provenance(Path(model.source).name, model.source_hash, __version__)
-    return Module(model.name, model.dof, params, provenance, tuple(routines), numeric)
+    tables: dict[str, tuple[str, ...]] = {}
+    base_count = None
+    for r in routines:
+        for name, entries in r.meta.get("tables", {}).items():
+            tables.setdefault(name, tuple(entries))
+        base_count = r.meta.get("base_count", base_count)
+    return Module(model.name, model.dof, params, provenance, tuple(routines), numeric, tuple(tables.items()), base_count)

@@ -23,7 +23,9 @@ class Argument:
     layout: str = ""
     """Flat layout and units of the array (``q[i] joint i+1 position [rad | m]``)."""
     per_joint: bool = True
-    """One entry per joint (else: the parameter vector)."""
+    """One entry per joint (else: the parameter vector, or a vector of parameters like ``pi`` or ``beta``)."""
+    dims: tuple[Dim, ...] = ()
+    """Its length rule (``(N,)``, ``(Dim(13),)``, ``(B,)``; empty for the robot parameter vector ``p``)."""
 
     @property
     def size(self) -> int:

@@ -12,8 +12,11 @@ builds one, the first listed is the default. Lowering to the intermediate form i
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import sympy as sp
 
+from ..identification.parameters import standard_parameter_expressions, standard_parameter_names, unpack
 from ..quantities import quantity
 from ..robot.model import RobotModel
 from . import linalg as la
@@ -26,6 +29,7 @@ from .ldlt import ldlt_solve
 from .newton_euler import crba, origin_inertials, rnea, rnea_khalil
 from .options import VARIANTS, DeriveOptions
 from .program import Program
+from .regressor import body_regressor, drive_columns, standard_regressor
 from .simplify import closed_form
 
 METHODS = ("newton_euler", "lagrange")
@@ -46,6 +50,7 @@ class Equations:
         self.qdd = tuple(sp.Symbol(f"qdd{i + 1}", real=True) for i in range(n))
         self.tau = tuple(sp.Symbol(f"tau{i + 1}", real=True) for i in range(n))
         self.params = {p.name: p.symbol for p in model.parameters}
+        self.pi = tuple(sp.Symbol(f"pi_{k}", real=True) for k in range(13 * n))
         self._programs: dict[str, tuple[list, sp.Matrix]] = {}
         self._closed: dict[str, sp.Matrix] = {}
         self._lagrange_cache = None
@@ -53,7 +58,31 @@ class Equations:
 
     @property
     def inputs(self):
-        return {"q": self.q, "qd": self.qd, "qdd": self.qdd, "tau": self.tau}
+        return {"q": self.q, "qd": self.qd, "qdd": self.qdd, "tau": self.tau, "pi": self.pi}
+
+    def input_symbols(self, name: str) -> tuple:
+        """The symbols of input ``name`` (``beta``: one per base parameter)."""
+        return self.beta if name == "beta" else self.inputs[name]
+
+    @cached_property
+    def base(self):
+        """The robot's base parameters (:class:`eomgen.identification.base.BaseParameters`)."""
+        from ..identification.base import base_parameters_of
+
+        self.progress("base parameters")
+        return base_parameters_of(self.model)
+
+    @property
+    def beta(self):
+        return tuple(sp.Symbol(f"beta_{k}", real=True) for k in range(self.base.count))
+
+    def table(self, name: str) -> tuple[str, ...]:
+        """A name table generated modules export (``STANDARD_PARAMETERS``, ``BASE_PARAMETERS``)."""
+        if name == "STANDARD_PARAMETERS":
+            return standard_parameter_names(self.model)
+        if name == "BASE_PARAMETERS":
+            return self.base.names
+        raise KeyError(f"unknown table {name!r}")
 
     def variants(self, name: str) -> tuple[str, ...]:
         """Algorithm variants of quantity ``name`` for this method (empty: only one algorithm)."""
@@ -148,6 +177,46 @@ class Equations:
         h = [P.let(t + fric[i]) for i, t in enumerate(bias)]
         M = self._mass(P, kin, inertials)
         return [[x] for x in ldlt_solve(P, M, la.sub(self.tau, h))]
+
+    # ------------------------------------------------------------------ identification (eomgen.identification)
+    def _ne_inverse_dynamics_regressor(self, P, kin, variant):
+        return standard_regressor(P, self.model, kin, self.qd, self.qdd)
+
+    def _ne_standard_parameters(self, P, kin, variant):
+        return [[e] for e in standard_parameter_expressions(self.model)]
+
+    def _ne_base_regressor(self, P, kin, variant):
+        base, n = self.base, self.model.dof
+        Yb = body_regressor(P, self.model, kin, self.qd, self.qdd)
+        drives = drive_columns(self.model, self.qd, self.qdd)
+        out = [[sp.S.Zero] * base.count for _ in range(n)]
+        for k, col in enumerate(base.columns):
+            for j in range(n):
+                if col.drive:
+                    out[j][k] = drives[j][col.entry] if j == col.body else sp.S.Zero
+                else:
+                    out[j][k] = Yb[j][col.body][col.entry]
+        return out
+
+    def _ne_base_parameters(self, P, kin, variant):
+        base = self.base
+        mapping = dict(zip(base.symbols, self.pi))
+        return [[sp.expand(c.xreplace(mapping))] for c in base.combinations]
+
+    def _ne_inverse_dynamics_base(self, P, kin, variant):
+        """Newton–Euler with β as the bodies' (sparse) body-frame inertial parameters, plus β's drive terms."""
+        base, n = self.base, self.model.dof
+        entries = [[sp.S.Zero] * 10 for _ in range(n)]
+        tau_drive = [sp.S.Zero] * n
+        drives = drive_columns(self.model, self.qd, self.qdd)
+        for beta, col in zip(self.beta, base.columns):
+            if col.drive:
+                tau_drive[col.body] += beta * drives[col.body][col.entry]
+            else:
+                entries[col.body][col.entry] = beta
+        inertials = [(m, P.vec(h), P.mat(I)) for m, h, I in (unpack(e) for e in entries)]
+        tau = rnea(P, self.model, kin, self.qd, self.qdd, True, inertials, axisymmetric=self.options.axisymmetric)
+        return [[P.let(t + tau_drive[i])] for i, t in enumerate(tau)]
 
     # ------------------------------------------------------------------ actuators and friction (JointDrive)
     def _armature(self):

@@ -39,6 +39,38 @@ def origin_inertials(P: Program, model: RobotModel, regroup: bool = True):
     return [(P.let(m), P.vec(h), P.mat(Io)) for m, h, Io in raw]
 
 
+def motion_step(P: Program, model: RobotModel, kin: Kinematics, frames, i, w, wd, a, qd, qdd, gravity=True):
+    """Body i's velocity ω_i, acceleration ω̇_i and origin acceleration a_i (body coordinates) from its parent's
+    in ``w``, ``wd``, ``a`` (gravity as a base acceleration −g when ``gravity``), carried with ``frames[i]``."""
+    zero = [sp.S.Zero] * 3
+    b = model.bodies[i]
+    R, p = frames[i]
+    if b.parent >= 0:
+        wp, wdp, ap = w[b.parent], wd[b.parent], a[b.parent]
+    else:
+        wp, wdp, ap = zero, zero, [-g for g in model.gravity] if gravity else zero
+    Sw, Sv = kin.subspace(i)
+    wi = P.vec(la.matTvec(R, wp))
+    wdi = la.matTvec(R, wdp)
+    acc = P.vec(la.add(ap, la.cross(wdp, p), la.cross(wp, P.vec(la.cross(wp, p)))))
+    ai = la.matTvec(R, acc)
+    if Sv is not None:
+        ai = la.add(ai, la.scale(2, la.cross(wi, la.scale(qd[i], Sv))), la.scale(qdd[i], Sv))
+    if Sw is not None:
+        wdi = la.add(wdi, la.scale(qdd[i], Sw), la.cross(wi, la.scale(qd[i], Sw)))
+        wi = P.vec(la.add(wi, la.scale(qd[i], Sw)))
+    w[i], wd[i], a[i] = wi, P.vec(wdi), P.vec(ai)
+
+
+def motion_pass(P: Program, model: RobotModel, kin: Kinematics, frames, qd, qdd, gravity=True):
+    """(ω, ω̇, a) of every body, base to tip (:func:`motion_step`, :func:`rnea`'s outward pass)."""
+    n = model.dof
+    w, wd, a = [None] * n, [None] * n, [None] * n
+    for i in range(n):
+        motion_step(P, model, kin, frames, i, w, wd, a, qd, qdd, gravity)
+    return w, wd, a
+
+
 def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None, khalil=False,
          axisymmetric=True):
     """τ(q, q̇, q̈) as a list of expressions in ``P``'s temporaries.
@@ -54,24 +86,10 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
     n = model.dof
     inertials = inertials or origin_inertials(P, model)
     frames = [tip_frame(kin, i, inertials[i], axisymmetric) for i in range(n)]
-    zero = [sp.S.Zero] * 3
-    a_base = [-g for g in model.gravity] if gravity else zero
     w, wd, a, f, t = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
-    for i, b in enumerate(model.bodies):
-        R, p = frames[i]
-        wp, wdp, ap = (w[b.parent], wd[b.parent], a[b.parent]) if b.parent >= 0 else (zero, zero, a_base)
-        Sw, Sv = kin.subspace(i)
-        wi = P.vec(la.matTvec(R, wp))
-        wdi = la.matTvec(R, wdp)
-        acc = P.vec(la.add(ap, la.cross(wdp, p), la.cross(wp, P.vec(la.cross(wp, p)))))
-        ai = la.matTvec(R, acc)
-        if Sv is not None:
-            ai = la.add(ai, la.scale(2, la.cross(wi, la.scale(qd[i], Sv))), la.scale(qdd[i], Sv))
-        if Sw is not None:
-            wdi = la.add(wdi, la.scale(qdd[i], Sw), la.cross(wi, la.scale(qd[i], Sw)))
-            wi = P.vec(la.add(wi, la.scale(qd[i], Sw)))
-        wdi, ai = P.vec(wdi), P.vec(ai)
-        w[i], wd[i], a[i] = wi, wdi, ai
+    for i in range(n):
+        motion_step(P, model, kin, frames, i, w, wd, a, qd, qdd, gravity)
+        wi, wdi, ai = w[i], wd[i], a[i]
         m, h, Io = inertials[i]
         if khalil:
             ww = [[P.let(wi[min(r, k)] * wi[max(r, k)]) for k in range(3)] for r in range(3)]

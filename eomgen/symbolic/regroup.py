@@ -72,8 +72,9 @@ def _to_parent(R, p, m, h, I):
     return m, la.add(Rh, la.scale(m, p)), I_parent
 
 
-def _root_part(b, gravity, m, h, I):
+def _root_part(b, gravity, m, h, I, nums=None):
     """What of a body on the fixed base its own joint torque sees."""
+    nums = nums or _nums
     zero = [sp.S.Zero] * 3
     Sw, Sv = b.joint.motion.subspace
     if Sw is None:  # a translation: its force sees the mass only
@@ -84,10 +85,10 @@ def _root_part(b, gravity, m, h, I):
     Izz = la.dot(a, la.matvec(I, a))
     I_axis = [[Izz * a[r] * a[c] for c in range(3)] for r in range(3)]
     # gravity in joint (= body, up to the rotation about a) coordinates; the torque sees a·(h × (−g)).
-    g = _nums(la.matTvec(_nums(la.tolist(b.joint.origin.R)), _nums(la.tolist(gravity))))
+    g = nums(la.matTvec(nums(la.tolist(b.joint.origin.R)), nums(la.tolist(gravity))))
     ha = la.dot(h, a)
     h_perp = [h[k] - ha * a[k] for k in range(3)]
-    if all(sp.sympify(x) == 0 for x in la.cross(g, a)):
+    if all(sp.expand(x) == 0 for x in la.cross(g, a)):
         h_perp = zero
     return sp.S.Zero, h_perp, I_axis
 
@@ -104,21 +105,31 @@ def _nums(v):
     return [[_num(x) for x in row] for row in v] if isinstance(v[0], (list, tuple)) else [_num(x) for x in v]
 
 
-def regroup(model: RobotModel, inertials):
-    """Regrouped per-body (m, h, I_o) (plain sympy numbers, body coordinates), tip to base."""
-    out = [(_num(m), _nums(h), _nums(I)) for m, h, I in inertials]
+def _exact(v):
+    """Exact arithmetic for symbolic regrouping: expanded expressions (lists kept as lists)."""
+    return [_exact(x) for x in v] if isinstance(v, (list, tuple)) else sp.expand(v)
+
+
+def regroup(model: RobotModel, inertials, exact: bool = False):
+    """Regrouped per-body (m, h, I_o) (body coordinates), tip to base: plain sympy numbers, or with ``exact``
+    expanded expressions in whatever symbols the inertials and the model hold (the base parameters of
+    :mod:`eomgen.identification.base` regroup symbolic standard parameters this way)."""
+    num, nums = (sp.expand, _exact) if exact else (_num, _nums)
+    out = [(num(m), nums(h), nums(I)) for m, h, I in inertials]
     for i in range(model.dof - 1, -1, -1):
         b = model.bodies[i]
         m, h, I = out[i]
         if b.parent < 0:
-            out[i] = _root_part(b, model.gravity, m, h, I)
+            out[i] = _root_part(b, model.gravity, m, h, I, nums)
             continue
         mi, hi, Ii = _invariant_part(b, m, h, I)
-        out[i] = (m - mi, la.sub(h, hi), [[I[r][c] - Ii[r][c] for c in range(3)] for r in range(3)])
-        R0, p0 = _nums(la.tolist(b.joint.origin.R)), _nums(la.tolist(b.joint.origin.p))
+        out[i] = (num(m - mi), nums(la.sub(h, hi)), [[num(I[r][c] - Ii[r][c]) for c in range(3)] for r in range(3)])
+        R0, p0 = nums(la.tolist(b.joint.origin.R)), nums(la.tolist(b.joint.origin.p))
         mp, hp, Ip = _to_parent(R0, p0, mi, hi, Ii)
         M, H, J = out[b.parent]
-        out[b.parent] = (_num(M + mp), _nums(la.add(H, hp)), [[_num(J[r][c] + Ip[r][c]) for c in range(3)] for r in range(3)])
+        out[b.parent] = (num(M + mp), nums(la.add(H, hp)), [[num(J[r][c] + Ip[r][c]) for c in range(3)] for r in range(3)])
+    if exact:
+        return out
     scale = max([abs(float(x)) for m, h, I in inertials for x in [m, *h, *(y for row in I for y in row)]] + [1.0])
 
     def clean(x):

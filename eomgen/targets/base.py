@@ -146,7 +146,7 @@ PYTHON_MODULES = frozenset(sys.stdlib_module_names) | {"numpy", "casadi", "sympy
 """Modules a generated ``<robot>.py`` must not shadow."""
 PYTHON_KEYWORDS = frozenset(keyword.kwlist)
 """Names a generated ``<robot>.py`` cannot be imported by."""
-INPUT_NAMES = frozenset({"q", "qd", "qdd", "tau", "p"})
+INPUT_NAMES = frozenset({"q", "qd", "qdd", "tau", "p", "pi", "beta"})
 
 
 def check_identifier(name: str, what: str, source: str) -> None:
@@ -168,6 +168,23 @@ def safe_text(text: str) -> str:
     return out + ("<...>" if len(str(text)) > MAX_TEXT else "")
 
 
+_TABLE = re.compile(r"[A-Za-z0-9_ .+*/()-]")
+
+
+def table_text(text: str) -> str:
+    """An entry of a name table (``Izz2 + a2**2*m3``: eomgen's parameter names, the robot's parameter names,
+    which are identifiers, numbers and operators) made harmless like :func:`safe_text`, keeping the arithmetic
+    operators and never opening or closing a C comment."""
+    out = "".join(c if _TABLE.fullmatch(c) else f"<U+{ord(c):04X}>" for c in str(text))
+    while "*/" in out or "/*" in out:
+        out = out.replace("*/", "* /").replace("/*", "/ *")
+    return out
+
+
+TABLE_NAMES = frozenset({"STANDARD_PARAMETERS", "BASE_PARAMETERS"})
+"""Module-level name tables generated code may export (:attr:`eomgen.ir.module.Module.tables`)."""
+
+
 def common_context(module: Module) -> dict:
     """Facts every template stamps into its preamble (no host paths: only the source file's base name, made
     safe by :func:`safe_text`)."""
@@ -179,6 +196,8 @@ def common_context(module: Module) -> dict:
         "dof": module.dof,
         "parameters": [(p.name, repr(float(p.default))) for p in module.parameters],
         "routines": list(module.routines),
+        "tables": [(name, [table_text(e) for e in entries]) for name, entries in module.tables],
+        "base_count": module.base_count,
     }
 
 

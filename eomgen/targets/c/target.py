@@ -14,7 +14,7 @@ import sympy as sp
 
 from ...ir.module import Module
 from ...ir.routine import Routine
-from ...quantities import shape_text
+from ...quantities import Dim, shape_text
 from ..base import Target, TargetOptions, common_context, option
 from .printer import REALS, CPrinter
 
@@ -39,13 +39,22 @@ def macro_prefix(module: Module) -> str:
 
 
 def argument_bound(a, prefix: str) -> str:
-    """Array bound of an input in the header's macros (``<PREFIX>_DOF`` or ``<PREFIX>_NP``)."""
-    return f"{prefix}_DOF" if a.per_joint else f"{prefix}_NP"
+    """Array bound of an input in the header's macros (``<PREFIX>_DOF``, ``<PREFIX>_NP``, ``<PREFIX>_NPI``,
+    ``<PREFIX>_NB``)."""
+    if a.per_joint:
+        return f"{prefix}_DOF"
+    if not a.dims:
+        return f"{prefix}_NP"
+    if a.dims == (Dim(13),):
+        return f"{prefix}_NPI"
+    return shape_text(a.dims, f"{prefix}_DOF", b_name=f"{prefix}_NB")
 
 
 def output_bound(out, prefix: str) -> str:
-    """Array bound of an output from its shape rule (``N``, ``N*N``, ``6*N``, ``16``, ``(2*N+1)*N``)."""
-    return shape_text(out.dims, f"{prefix}_DOF")
+    """Array bound of an output from its shape rule (``N``, ``N*N``, ``6*N``, ``16``, ``(2*N+1)*N``, ``N*NB``)."""
+    if tuple(out.dims) == (Dim(13),):
+        return f"{prefix}_NPI"
+    return shape_text(out.dims, f"{prefix}_DOF", b_name=f"{prefix}_NB")
 
 
 def trig_arguments(r: Routine) -> list:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ...ir.module import Module
 from ...ir.routine import Routine
-from ..base import INPUT_NAMES, PYTHON_RESERVED, Target, TargetOptions, common_context
+from ..base import INPUT_NAMES, PYTHON_RESERVED, TABLE_NAMES, Target, TargetOptions, common_context
 from .graph import lower_routine, routine_function
 from .printer import ATOM, CasadiPrinter
 
@@ -55,7 +55,7 @@ class CasadiTarget(Target):
     name = "casadi"
     options = TargetOptions
     summary = "CasADi module <name>_casadi.py of SX Functions and one <name>_<function>.casadi file each"
-    reserved_names = PYTHON_RESERVED | INPUT_NAMES | {"DOF", "PARAMETERS", "DEFAULT_PARAMETERS", "FUNCTIONS", "functions"}
+    reserved_names = PYTHON_RESERVED | INPUT_NAMES | {"DOF", "PARAMETERS", "DEFAULT_PARAMETERS", "FUNCTIONS", "functions"} | TABLE_NAMES
     reserved_pattern = r"t\d+|_.*"
 
     def files(self, module: Module, options: TargetOptions = TargetOptions()) -> dict[str, str]:

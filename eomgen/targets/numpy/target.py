@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from ...ir.module import Module
 from ...ir.routine import Routine
-from ..base import INPUT_NAMES, PYTHON_KEYWORDS, PYTHON_MODULES, PYTHON_RESERVED, Target, TargetOptions, common_context
+from ..base import (INPUT_NAMES, PYTHON_KEYWORDS, PYTHON_MODULES, PYTHON_RESERVED, TABLE_NAMES, Target, TargetOptions,
+                    common_context)
 from .kernel import Kernel, element
 from .printer import NumPyPrinter
 
@@ -52,7 +53,7 @@ class NumPyTarget(Target):
     name = "numpy"
     options = TargetOptions
     summary = "vectorised NumPy module <name>.py (batched over any leading shape)"
-    reserved_names = PYTHON_RESERVED | INPUT_NAMES | {"math", "np", "DOF", "PARAMETERS", "DEFAULT_PARAMETERS"}
+    reserved_names = PYTHON_RESERVED | INPUT_NAMES | {"math", "np", "DOF", "PARAMETERS", "DEFAULT_PARAMETERS"} | TABLE_NAMES
     reserved_pattern = r"[tw]\d+|_.*"
     reserved_file_names = PYTHON_MODULES | PYTHON_KEYWORDS
 

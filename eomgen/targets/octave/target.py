@@ -67,7 +67,7 @@ def variable_names(r: Routine, reserved: set, params: dict) -> dict:
     names = {s: v for s, v in params.items()}
     taken = set(reserved) | set(params.values())
     fresh = 0
-    symbols = [s for a in r.inputs if a.per_joint for s in a.symbols] + [s for s, _ in r.assignments]
+    symbols = [s for a in r.inputs if a.per_joint or a.dims for s in a.symbols] + [s for s, _ in r.assignments]
     for s in symbols:
         name = s.name
         if not is_identifier(name) or name in taken or name.startswith("p_"):
@@ -123,12 +123,17 @@ def routine_context(r: Routine, module: Module, params: dict, parameters_functio
                            "doc": comment(f"{a.name:<{width}}  {a.size} x 1, or {a.size} x K: {a.doc}", "%     ",
                                           "%       " + " " * width)})
             unpack += [(names[s], f"{a.name}({k}, :)") for k, s in enumerate(a.symbols, start=1) if s in used]
-        else:
-            inputs.append({"name": a.name, "size": a.size, "per_joint": False, "position": position,
+        elif not a.dims:  # the robot parameter vector p: optional, defaults from <name>_parameters()
+            inputs.append({"name": a.name, "size": a.size, "per_joint": False, "position": position, "default": True,
                            "doc": comment(f"{a.name:<{width}}  {a.size} x 1: robot parameters in the order of "
                                           f"{parameters_function}(), which gives their names and defaults "
                                           f"(optional: omitted or [] means the defaults)", "%     ",
                                           "%       " + " " * width)})
+        else:  # a parameter vector of the identification functions (pi, beta): one column for all K states
+            inputs.append({"name": a.name, "size": a.size, "per_joint": False, "position": position, "default": False,
+                           "doc": comment(f"{a.name:<{width}}  {a.size} x 1: {a.doc}", "%     ",
+                                          "%       " + " " * width)})
+        if not a.per_joint:
             unpack += [(names[s], f"{a.name}({k})") for k, s in enumerate(a.symbols, start=1) if s in used]
     joint_inputs = [a for a in inputs if a["per_joint"]]
 
@@ -167,7 +172,9 @@ def context(module: Module) -> dict:
     parameters_function = function_name(module, "parameters")
     params = parameter_locals(module)
     functions = [routine_context(r, module, params, parameters_function) for r in module.routines]
-    names = [f["fname"] for f in functions] + [parameters_function]
+    tables = [{"fname": function_name(module, name.lower()[:-1] + "_names"), "name": name,
+               "strings": [string(e) for e in entries]} for name, entries in module.tables]
+    names = [f["fname"] for f in functions] + [parameters_function] + [t["fname"] for t in tables]
     if len(set(names)) != len(names):
         raise EomgenError(f"two Octave functions of robot {text(module.name)!r} would have the same name")
     prov = module.provenance
@@ -191,6 +198,7 @@ def context(module: Module) -> dict:
             for k, par in enumerate(module.parameters, start=1)
         ],
         "np": len(module.parameters),
+        "tables": tables,
     }
 
 
@@ -203,4 +211,6 @@ class OctaveTarget(Target):
         ctx = context(module)
         files = {f"{f['fname']}.m": self.render("function.m.j2", f=f, **ctx) for f in ctx["functions"]}
         files[f"{ctx['parameters_function']}.m"] = self.render("parameters.m.j2", **ctx)
+        for table in ctx["tables"]:
+            files[f"{table['fname']}.m"] = self.render("names.m.j2", table=table, **ctx)
         return dict(sorted(files.items()))
