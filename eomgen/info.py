@@ -1,6 +1,7 @@
 """``eomgen info``: what a robot is and what its generated code costs, as text.
 
-DOF, joints and parameters; operation counts per function (the intermediate form); Cortex-M4F text sizes of
+DOF, joints and parameters; operation counts per function (the intermediate form, identification functions
+included); the base parameters (their number and each as a combination of the standard ones); Cortex-M4F text sizes of
 the C target; the forward-dynamics algorithms side by side with the recursive forward dynamics of ReDySim
 (Saha, *Introduction to Robotics*, ch. 9, Table 9.6); CasADi graph sizes.
 """
@@ -10,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .pipeline import derive
+from .quantities import IDENTIFICATION
 from .robot.model import RobotModel
 
 
@@ -35,12 +37,25 @@ def robot_lines(model: RobotModel) -> list[str]:
     return lines
 
 
-def op_count_lines(module, symbolic: bool) -> list[str]:
+def op_count_lines(routines, symbolic: bool) -> list[str]:
+    width = max([len(r.name) for r in routines] + [18])
     lines = [f"\noperation counts ({'symbolic' if symbolic else 'numeric'} parameters)",
-             f"{'function':<18} {'mul':>6} {'add':>6} {'div':>5} {'trig':>5} {'sqrt':>5} {'temps':>6}"]
-    for r in module.routines:
+             f"{'function':<{width}} {'mul':>6} {'add':>6} {'div':>5} {'trig':>5} {'sqrt':>5} {'temps':>6}"]
+    for r in routines:
         c = r.op_count()
-        lines.append(f"{r.name:<18} {c.mul:>6} {c.add:>6} {c.div:>5} {c.trig:>5} {c.sqrt:>5} {len(r.assignments):>6}")
+        lines.append(f"{r.name:<{width}} {c.mul:>6} {c.add:>6} {c.div:>5} {c.trig:>5} {c.sqrt:>5} {len(r.assignments):>6}")
+    return lines
+
+
+def base_parameter_lines(derivation) -> list[str]:
+    """b and every base parameter as a combination of the standard ones (:mod:`eomgen.identification.base`)."""
+    base = derivation.equations.base
+    lines = [f"\nbase parameters: {base.count} (of {len(base.standard)} standard parameters; rank of the regressor "
+             f"stacked over random states: {base.rank})"]
+    width = len(str(base.count))
+    lines += [f"  beta[{k:>{width}}] = {text}" for k, text in enumerate(base.names)]
+    if base.folded:
+        lines.append("  folded in numerically (coefficients at the parameters' defaults): " + ", ".join(base.folded))
     return lines
 
 
@@ -77,8 +92,10 @@ def casadi_lines(module) -> list[str]:
 def info_text(model: RobotModel, numeric: bool = False, sizes: bool = True, progress=None) -> str:
     """The whole ``eomgen info`` report of ``model``."""
     lines = robot_lines(model)
-    module = derive(model, numeric=numeric, progress=progress).module()
-    lines += op_count_lines(module, symbolic=bool(module.parameters))
+    derivation = derive(model, numeric=numeric, progress=progress)
+    module = derivation.module()
+    lines += op_count_lines(list(module.routines) + derivation.routines(IDENTIFICATION), symbolic=bool(module.parameters))
+    lines += base_parameter_lines(derivation)
     if sizes:
         from .targets.c.build import text_size_report
 

@@ -61,14 +61,13 @@ def shift(R, p, m, h, I):
 
 
 def body_map(frame: Transform) -> sp.Matrix:
-    """The 10 x 10 matrix A with π_body = A π_link for a body whose ``frame`` maps body → link frame
-    (x_link = R x_body + p), so a regressor in body-frame parameters times A is the regressor in link-frame ones."""
+    """The 10 x 10 matrix A with π_body = A π_link for a body whose ``frame`` is its link frame's pose in the body
+    frame (x_body = R x_link + p, :attr:`eomgen.robot.model.Body.frame`), so a regressor in body-frame parameters
+    times A is the regressor in link-frame ones."""
     if frame.R == sp.eye(3) and frame.p == sp.zeros(3, 1):
         return sp.eye(10)
-    R = frame.R.T
-    p = -(R * frame.p)
     x = sp.symbols("x0:10")
-    image = pack(*shift(R.tolist(), list(p), *unpack(list(x))))
+    image = pack(*shift(frame.R.tolist(), list(frame.p), *unpack(list(x))))
     return sp.Matrix([[sp.expand(e).coeff(x[k]) for k in range(10)] for e in image])
 
 
@@ -80,8 +79,10 @@ def link_parameters(model: RobotModel, i: int) -> list:
     Ic = b.inertial.inertia.tolist()
     cc = sum(x * x for x in c)
     Io = [[Ic[r][k] + m * ((cc if r == k else 0) - c[r] * c[k]) for k in range(3)] for r in range(3)]
-    # body frame → link frame (x_link = R x_body + p)
-    return [sp.expand(e) for e in pack(*shift(b.frame.R.tolist(), list(b.frame.p), m, [m * x for x in c], Io))]
+    # body frame → link frame: x_link = Rᵀ (x_body − p) for the link frame's pose (R, p) in the body frame
+    R = b.frame.R.T
+    p = -(R * b.frame.p)
+    return [sp.expand(e) for e in pack(*shift(R.tolist(), list(p), m, [m * x for x in c], Io))]
 
 
 def standard_parameter_expressions(model: RobotModel) -> list:

@@ -41,6 +41,8 @@ def routine_context(r: Routine, printer: NumPyPrinter) -> dict:
 
 def _row_names(k, per_line=12) -> list[str]:
     """``(w0, w1, ...) = _w`` over several lines."""
+    if k == 0:  # nothing computed per state (constant outputs)
+        return []
     names = [f"w{i}," for i in range(k)]
     chunks = [" ".join(names[i : i + per_line]) for i in range(0, k, per_line)]
     chunks[0] = "(" + chunks[0]
