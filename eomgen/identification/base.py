@@ -158,8 +158,15 @@ def _numeric_columns(model: RobotModel, columns, rng):
     return cand.reshape(SAMPLES * n, -1), std.reshape(SAMPLES * n, -1)
 
 
+def _unit_columns(W):
+    """W with unit columns; columns that are round-off (norm ≤ 1e-10 of the largest) become exact zeros."""
+    norms = np.linalg.norm(W, axis=0)
+    keep = norms > 1e-10 * (norms.max() if norms.size else 1.0)
+    return np.where(keep, W / np.where(keep, norms, 1.0), 0.0)
+
+
 def _rank(W) -> int:
-    W = W / np.maximum(np.linalg.norm(W, axis=0), 1e-300)
+    W = _unit_columns(W)
     s = np.linalg.svd(W, compute_uv=False)
     return int((s > RANK_TOL * max(s[0], 1.0) * max(W.shape)).sum()) if s.size else 0
 
