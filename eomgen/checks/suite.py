@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..pipeline import numpy_module
-from ..quantities import DEFAULT_QUANTITIES as QUANTITIES
+from ..quantities import DEFAULT_QUANTITIES, IDENTIFICATION, QUANTITIES
 from ..robot.model import RobotModel
 from .reference import ReferenceDynamics
 
@@ -132,24 +132,44 @@ def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progres
     refs = [reference_values(ref, q[s], qd[s], qdd[s], tau[s]) for s in range(samples)]
     scales = Scales(refs)
     for method, mod in paths.items():
-        for name in QUANTITIES:
+        for name in DEFAULT_QUANTITIES:
             batch = call(mod, name, q, qd, qdd, tau, p)
             err = max(scales.error(batch[s], refs[s][name], name) for s in range(samples))
             results.append(CheckResult(f"{name}: {method} vs reference", err, TOL))
     gen = paths["newton_euler"]
     if "lagrange" in paths:
         err = max(scales.error(call(gen, k, q, qd, qdd, tau, p), call(paths["lagrange"], k, q, qd, qdd, tau, p), k)
-                  for k in QUANTITIES)
+                  for k in DEFAULT_QUANTITIES)
         results.append(CheckResult("all quantities: newton_euler vs lagrange", err, TOL))
     # batch == one state at a time
     err = max(
         scales.error(call(gen, k, q, qd, qdd, tau, p)[s], call(gen, k, q[s], qd[s], qdd[s], tau[s], p), k)
-        for k in QUANTITIES
+        for k in DEFAULT_QUANTITIES
         for s in range(samples)
     )
     results.append(CheckResult("batched calls equal single calls", err, 1e-12))
     results += _property_checks(gen, ref, scales, q, qd, qdd, p)
+    results += _identification_checks(model, ref, scales, q, qd, qdd, p, progress)
     return results
+
+
+def _identification_checks(model, ref, scales, q, qd, qdd, p, progress=None) -> list[CheckResult]:
+    """The generated identification functions: Y π, Y_b β and inverse_dynamics_base(β) against the reference τ
+    (π of the robot's own values), and the base count against the rank of the regressor at these states."""
+    mod = numpy_module(model, names=list(IDENTIFICATION), progress=progress)
+    extra = (p,) if len(p) else ()
+    pi = mod.standard_parameters(*extra)
+    beta = mod.base_parameters(pi, *extra)
+    tau = [ref.rnea(q[s], qd[s], qdd[s]) for s in range(len(q))]
+    Y = mod.inverse_dynamics_regressor(q, qd, qdd, *extra)
+    Yb = mod.base_regressor(q, qd, qdd, *extra)
+    tb = mod.inverse_dynamics_base(q, qd, qdd, beta, *extra)
+    err = lambda got: max(scales.error(got[s], tau[s], "inverse_dynamics") for s in range(len(q)))  # noqa: E731
+    return [
+        CheckResult("inverse_dynamics_regressor: Y pi vs reference tau", err(Y @ pi), TOL),
+        CheckResult("base_regressor: Yb beta vs reference tau", err(Yb @ beta), TOL),
+        CheckResult("inverse_dynamics_base(beta) vs reference tau", err(tb), TOL),
+    ]
 
 
 def _property_checks(gen, ref, scales, q, qd, qdd, p) -> list[CheckResult]:
