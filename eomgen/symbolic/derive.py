@@ -215,7 +215,8 @@ class Equations:
             else:
                 entries[col.body][col.entry] = beta
         inertials = [(m, P.vec(h), P.mat(I)) for m, h, I in (unpack(e) for e in entries)]
-        tau = rnea(P, self.model, kin, self.qd, self.qdd, True, inertials, axisymmetric=self.options.axisymmetric)
+        algorithm = rnea_khalil if variant == "rnea_khalil" else rnea
+        tau = algorithm(P, self.model, kin, self.qd, self.qdd, True, inertials, axisymmetric=self.options.axisymmetric)
         return [[P.let(t + tau_drive[i])] for i, t in enumerate(tau)]
 
     # ------------------------------------------------------------------ actuators and friction (JointDrive)

@@ -17,9 +17,12 @@ CSE = ("symengine", "sympy", "none")
 VARIANTS = {
     "forward_dynamics": ("ldlt", "aba"),
     "inverse_dynamics": ("rnea", "rnea_khalil"),
+    "inverse_dynamics_base": ("rnea", "rnea_khalil"),
 }
 """Algorithm variants a quantity can be derived by (Newton–Euler method); lowering keeps the cheapest unless
 an option names one."""
+OPTION_OF = {"inverse_dynamics_base": "inverse_dynamics"}
+"""Quantities whose variant the option of another quantity fixes (the same recursion)."""
 
 
 @dataclass(frozen=True)
@@ -47,7 +50,7 @@ class DeriveOptions:
 
     def __post_init__(self):
         choices = {"coriolis": CORIOLIS, "gravity": GRAVITY, "cse": CSE,
-                   **{k: (CHEAPEST,) + v for k, v in VARIANTS.items()}}
+                   **{k: (CHEAPEST,) + v for k, v in VARIANTS.items() if k not in OPTION_OF}}
         for name, allowed in choices.items():
             value = getattr(self, name)
             if value not in allowed:
@@ -58,5 +61,5 @@ class DeriveOptions:
 
     def variant(self, quantity: str) -> str | None:
         """The variant this option set fixes for ``quantity`` (None: let lowering keep the cheapest)."""
-        value = getattr(self, quantity, CHEAPEST) if quantity in VARIANTS else CHEAPEST
+        value = getattr(self, OPTION_OF.get(quantity, quantity), CHEAPEST) if quantity in VARIANTS else CHEAPEST
         return None if value == CHEAPEST else value

@@ -52,9 +52,10 @@ def _to_child(P: Program, R, p, s):
     return P.vec(la.matTvec(R, w)), P.vec(la.matTvec(R, lin))
 
 
-def body_regressor(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True):
-    """Y[j][i] = the ten columns of body i at joint j (body-frame parameters), n x n x 10 nested lists (zeros off
-    the chains)."""
+def body_regressor(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, maps=None):
+    """Y[j][i] = the ten columns of body i at joint j (body-frame parameters, or with ``maps`` (one 10 x 10 A_i
+    per body) the parameters π_i with body-frame parameters A_i π_i), n x n x 10 nested lists (zeros off the
+    chains)."""
     n = model.dof
     w, wd, a = motion_pass(P, model, kin, kin.rel, qd, qdd, gravity)
     Y = [[[sp.S.Zero] * 10 for _ in range(n)] for _ in range(n)]
@@ -66,6 +67,10 @@ def body_regressor(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, grav
             for j in model.chain(b.parent):
                 subspaces[(j, i)] = _to_child(P, R, p, subspaces[(j, b.parent)])
         cols = wrench_columns(P, w[i], wd[i], a[i])
+        if maps is not None and maps[i] != sp.eye(10):
+            A = maps[i]
+            cols = [tuple(P.vec(sv.add(*[sv.scale(A[e, k], cols[e][half]) for e in range(10) if A[e, k] != 0] or [sv.ZERO]))
+                          for half in range(2)) for k in range(10)]
         for j in model.chain(i):
             s = subspaces[(j, i)]
             Y[j][i] = [P.let(sv.pair(s, col)) for col in cols]
@@ -84,14 +89,11 @@ def drive_columns(model: RobotModel, qd, qdd):
 def standard_regressor(P: Program, model: RobotModel, kin: Kinematics, qd, qdd):
     """Y (n x 13 n nested lists) with τ = Y π in the standard parameters (link-frame inertials, then drives)."""
     n = model.dof
-    Yb = body_regressor(P, model, kin, qd, qdd)
-    maps = [body_map(b.frame) for b in model.bodies]
+    Yb = body_regressor(P, model, kin, qd, qdd, maps=[body_map(b.frame) for b in model.bodies])
     Y = [[sp.S.Zero] * (13 * n) for _ in range(n)]
     for j in range(n):
         for i in range(n):
-            A = maps[i]
-            for k in range(10):
-                Y[j][10 * i + k] = P.let(sum((A[e, k] * Yb[j][i][e] for e in range(10) if A[e, k] != 0), sp.S.Zero))
+            Y[j][10 * i:10 * i + 10] = Yb[j][i]
     for j, cols in enumerate(drive_columns(model, qd, qdd)):
         for k, x in enumerate(cols):
             Y[j][10 * n + 3 * j + k] = x
