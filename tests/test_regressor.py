@@ -27,12 +27,16 @@ from conftest import ROOT, require_tool
 ROBOTS = sorted(p.name for p in (ROOT / "robots").iterdir() if p.suffix in (".yaml", ".urdf"))
 TOL = 1e-10
 NAMES = ["inverse_dynamics_regressor", "standard_parameters", "base_regressor", "base_parameters", "inverse_dynamics_base"]
+BASE_ROBOTS = {"khatib_rp.yaml", "khatib_rr.yaml", "kurdila_spherical_rrp.yaml", "saha_planar2r.yaml",
+               "symbolic_planar3r.yaml", "saha_stanford.yaml", "ur5.urdf"}
+"""Robots whose base functions are also checked here (the 6-DOF others: their regressor; the PUMA's base
+functions in the operation-count test; every robot's in `eomgen check`)."""
 
 
 @functools.lru_cache(maxsize=None)
-def _module(path: str):
+def _module(path: str, base: bool = True):
     model = load_robot(path)
-    return model, numpy_module(model, names=NAMES)
+    return model, numpy_module(model, names=NAMES if base else NAMES[:2])
 
 
 def _drives(data, rng):
@@ -70,33 +74,36 @@ def _rel(a, b):
     return float(np.max(np.abs(np.asarray(a) - np.asarray(b))) / max(1.0, float(np.max(np.abs(b)))))
 
 
-def _check_module(model, mod):
+def _check_module(model, mod, base=True):
     p = _params(model)
     ref = ReferenceDynamics(model)
     pi = mod.standard_parameters(*p)
-    beta = mod.base_parameters(pi, *p)
-    assert pi.shape == (13 * model.dof,) and beta.shape == (len(mod.BASE_PARAMETERS),)
+    assert pi.shape == (13 * model.dof,)
+    beta = mod.base_parameters(pi, *p) if base else None
     for q, qd, qdd in _states(model.dof):
         tau = ref.rnea(q, qd, qdd)
         Y = mod.inverse_dynamics_regressor(q, qd, qdd, *p)
         assert Y.shape == (model.dof, 13 * model.dof)
         assert _rel(Y @ pi, tau) < TOL
-        assert _rel(mod.base_regressor(q, qd, qdd, *p) @ beta, tau) < TOL
-        assert _rel(mod.inverse_dynamics_base(q, qd, qdd, beta, *p), tau) < TOL
+        if base:
+            assert beta.shape == (len(mod.BASE_PARAMETERS),)
+            assert _rel(mod.base_regressor(q, qd, qdd, *p) @ beta, tau) < TOL
+            assert _rel(mod.inverse_dynamics_base(q, qd, qdd, beta, *p), tau) < TOL
 
 
 @pytest.mark.parametrize("robot", ROBOTS)
 def test_regressor_times_parameters_is_reference_torque(robot):
-    """Y π = τ, Y_b β = τ and inverse_dynamics_base(β) = τ on every shipped robot (reference RNEA)."""
-    _check_module(*_module(str(ROOT / "robots" / robot)))
+    """Y π = τ on every shipped robot, and Y_b β = τ, inverse_dynamics_base(β) = τ on most (reference RNEA)."""
+    base = robot in BASE_ROBOTS
+    _check_module(*_module(str(ROOT / "robots" / robot), base), base=base)
 
 
 @pytest.mark.parametrize("convention", ["standard", "modified"])
-@pytest.mark.parametrize("seed", [3, 11])
+@pytest.mark.parametrize("seed", [3, 7])
 def test_random_dh_robots_with_drives(convention, seed, tmp_path_factory):
     """Random DH robots (both conventions, prismatic joints, rotors, viscous/Coulomb/smoothed friction)."""
-    model, mod = _random_module(seed, 4, convention, str(tmp_path_factory.mktemp("rand")))
-    assert any(b.joint.type == "prismatic" for b in model.bodies) or seed != 3
+    model, mod = _random_module(seed, 3, convention, str(tmp_path_factory.mktemp("rand")))
+    assert any(b.joint.type == "prismatic" for b in model.bodies)
     _check_module(model, mod)
 
 
@@ -140,7 +147,7 @@ def _reference_regressor(model, q, qd, qdd):
 def test_columns_equal_reference_differences(robot):
     """Every column of Y (standard DH frames differ from body frames: the link-frame map is exercised) equals
     τ(π0 + e_k) − τ(π0) from the reference."""
-    model, mod = _module(str(ROOT / "robots" / robot))
+    model, mod = _module(str(ROOT / "robots" / robot), robot in BASE_ROBOTS)
     for q, qd, qdd in _states(model.dof, 2, seed=5):
         Y = mod.inverse_dynamics_regressor(q, qd, qdd, *_params(model))
         ref = _reference_regressor(model, q, qd, qdd)

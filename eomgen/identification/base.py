@@ -22,7 +22,7 @@ The kept candidates are the base parameters: ``base_regressor`` is the regressor
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 import sympy as sp
@@ -70,7 +70,7 @@ class BaseParameters:
     def count(self) -> int:
         return len(self.combinations)
 
-    @property
+    @cached_property
     def names(self) -> tuple[str, ...]:
         """Each β_k as readable text (``Izz2 + 0.0929*m3 + Ia1``), the ``BASE_PARAMETERS`` of generated code."""
         return tuple(combination_text(c, self.symbols, self.standard, self.lead(k)) for k, c in enumerate(self.combinations))
@@ -80,16 +80,16 @@ class BaseParameters:
         col = self.columns[k]
         n = len(self.symbols) // 13
         index = 10 * n + 3 * col.body + col.entry if col.drive else 10 * col.body + col.entry
-        return index if sp.expand(self.combinations[k]).coeff(self.symbols[index]) == 1 else None
+        return index if coefficients(self.combinations[k], self.symbols).get(index) == 1 else None
 
     def matrix(self, values: dict | None = None) -> np.ndarray:
         """The b x 13n matrix with β = matrix @ π, the robot's parameters at ``values`` (default: none needed)."""
         values = values or {}
-        rows = []
-        for c in self.combinations:
-            c = sp.expand(sp.sympify(c).xreplace(values))
-            rows.append([float(c.coeff(s)) for s in self.symbols])
-        return np.array(rows, dtype=float).reshape(len(self.combinations), len(self.symbols))
+        out = np.zeros((len(self.combinations), len(self.symbols)))
+        for k, c in enumerate(self.combinations):
+            for index, coef in coefficients(c, self.symbols).items():
+                out[k, index] = float(sp.sympify(coef).xreplace(values))
+        return out
 
 
 def _coefficient_text(c: sp.Expr) -> str:
@@ -99,20 +99,32 @@ def _coefficient_text(c: sp.Expr) -> str:
     return sp.sstr(c)
 
 
+def coefficients(expr: sp.Expr, symbols) -> dict[int, sp.Expr]:
+    """{index in ``symbols``: coefficient} of ``expr``, linear in ``symbols`` (coefficients free of them)."""
+    index = {s: k for k, s in enumerate(symbols)}
+    out: dict[int, sp.Expr] = {}
+    for term in sp.Add.make_args(sp.expand(expr)):
+        factors = sp.Mul.make_args(term)
+        hits = [f for f in factors if f in index]
+        if len(hits) != 1:
+            raise ValueError(f"not linear in the parameters: {term}")
+        k = index[hits[0]]
+        out[k] = out.get(k, sp.S.Zero) + sp.Mul(*[f for f in factors if f is not hits[0]])
+    return {k: c for k, c in out.items() if c != 0}
+
+
 def combination_text(expr: sp.Expr, symbols, names, lead: int | None = None) -> str:
     """``expr`` (linear in ``symbols``) as ``name`` terms: ``Izz2 + a2**2*m3 - 0.5*mcx3``; the term of
     ``symbols[lead]`` (the parameter the combination is named after) first."""
-    expr = sp.expand(expr)
+    coef = coefficients(expr, symbols)
     parts = []
-    order = list(range(len(symbols)))
-    if lead is not None:
+    order = sorted(coef)
+    if lead is not None and lead in coef:
         order.remove(lead)
         order.insert(0, lead)
     for k in order:
-        s, name = symbols[k], names[k]
-        c = sp.simplify(expr.coeff(s)) if not expr.coeff(s).is_Number else expr.coeff(s)
-        if c == 0:
-            continue
+        name = names[k]
+        c = coef[k] if coef[k].is_Number else sp.factor(coef[k])
         if c == 1:
             term, sign = name, "+"
         elif c == -1:

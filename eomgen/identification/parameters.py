@@ -14,6 +14,8 @@ standard parameters to the same body's parameters in its body frame.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import sympy as sp
 
@@ -60,15 +62,16 @@ def shift(R, p, m, h, I):
     return m, [Rh[k] + m * p[k] for k in range(3)], I_G
 
 
-def body_map(frame: Transform) -> sp.Matrix:
+@lru_cache(maxsize=256)
+def body_map(frame: Transform) -> sp.ImmutableMatrix:
     """The 10 x 10 matrix A with π_body = A π_link for a body whose ``frame`` is its link frame's pose in the body
     frame (x_body = R x_link + p, :attr:`eomgen.robot.model.Body.frame`), so a regressor in body-frame parameters
     times A is the regressor in link-frame ones."""
     if frame.R == sp.eye(3) and frame.p == sp.zeros(3, 1):
-        return sp.eye(10)
+        return sp.ImmutableMatrix(sp.eye(10))
     x = sp.symbols("x0:10")
     image = pack(*shift(frame.R.tolist(), list(frame.p), *unpack(list(x))))
-    return sp.Matrix([[sp.expand(e).coeff(x[k]) for k in range(10)] for e in image])
+    return sp.ImmutableMatrix([[sp.expand(e).coeff(x[k]) for k in range(10)] for e in image])
 
 
 def link_parameters(model: RobotModel, i: int) -> list:
