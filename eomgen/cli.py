@@ -13,7 +13,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import EomgenError
-from .quantities import QUANTITIES
+from .quantities import DEFAULT_QUANTITIES, IDENTIFICATION, QUANTITIES
 
 
 class Progress:
@@ -141,7 +141,8 @@ def _add_generate(g) -> None:
     g.add_argument("--out", required=True, help="output directory (created if missing)")
     g.add_argument("--numeric", action="store_true", help="bake the parameter defaults into the code")
     g.add_argument("--quantities", metavar="NAME,...", type=_quantities_arg,
-                   help="only these functions (default: all): " + ",".join(QUANTITIES))
+                   help="these functions (default: the group 'default', " + ",".join(DEFAULT_QUANTITIES) + "; group "
+                        "'identification': " + ",".join(IDENTIFICATION) + "; 'all')")
     for flag, (f, owners) in _target_flags().items():
         kwargs = {"dest": _dest(flag), "default": None, "help": f"{f.help} ({' / '.join(owners)} target; default {f.default})"}
         if f.kind is bool:
@@ -245,11 +246,20 @@ def cmd_regenerate(args) -> int:
     return 0
 
 
+QUANTITY_GROUPS = {"default": DEFAULT_QUANTITIES, "identification": IDENTIFICATION, "all": tuple(QUANTITIES)}
+"""Names ``--quantities`` accepts for a group of functions."""
+
+
 def _quantities_arg(text):
-    names = [n.strip() for n in text.split(",") if n.strip()]
+    names = []
+    for n in (n.strip() for n in text.split(",")):
+        for name in QUANTITY_GROUPS.get(n, (n,) if n else ()):
+            if name not in names:
+                names.append(name)
     unknown = [n for n in names if n not in QUANTITIES]
     if unknown or not names:
-        raise argparse.ArgumentTypeError(f"expected names from {','.join(QUANTITIES)}, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected names from {','.join(QUANTITIES)} or the groups "
+                                         f"{','.join(QUANTITY_GROUPS)}, got {text!r}")
     return names
 
 
