@@ -324,3 +324,18 @@ def test_casadi_regressor_is_differentiable():
     J2 = ca.Function("j2", [q, qd, qdd], [ca.jacobian(fns["inverse_dynamics"](q, qd, qdd), q)])
     x = _states(2, 1)[0]
     assert np.max(np.abs(np.array(J1(*x)) - np.array(J2(*x)))) < 1e-10
+
+
+def test_quantity_groups_on_the_command_line(tmp_path):
+    """`--quantities identification` emits the five identification functions; the default set has none of them."""
+    import ast
+
+    from eomgen.cli import main
+
+    robot = str(ROOT / "robots" / "khatib_rr.yaml")
+    assert main(["--quiet", "generate", robot, "--target", "numpy", "--out", str(tmp_path / "a"),
+                 "--quantities", "identification"]) == 0
+    assert main(["--quiet", "generate", robot, "--target", "numpy", "--out", str(tmp_path / "b")]) == 0
+    defs = lambda p: {n.name for n in ast.parse(p.read_text()).body if isinstance(n, ast.FunctionDef)}  # noqa: E731
+    assert set(IDENTIFICATION) <= defs(tmp_path / "a" / "khatib_rr.py")
+    assert not set(IDENTIFICATION) & defs(tmp_path / "b" / "khatib_rr.py")
