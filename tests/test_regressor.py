@@ -333,9 +333,9 @@ def test_quantity_groups_on_the_command_line(tmp_path):
     from eomgen.cli import main
 
     robot = str(ROOT / "robots" / "khatib_rr.yaml")
-    assert main(["--quiet", "generate", robot, "--target", "numpy", "--out", str(tmp_path / "a"),
+    assert main(["generate", robot, "--quiet", "--target", "numpy", "--out", str(tmp_path / "a"),
                  "--quantities", "identification"]) == 0
-    assert main(["--quiet", "generate", robot, "--target", "numpy", "--out", str(tmp_path / "b")]) == 0
+    assert main(["generate", robot, "--quiet", "--target", "numpy", "--out", str(tmp_path / "b")]) == 0
     defs = lambda p: {n.name for n in ast.parse(p.read_text()).body if isinstance(n, ast.FunctionDef)}  # noqa: E731
     assert set(IDENTIFICATION) <= defs(tmp_path / "a" / "khatib_rr.py")
     assert not set(IDENTIFICATION) & defs(tmp_path / "b" / "khatib_rr.py")
