@@ -5,7 +5,9 @@
 ``closed_form(name)`` its simplified closed form. Methods: ``newton_euler`` (recursive: RNEA for τ, composite
 first moments for g, CRBA for M, the body-coordinate Echeandia–Wensing recursion for the Christoffel C,
 LDLᵀ or the articulated-body algorithm for forward dynamics) and ``lagrange`` (explicit, the independent
-cross-check). Some quantities have algorithm variants (``variants(name)``); ``program(name, variant)``
+cross-check) and ``denoc`` (Saha's decoupled natural orthogonal complements, :mod:`.denoc`: the mass
+matrix as N_dᵀ M̃ N_d, inverse dynamics, gravity and the forward dynamics' bias by the recursive DeNOC
+inverse dynamics; the Christoffel C and the kinematics are shared with Newton–Euler). Some quantities have algorithm variants (``variants(name)``); ``program(name, variant)``
 builds one, the first listed is the default. Lowering to the intermediate form is the next stage
 (:mod:`eomgen.ir.lower`); :mod:`eomgen.pipeline` strings the stages together.
 """
@@ -18,6 +20,7 @@ from ..quantities import quantity
 from ..robot.model import RobotModel
 from . import linalg as la
 from .aba import aba
+from . import denoc
 from .coriolis import coriolis_matrix
 from .gravity import gravity_torques
 from .kinematics import Kinematics
@@ -28,7 +31,7 @@ from .options import VARIANTS, DeriveOptions
 from .program import Program
 from .simplify import closed_form
 
-METHODS = ("newton_euler", "lagrange")
+METHODS = ("newton_euler", "lagrange", "denoc")
 
 
 class Equations:
@@ -57,7 +60,7 @@ class Equations:
 
     def variants(self, name: str) -> tuple[str, ...]:
         """Algorithm variants of quantity ``name`` for this method (empty: only one algorithm)."""
-        if self.method == "lagrange":
+        if self.method in ("lagrange", "denoc"):
             return ("ldlt",) if name == "forward_dynamics" else ()
         return VARIANTS.get(name, ())
 
@@ -147,6 +150,41 @@ class Equations:
         bias = rnea(P, model, kin, self.qd, zeros, True, inertials, axisymmetric=self.options.axisymmetric)
         h = [P.let(t + fric[i]) for i, t in enumerate(bias)]
         M = self._mass(P, kin, inertials)
+        return [[x] for x in ldlt_solve(P, M, la.sub(self.tau, h))]
+
+    # ------------------------------------------------------------------ DeNOC path (Saha ch. 9)
+    def _denoc(self, P: Program, name: str, variant: str | None):
+        kin = Kinematics(P, self.model, self.q)
+        if name in ("ee_pose", "ee_jacobian", "coriolis_matrix"):  # not DeNOC-specific: shared with Newton–Euler
+            return getattr(self, f"_ne_{name}")(P, kin, variant)
+        return getattr(self, f"_denoc_{name}")(P, kin, denoc.links(P, self.model, kin))
+
+    def _denoc_tau(self, P, kin, L, qd, qdd, gravity=True):
+        """Saha's recursive inverse dynamics plus rotor inertia and joint friction (as for Newton–Euler)."""
+        arm, fric = self._armature(), self._friction()
+        tau = denoc.inverse_dynamics(P, self.model, kin, qd, qdd, gravity, L)
+        return [P.let(t + arm[i] * qdd[i] + fric[i]) for i, t in enumerate(tau)]
+
+    def _denoc_mass_matrix(self, P, kin, L):
+        return self._add_armature(P, denoc.gim(P, self.model, kin, L))
+
+    def _denoc_gravity(self, P, kin, L):
+        zeros = [sp.S.Zero] * self.model.dof
+        return [[t] for t in denoc.inverse_dynamics(P, self.model, kin, zeros, zeros, True, L)]
+
+    def _denoc_inverse_dynamics(self, P, kin, L):
+        return [[t] for t in self._denoc_tau(P, kin, L, self.qd, self.qdd)]
+
+    def _denoc_all_dynamics(self, P, kin, L):
+        M = self._denoc_mass_matrix(P, kin, L)
+        C = self._coriolis(P, kin)
+        g = self._denoc_gravity(P, kin, L)
+        return [list(row) for row in M] + [list(row) for row in C] + [[row[0] for row in g]]
+
+    def _denoc_forward_dynamics(self, P, kin, L):
+        zeros = [sp.S.Zero] * self.model.dof
+        h = self._denoc_tau(P, kin, L, self.qd, zeros)
+        M = self._denoc_mass_matrix(P, kin, L)
         return [[x] for x in ldlt_solve(P, M, la.sub(self.tau, h))]
 
     # ------------------------------------------------------------------ actuators and friction (JointDrive)
