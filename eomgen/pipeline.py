@@ -149,7 +149,7 @@ def clear_cache() -> None:
 
 def derive(robot, method: str = "newton_euler", options: DeriveOptions | None = None, *, numeric: bool = False,
            progress=None) -> Derivation:
-    """The :class:`Derivation` of ``robot`` by ``method`` (``newton_euler`` or ``lagrange``) with ``options``;
+    """The :class:`Derivation` of ``robot`` by ``method`` (``newton_euler``, ``lagrange`` or ``denoc``) with ``options``;
     ``numeric`` bakes the parameter defaults in. Cached per (model, method, options, numeric)."""
     model = as_model(robot)
     key = (model, method, options or DeriveOptions(), numeric)

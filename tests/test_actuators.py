@@ -99,7 +99,7 @@ def test_example_6_13_lead_screw_reflected_inertia(tmp_path):
     }
     d = derive(load_robot(_write(tmp_path, data)))
     m_T, J, c = (d.params[k] for k in ("m_T", "J", "c"))
-    for method in ("newton_euler", "lagrange"):
+    for method in ("newton_euler", "lagrange", "denoc"):
         d = derive(d.model, method)
         assert sp.simplify(d.closed_form("inverse_dynamics")[0] - (m_T + J / c**2) * d.qdd[0]) == 0
         assert sp.simplify(d.closed_form("forward_dynamics")[0] - d.tau[0] / (m_T + J / c**2)) == 0

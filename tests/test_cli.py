@@ -38,7 +38,7 @@ def test_quiet_is_quiet(tmp_path, capsys):
 def test_check_prints_a_table_and_passes(capsys):
     assert main(["check", str(ROOT / "robots" / "khatib_rr.yaml"), "--quiet", "--samples", "2"]) == 0
     out = capsys.readouterr().out
-    assert "newton_euler vs lagrange" in out and "Mdot - 2C skew-symmetric" in out and "power balance" in out
+    assert "newton_euler vs lagrange" in out and "newton_euler vs denoc" in out and "Mdot - 2C skew-symmetric" in out and "power balance" in out
     assert out.strip().splitlines()[-1].endswith("0 failed")
 
 

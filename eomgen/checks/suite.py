@@ -1,8 +1,10 @@
 """The cross-checks behind ``eomgen check``: every path against the independent numeric reference.
 
 Every error is relative to the scale of the compared quantity on this robot (:class:`Scales`), so a robot of
-micrograms and millimetres is judged like one of kilograms and metres. Paths compared at random states: the generated NumPy module of the Newton–Euler derivation, the explicit
-Lagrange derivation (up to ``lagrange_max_dof`` DOF) and :class:`ReferenceDynamics`. Physical properties:
+micrograms and millimetres is judged like one of kilograms and metres. Paths compared at random states: the
+generated NumPy modules of the Newton–Euler derivation, of Saha's DeNOC derivation and of the explicit
+Lagrange derivation (up to ``lagrange_max_dof`` DOF), and :class:`ReferenceDynamics`; DeNOC and Lagrange are
+also compared with Newton–Euler directly. Physical properties:
 M symmetric positive definite, Ṁ − 2C skew-symmetric (Ṁ by central differences), and the power balance
 d/dt(T + V) = q̇ᵀτ along a trajectory through the state (by central differences of the energy).
 """
@@ -123,7 +125,8 @@ def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progres
     p = np.array([float(par.default) for par in model.parameters])
     ref = ReferenceDynamics(model)
     q, qd, qdd, tau = random_states(n, samples, seed)
-    paths = {"newton_euler": numpy_module(model, "newton_euler", progress=progress)}
+    paths = {"newton_euler": numpy_module(model, "newton_euler", progress=progress),
+             "denoc": numpy_module(model, "denoc", progress=progress)}
     if n <= lagrange_max_dof:
         paths["lagrange"] = numpy_module(model, "lagrange", progress=progress)
     if progress:
@@ -137,10 +140,11 @@ def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progres
             err = max(scales.error(batch[s], refs[s][name], name) for s in range(samples))
             results.append(CheckResult(f"{name}: {method} vs reference", err, TOL))
     gen = paths["newton_euler"]
-    if "lagrange" in paths:
-        err = max(scales.error(call(gen, k, q, qd, qdd, tau, p), call(paths["lagrange"], k, q, qd, qdd, tau, p), k)
-                  for k in QUANTITIES)
-        results.append(CheckResult("all quantities: newton_euler vs lagrange", err, TOL))
+    for other in ("denoc", "lagrange"):
+        if other in paths:
+            err = max(scales.error(call(gen, k, q, qd, qdd, tau, p), call(paths[other], k, q, qd, qdd, tau, p), k)
+                      for k in QUANTITIES)
+            results.append(CheckResult(f"all quantities: newton_euler vs {other}", err, TOL))
     # batch == one state at a time
     err = max(
         scales.error(call(gen, k, q, qd, qdd, tau, p)[s], call(gen, k, q[s], qd[s], qdd[s], tau[s], p), k)

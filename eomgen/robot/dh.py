@@ -26,6 +26,7 @@ from .model import (
     DEFAULT_GRAVITY,
     INERTIA_KEYS,
     Body,
+    DHRow,
     Inertial,
     Joint,
     Parameter,
@@ -234,11 +235,12 @@ def build_dh_model(data, ctx: _Context, source_hash: str = "") -> RobotModel:
     if not isinstance(links, list) or not links:
         raise ctx.error("expected a non-empty list of link rows", field="links")
 
-    bodies = []
+    bodies, table = [], []
     post_prev = Transform.identity()
     for i, row in enumerate(links):
-        body = _body(i, row, convention, post_prev, fields, defaults)
+        body, dh = _body(i, row, convention, post_prev, fields, defaults)
         bodies.append(body)
+        table.append(dh)
         post_prev = body.frame
 
     tool = _tool(data.get("tool"), fields)
@@ -254,6 +256,7 @@ def build_dh_model(data, ctx: _Context, source_hash: str = "") -> RobotModel:
         source=str(ctx.path),
         source_hash=source_hash,
         description=description,
+        dh=tuple(table),
     )
 
 
@@ -308,7 +311,8 @@ def _body(i, row, convention, post_prev: Transform, fields: _Fields, defaults) -
                         check=fields.value)
     joint = Joint(name=f"joint{i + 1}", type=jtype, origin=origin, axis=sp.ImmutableMatrix([0, 0, 1]), offset=offset, drive=drive)
     inertial = Inertial(mass, com, inertia).transformed(post)
-    return Body(name=link_name, parent=i - 1, joint=joint, inertial=inertial, frame=post)
+    body = Body(name=link_name, parent=i - 1, joint=joint, inertial=inertial, frame=post)
+    return body, DHRow(convention, VARIABLE[jtype], **dh)
 
 
 def _placement(convention, variable, post_prev: Transform, a, alpha, d, theta):

@@ -150,6 +150,22 @@ class Parameter:
 
 
 @dataclass(frozen=True)
+class DHRow:
+    """One row of the DH table a model was read from, kept for display (``eomgen equations``); no algorithm
+    reads it. ``variable`` is the DH parameter the joint variable adds to (``theta`` or ``d``)."""
+
+    convention: str
+    variable: str
+    a: sp.Expr
+    alpha: sp.Expr
+    d: sp.Expr
+    theta: sp.Expr
+
+    def xreplace(self, mapping) -> "DHRow":
+        return replace(self, **{k: sp.sympify(getattr(self, k)).xreplace(mapping) for k in ("a", "alpha", "d", "theta")})
+
+
+@dataclass(frozen=True)
 class RobotModel:
     """An immutable robot: bodies base to tip, gravity in base coordinates, symbolic parameters, tool."""
 
@@ -162,6 +178,8 @@ class RobotModel:
     source: str = "<memory>"
     source_hash: str = ""
     description: str = ""
+    dh: tuple[DHRow, ...] = ()
+    """The DH table of the robot file (empty for other descriptions), for display only."""
 
     @property
     def dof(self) -> int:
@@ -190,7 +208,8 @@ class RobotModel:
             )
             for b in self.bodies
         )
-        return replace(self, bodies=bodies, gravity=self.gravity.xreplace(mapping), tool=self.tool.xreplace(mapping))
+        return replace(self, bodies=bodies, gravity=self.gravity.xreplace(mapping), tool=self.tool.xreplace(mapping),
+                       dh=tuple(row.xreplace(mapping) for row in self.dh))
 
     def numeric(self) -> "RobotModel":
         """The model with every parameter replaced by its default value (``--numeric``)."""

@@ -161,11 +161,13 @@ def inverse_dynamics(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gr
         omd = P.vec(la.add(a_w, la.scale(qdd[i], link.p[0]), la.scale(qd[i], omega_p[0])))
         cdd = P.vec(la.add(a_v, bdot, la.scale(qdd[i], link.p[1]), la.scale(qd[i], omega_p[1])))
         td[i] = (omd, cdd)
+        P.label("t", i, om + cd), P.label("td", i, omd + cdd)
         Iw = P.vec(la.matvec(link.inertia, om))
         w[i] = (P.vec(la.add(la.matvec(link.inertia, omd), la.cross(om, Iw))), P.vec(la.scale(link.mass, cdd)))
     tau = [None] * n
     for i in reversed(range(n)):
         b = model.bodies[i]
+        P.label("wt", i, w[i][0] + w[i][1])
         tau[i] = P.let(project(L[i].p, *w[i]))
         if b.parent >= 0:
             nn, f = wrench_to_parent(P, L[i], *w[i])

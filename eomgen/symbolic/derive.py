@@ -51,6 +51,7 @@ class Equations:
         self.params = {p.name: p.symbol for p in model.parameters}
         self._programs: dict[str, tuple[list, sp.Matrix]] = {}
         self._closed: dict[str, sp.Matrix] = {}
+        self._labels: dict[str, list] = {}
         self._lagrange_cache = None
         self.progress = progress or (lambda stage: None)
 
@@ -77,7 +78,13 @@ class Equations:
             P = Program(share_products=self.options.share_products)
             out = getattr(self, f"_{self.method}")(P, name, variant)
             self._programs[key] = (P.assignments, sp.Matrix(out))
+            self._labels[key] = P.labels
         return self._programs[key]
+
+    def labels(self, name: str) -> list:
+        """The named intermediate quantities (``Program.labels``) of quantity ``name``'s default program."""
+        self.program(name)
+        return self._labels[name]
 
     def closed_form(self, name: str, simplify: bool = True) -> sp.Matrix:
         """The quantity with every temporary substituted back, simplified (meant for small robots)."""
@@ -154,12 +161,15 @@ class Equations:
 
     # ------------------------------------------------------------------ DeNOC path (Saha ch. 9)
     def _denoc(self, P: Program, name: str, variant: str | None):
+        """A quantity with a ``_denoc_<name>`` method is DeNOC's own (M, g, τ, forward dynamics, all_dynamics);
+        every other one (the kinematics, the Christoffel C) is shared with Newton–Euler."""
         kin = Kinematics(P, self.model, self.q)
-        if name in ("ee_pose", "ee_jacobian", "coriolis_matrix"):  # not DeNOC-specific: shared with Newton–Euler
+        own = getattr(self, f"_denoc_{name}", None)
+        if own is None:
             return getattr(self, f"_ne_{name}")(P, kin, variant)
-        return getattr(self, f"_denoc_{name}")(P, kin, denoc.links(P, self.model, kin))
+        return own(P, kin, denoc.links(P, self.model, kin))
 
-    def _denoc_tau(self, P, kin, L, qd, qdd, gravity=True):
+    def _denoc_torques(self, P, kin, L, qd, qdd, gravity=True):
         """Saha's recursive inverse dynamics plus rotor inertia and joint friction (as for Newton–Euler)."""
         arm, fric = self._armature(), self._friction()
         tau = denoc.inverse_dynamics(P, self.model, kin, qd, qdd, gravity, L)
@@ -173,7 +183,7 @@ class Equations:
         return [[t] for t in denoc.inverse_dynamics(P, self.model, kin, zeros, zeros, True, L)]
 
     def _denoc_inverse_dynamics(self, P, kin, L):
-        return [[t] for t in self._denoc_tau(P, kin, L, self.qd, self.qdd)]
+        return [[t] for t in self._denoc_torques(P, kin, L, self.qd, self.qdd)]
 
     def _denoc_all_dynamics(self, P, kin, L):
         M = self._denoc_mass_matrix(P, kin, L)
@@ -183,7 +193,7 @@ class Equations:
 
     def _denoc_forward_dynamics(self, P, kin, L):
         zeros = [sp.S.Zero] * self.model.dof
-        h = self._denoc_tau(P, kin, L, self.qd, zeros)
+        h = self._denoc_torques(P, kin, L, self.qd, zeros)
         M = self._denoc_mass_matrix(P, kin, L)
         return [[x] for x in ldlt_solve(P, M, la.sub(self.tau, h))]
 

@@ -72,6 +72,7 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
             wi = P.vec(la.add(wi, la.scale(qd[i], Sw)))
         wdi, ai = P.vec(wdi), P.vec(ai)
         w[i], wd[i], a[i] = wi, wdi, ai
+        P.label("omega", i, wi), P.label("omegad", i, wdi), P.label("vd", i, ai)
         m, h, Io = inertials[i]
         if khalil:
             ww = [[P.let(wi[min(r, k)] * wi[max(r, k)]) for k in range(3)] for r in range(3)]
@@ -84,6 +85,7 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
     tau = [None] * n
     for i in reversed(range(n)):
         b = model.bodies[i]
+        P.label("f", i, f[i]), P.label("n", i, t[i])
         tau[i] = P.let(sv.pair(kin.subspace(i), (t[i], f[i])))
         if b.parent >= 0:
             R, p = frames[i]

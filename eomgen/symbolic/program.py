@@ -52,6 +52,13 @@ class Program:
         self.share_products = share_products
         self.assignments: list[tuple[sp.Symbol, sp.Expr]] = []
         self._cache: dict = {}
+        self.labels: list[tuple[int, str, int, list]] = []
+        """Named intermediate quantities for display (:mod:`eomgen.equations`): (number of assignments made
+        so far, quantity name such as ``"omega"``, body index, its entries); nothing else reads them."""
+
+    def label(self, name: str, body: int, values) -> None:
+        """Record that ``values`` (expressions over the temporaries) are quantity ``name`` of body ``body``."""
+        self.labels.append((len(self.assignments), name, body, list(values)))
 
     def let(self, e) -> sp.Expr:
         """Return ``e`` itself if trivial, else a temporary standing for it."""
