@@ -1,4 +1,4 @@
-"""The ``eomgen`` command line: generate, check, info, convert, torques, simulate, regenerate, bench.
+"""The ``eomgen`` command line: generate, check, info, convert, equations, torques, simulate, regenerate, bench.
 
 Every user-facing error is an :class:`EomgenError` and is printed as one line on stderr with a non-zero
 exit status; no traceback reaches the user.
@@ -102,6 +102,23 @@ def cmd_convert(args) -> int:
 
     model = _load(args)
     text = WRITERS[args.to](model)
+    if args.out:
+        from .writer import write_file
+
+        write_file(args.out, text)
+        if not args.quiet:
+            print(f"wrote {args.out}", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def cmd_equations(args) -> int:
+    from .equations import render
+
+    quantities = [n.strip() for n in args.quantities.split(",") if n.strip()] if args.quantities else None
+    text = render(_load(args), args.format, quantities, shorthand=args.shorthand, method=args.method, form=args.form,
+                  numeric=args.numeric)
     if args.out:
         from .writer import write_file
 
@@ -217,6 +234,22 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--numeric", action="store_true", help="count with the parameter defaults baked in")
     i.add_argument("--no-sizes", action="store_true", help="skip the Cortex-M4F text sizes of the C target")
     i.set_defaults(func=cmd_info)
+
+    from .equations import CLI_FORMATS, PARTS, PART_NAMES
+    from .symbolic.derive import METHODS
+
+    e = robot_command("equations", "Print the derived equations of motion as a person reads them (LaTeX, Markdown, text).")
+    e.add_argument("--format", choices=CLI_FORMATS, default="text", help="output format (default text)")
+    e.add_argument("--quantities", metavar="NAME,...", help="what to show (default: all): " + ",".join(PARTS)
+                   + " (M, Christoffel symbols b, C(q,qd), Khatib's B/C split, g, tau, DeNOC factors N) or "
+                   + ",".join(PART_NAMES))
+    e.add_argument("--method", choices=METHODS, default="newton_euler", help="derivation (default newton_euler)")
+    e.add_argument("--form", choices=("closed", "recursive"), help="closed forms (default up to 4 DOF) or the "
+                   "recursive straight-line program with named intermediate quantities")
+    e.add_argument("--shorthand", action="store_true", help="c12 for cos(q1 + q2), s2 for sin(q2)")
+    e.add_argument("--numeric", action="store_true", help="bake the parameter defaults in")
+    e.add_argument("--out", help="output file (default: standard output)")
+    e.set_defaults(func=cmd_equations)
 
     _add_trajectory_commands(robot_command)
 

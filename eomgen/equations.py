@@ -74,12 +74,15 @@ def escape_latex(text) -> str:
     return "".join(out)
 
 
+_MARKDOWN_SPECIAL = set("\\`*_{}[]<>#|$&~^!")
+
+
 def escape_markdown(text) -> str:
-    """Text for Markdown: every ASCII punctuation character backslash-escaped (CommonMark), line breaks and
-    other unprintable characters as [U+XXXX], so no emphasis, link, HTML, math or table cell is opened."""
+    """Text for Markdown: the characters that open emphasis, code, links, HTML, entities, math, headings or
+    table cells backslash-escaped (CommonMark), line breaks and other unprintable characters as [U+XXXX]."""
     out = []
     for c in str(text):
-        if c.isascii() and not c.isalnum() and c.isprintable() and c != " ":
+        if c in _MARKDOWN_SPECIAL:
             out.append("\\" + c)
         elif c.isprintable():
             out.append(c)
@@ -137,6 +140,15 @@ def _sym_latex(name: str) -> str:
     if m:
         return word(m.group(1)) + "_{" + m.group(2) + "}"
     return word(name)
+
+
+_NAMED_ENTITY = re.compile(r"&([A-Za-z][A-Za-z0-9]*);")
+
+
+def _numeric_entity(m) -> str:
+    """``&InvisibleTimes;`` as ``&#8290;``: MathML that any XML (and HTML) parser reads."""
+    char = html.unescape(m.group(0))
+    return f"&#{ord(char)};" if len(char) == 1 else m.group(0)
 
 
 class Printer:
@@ -198,7 +210,7 @@ class Printer:
             return sp.sstr(e)
         if self.fmt == "mathml":
             names = {s: sp.Symbol(self.mathml_names[s]) for s in e.free_symbols if s in self.mathml_names}
-            return sp.mathml(e.xreplace(names), printer="presentation")
+            return _NAMED_ENTITY.sub(_numeric_entity, sp.mathml(e.xreplace(names), printer="presentation"))
         names = {s: v for s, v in self.latex_names.items()}
         return sp.latex(e, symbol_names=names)
 
@@ -306,7 +318,7 @@ def _closed_sections(d, parts, P: Printer) -> list[Section]:
     if "M" in parts:
         s = Section("Mass matrix M(q)")
         s.items.append("Every entry; M is symmetric, m_ji = m_ij.")
-        s.items += [Eq(_entry("M", r"\mathbf{M}", i + 1, j + 1), M[i, j]) for i in range(n) for j in range(i, n)]
+        s.items += [Eq(_entry("M(q)", r"\mathbf{M}", i + 1, j + 1), M[i, j]) for i in range(n) for j in range(i, n)]
         out.append(s)
     b = christoffel(M, d.q) if ("b" in parts or "B" in parts) else {}
     if "b" in parts:
@@ -314,7 +326,7 @@ def _closed_sections(d, parts, P: Printer) -> list[Section]:
         s.items.append([Math("b[i,j,k] = (dM[i,j]/dq_k + dM[i,k]/dq_j - dM[j,k]/dq_i)/2",
                              r"b_{i,jk} = \tfrac{1}{2}\left(\frac{\partial m_{ij}}{\partial q_k} + \frac{\partial m_{ik}}"
                              r"{\partial q_j} - \frac{\partial m_{jk}}{\partial q_i}\right)"),
-                        " (symmetric in j, k); the nonzero ones with j <= k:" if not b else " (symmetric in j, k); those that are not zero, j <= k:"])
+                        " (symmetric in j, k; Khatib, Dynamics, eq. 5.55); those that are not zero, j <= k:"])
         s.items += [Eq(Math(f"b[{i + 1},{j + 1},{k + 1}]", f"b_{{{i + 1},{j + 1}{k + 1}}}"), v) for (i, j, k), v in sorted(b.items())]
         if not b:
             s.items.append("All are zero.")
@@ -410,8 +422,8 @@ def _recursive_sections(d, parts, P: Printer) -> list[Section]:
             continue
         assignments, outputs = d.program(name)
         labels = d.equations.labels(name)
-        used = set()
-        for e in outputs:
+        used = set()  # the outputs and the named quantities need these temporaries
+        for e in list(outputs) + [v for *_, values in labels for v in values]:
             used |= sp.sympify(e).free_symbols
         keep = []
         for sym, rhs in reversed(assignments):
@@ -531,19 +543,24 @@ def _table(t: Table, fmt, P) -> str:
 
 
 def _section(s: Section, fmt, P) -> str:
-    out = []
+    out, prev = [], None
     if s.title:
         title = _fragment(s.title, fmt, P)
         out.append({"text": f"{title}\n{'=' * len(title)}", "markdown": f"## {title}",
                     "latex": f"\\section*{{{title}}}", "mathml": f"<h3>{title}</h3>"}[fmt])
     for item in s.items:
         if isinstance(item, Eq):
-            out.append(_eq(item, fmt, P))
+            line = _eq(item, fmt, P)
+            if fmt == "text" and out and out[-1] is not None and isinstance(prev, Eq):
+                out[-1] += "\n" + line  # equations one a line
+            else:
+                out.append(line)
         elif isinstance(item, Table):
             out.append(_table(item, fmt, P))
         else:
             text = _paragraph(item, fmt, P)
             out.append(f"<p>{text}</p>" if fmt == "mathml" else text)
+        prev = item
     return "\n\n".join(out)
 
 

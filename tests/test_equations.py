@@ -1,0 +1,335 @@
+"""``eomgen equations``: what is printed is the derivation's own expression and equals the textbooks'.
+
+The plain-text form is parsed back with the robot-file expression parser (eomgen/robot/expressions.py, the
+whitelisted parser, never ``eval``) and proved equal, entry by entry, to the derived closed form and to the
+textbook formulas typed in tests/test_oracles_khatib_kurdila.py (Khatib, "Dynamics", Springer Handbook of
+Robotics, sections 5.3.4-5.3.5, eqs. 5.51, 5.55-5.58, 5.63/5.64; Kurdila & Ben-Tzvi, *Dynamics and Control of
+Robotic Systems*, Examples 6.6 and 6.10) and tests/test_oracles_saha.py (Saha, *Introduction to Robotics*,
+ch. 9, eqs. 9.42a-d), reused rather than retyped. The recursive form of the 6-DOF PUMA is evaluated line by
+line and compared with the independent NumPy reference. LaTeX compiles with pdflatex; Markdown and MathML
+carry the same expressions; robot text is escaped.
+"""
+
+from __future__ import annotations
+
+import html
+import re
+import subprocess
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+import yaml
+
+import eomgen
+from conftest import ROOT, require_tool, shipped_model
+from eomgen.checks.reference import ReferenceDynamics
+from eomgen.cli import main
+from eomgen.equations import render
+from eomgen.robot.expressions import parse_expression
+from test_oracles_khatib_kurdila import (
+    assert_same, christoffel_from_khatib, khatib_eom, khatib_rp, khatib_rr, kurdila_spherical,
+)
+import test_oracles_saha as saha
+
+LINE = re.compile(r"^(\S+) = (.+)$")
+ENTRY = re.compile(r"[A-Za-z(),]+\[\d+(,\d+)*\]")  # M(q)[1,2], b[1,1,2], B(q)[1,12], tau[2]
+
+
+def _split_terms(text: str):
+    """Top-level terms of a sympy ``sstr`` sum with their signs (each short enough for the parser's limit)."""
+    terms, depth, start, sign = [], 0, 0, 1
+    k = 0
+    while k < len(text):
+        c = text[k]
+        depth += c in "(["
+        depth -= c in ")]"
+        if depth == 0 and text.startswith((" + ", " - "), k):
+            terms.append((sign, text[start:k]))
+            sign = 1 if text[k + 1] == "+" else -1
+            k += 3
+            start = k
+            continue
+        k += 1
+    terms.append((sign, text[start:]))
+    return terms
+
+
+def parse_text(text: str, d, extra=()):
+    """``{left-hand side: sympy expression}`` of every ``name = expression`` line of the text form, read by the
+    robot-file parser; shorthand symbols (c12, s2) are mapped back to cos/sin of the joint angles."""
+    q = d.q
+    symbols = {s.name: s for s in (*d.q, *d.qd, *d.qdd, *d.tau, *d.params.values())}
+    short = {}
+    for combo in _index_sets(len(q)):
+        digits = "".join(str(i + 1) for i in combo)
+        angle = sum(q[i] for i in combo)
+        short[f"c{digits}"] = sp.cos(angle)
+        short[f"s{digits}"] = sp.sin(angle)
+    for name in short:
+        symbols.setdefault(name, sp.Symbol(name, real=True))
+    out = {}
+    for line in text.splitlines():
+        m = LINE.match(line)
+        if not m or not ENTRY.fullmatch(m.group(1)):
+            continue  # prose, the gravity vector, a DeNOC matrix
+        lhs, rhs = m.groups()
+        local = dict(symbols)
+        local.update({k: sp.Symbol(k, real=True) for k in re.findall(r"\bx\d+\b", rhs)})
+        value = sum(s * parse_expression(t, local) for s, t in _split_terms(rhs))
+        out[lhs] = value.xreplace({symbols[k]: v for k, v in short.items() if k not in d.params})
+    return out
+
+
+def _index_sets(n):
+    from itertools import combinations
+
+    return [c for r in range(1, n + 1) for c in combinations(range(n), r)]
+
+
+def _matrix(entries, name, n, m=None, symmetric=False):
+    m = m or n
+    out = sp.zeros(n, m)
+    for i in range(n):
+        for j in range(m):
+            key = f"{name}[{i + 1}]" if m == 1 else f"{name}[{i + 1},{j + 1}]"
+            if key in entries:
+                out[i, j] = entries[key]
+            elif symmetric and f"{name}[{j + 1},{i + 1}]" in entries:
+                out[i, j] = entries[f"{name}[{j + 1},{i + 1}]"]
+    return out
+
+
+def printed(d, **kw):
+    """The parsed text form of derivation ``d``: M, C(q, qd), g, tau and the Christoffel symbols."""
+    text = render(d, "text", **kw)
+    e = parse_text(text, d)
+    n = len(d.q)
+    b = {tuple(int(x) - 1 for x in k[2:-1].split(",")): v for k, v in e.items() if k.startswith("b[")}
+    return {
+        "M": _matrix(e, "M(q)", n, symmetric=True),
+        "C": _matrix(e, "C(q,qd)", n),
+        "g": _matrix(e, "g(q)", n, 1),
+        "tau": _matrix(e, "tau", n, 1),
+        "b": b,
+        "B": e,
+        "text": text,
+    }
+
+
+def assert_is_derivations_own(d, p):
+    """Each printed closed form is exactly (after expansion) the derivation's closed form."""
+    for key, name in (("M", "mass_matrix"), ("C", "coriolis_matrix"), ("g", "gravity"), ("tau", "inverse_dynamics")):
+        diff = (p[key] - d.closed_form(name)).applyfunc(sp.expand)
+        assert diff == sp.zeros(*diff.shape), key
+
+
+def _khatib_split(p, n):
+    """Khatib's B (n x n(n-1)/2) and C (n x n) as printed."""
+    pairs = [(j, k) for j in range(n) for k in range(j + 1, n)]
+    B = sp.Matrix(n, len(pairs), lambda i, c: p["B"].get(f"B(q)[{i + 1},{pairs[c][0] + 1}{pairs[c][1] + 1}]", 0))
+    C = sp.Matrix(n, n, lambda i, j: p["B"].get(f"C(q)[{i + 1},{j + 1}]", 0))
+    return B, C
+
+
+@pytest.mark.parametrize("robot, book, shorthand", [("khatib_rr", khatib_rr, True), ("khatib_rp", khatib_rp, False)])
+def test_khatib_arms_as_printed_equal_the_book(robot, book, shorthand):
+    """Khatib 5.3.4 (RP) and 5.3.5 (RR): M (eq. 5.51), b_ijk (eq. 5.55), B and C (eqs. 5.56-5.58), G (5.63/5.64), τ."""
+    d = eomgen.derive(shipped_model(robot))
+    p = printed(d, shorthand=shorthand)
+    assert_is_derivations_own(d, p)
+    M, B, C, G = book(d)
+    assert_same(p["M"], M)
+    assert_same(p["g"], G)
+    assert_same(p["tau"], khatib_eom(M, B, C, G, d))
+    assert_same(p["C"], christoffel_from_khatib(B, C, d.qd))
+    Bp, Cp = _khatib_split(p, 2)
+    assert_same(Bp, B)
+    assert_same(Cp, C)
+    # b_{i,jk} as printed: Khatib's C holds b_{i,jj}, B holds 2 b_{i,12}
+    b = p["b"]
+    for i in range(2):
+        assert_same([[b.get((i, 0, 0), 0), b.get((i, 1, 1), 0), 2 * b.get((i, 0, 1), 0)]], [[C[i, 0], C[i, 1], B[i, 0]]])
+    if shorthand:
+        assert "c12" in p["text"] and "cos(" not in p["text"].split("Mass matrix")[1]
+
+
+def test_kurdila_spherical_rrp_as_printed_equals_examples_6_6_and_6_10():
+    d = eomgen.derive(shipped_model("kurdila_spherical_rrp"))
+    p = printed(d, shorthand=True)
+    assert_is_derivations_own(d, p)
+    M, n, dV, C = kurdila_spherical(d)
+    assert_same(p["M"], M)
+    assert_same(p["C"], C)
+    assert_same(p["g"], dV)
+    assert_same(p["tau"], M * sp.Matrix(d.qdd) - n)  # Example 6.6: tau = M qdd - n
+
+
+@pytest.mark.parametrize("stem", ["saha_planar2r", "saha_planar3r"])
+def test_saha_planar_arms_by_denoc_as_printed_equal_eq_9_42(stem):
+    """The DeNOC derivation of Saha's planar arms, printed: GIM (eq. 9.42b; 9.27a-9.29 for two links), MCI
+    (9.42c; 9.30a-d), tau^g (9.42d) and eq. 9.42a solved for tau."""
+    d = eomgen.derive(shipped_model(stem), "denoc")
+    p = printed(d, shorthand=True)
+    assert_is_derivations_own(d, p)
+    if stem == "saha_planar3r":
+        gim, mci, tau_g = saha._gim_3r("denoc"), saha._mci_3r("denoc"), saha._tau_g_3r("denoc")
+    else:
+        gim, mci, tau_g = saha._gim_2r("denoc"), saha._mci_2r("denoc"), saha._tau_g_2r("denoc")
+    assert_same(p["M"], gim)
+    assert_same(p["C"], mci)
+    assert_same(p["g"], -tau_g)
+    assert_same(p["tau"], gim * sp.Matrix(d.qdd) + mci * sp.Matrix(d.qd) - tau_g)
+    # the DeNOC factors are printed, and p_i^T M~_i p_i is the diagonal of the GIM (eq. 9.15b)
+    text = p["text"]
+    for i in range(len(d.q)):
+        pv = sp.Matrix(_vector(text, f"p{i + 1}", d))
+        Mt = _matrix6(text, f"Mtilde{i + 1}", d)
+        assert_same([[ (pv.T * Mt * pv)[0] ]], [[gim[i, i]]])
+
+
+def _vector(text, name, d):
+    line = next(l for l in text.splitlines() if l.startswith(f"{name} = "))
+    body = line.split(" = ", 1)[1].strip("[]")
+    syms = {s.name: s for s in (*d.q, *d.params.values())}
+    syms.update({k: sp.Symbol(k, real=True) for k in ("c2", "s2", "c3", "s3", "c23", "s23")})
+    back = {syms[k]: f(sum(d.q[int(c) - 1] for c in k[1:])) for k, f in (("c2", sp.cos), ("s2", sp.sin), ("c3", sp.cos),
+            ("s3", sp.sin), ("c23", sp.cos), ("s23", sp.sin)) if len(d.q) >= max(int(c) for c in k[1:])}
+    return [parse_expression(x.strip(), syms).xreplace(back) for x in body.split(";")]
+
+
+def _matrix6(text, name, d):
+    line = next(l for l in text.splitlines() if l.startswith(f"{name} = "))
+    rows = line.split(" = ", 1)[1].strip("[]").split(";")
+    return sp.Matrix([_vector(f"v = [{';'.join(r.split(','))}]", "v", d) for r in rows])
+
+
+def _evaluate_program(text, d, values):
+    """Run the printed recursive form (``xk = ...`` lines, then the outputs) numerically at ``values``."""
+    env = dict(values)
+    outputs = {}
+    for line in text.splitlines():
+        m = LINE.match(line)
+        if not m:
+            continue
+        lhs, rhs = m.groups()
+        if rhs.startswith("["):
+            continue  # a named vector (omega_i, f_i, ...): its entries are temporaries
+        if not (re.fullmatch(r"x\d+", lhs) or lhs.startswith("inverse_dynamics[")):
+            continue
+        local = {k: sp.Symbol(k) for k in re.findall(r"\b[A-Za-z_]\w*\b", rhs) if k not in ("sin", "cos", "sqrt", "pi")}
+        expr = parse_expression(rhs, local)
+        value = float(expr.xreplace({local[k]: sp.Float(env[k]) for k in local}))
+        if lhs.startswith("inverse_dynamics["):
+            outputs[int(lhs[len("inverse_dynamics["):-1])] = value
+        else:
+            env[lhs] = value
+    return np.array([outputs[i + 1] for i in range(len(outputs))])
+
+
+@pytest.mark.parametrize("method", ["newton_euler", "denoc"])
+def test_puma_recursive_form_evaluates_to_the_reference(method):
+    """6 DOF: the straight-line program with named quantities; run line by line it gives the reference τ."""
+    model = shipped_model("saha_puma")
+    d = eomgen.derive(model, method, numeric=True)
+    text = render(d, "text")
+    names = ("omega_", "omegad_", "vd_", "f_", "n_") if method == "newton_euler" else ("t_", "td_", "wt_")
+    for name in names:
+        assert f"\n{name}6 = [" in text and f"\n{name}1 = [" in text, name
+    rng = np.random.default_rng(7)
+    q, qd, qdd = (rng.uniform(-2, 2, 6) for _ in range(3))
+    values = {f"{k}{i + 1}": v[i] for k, v in (("q", q), ("qd", qd), ("qdd", qdd)) for i in range(6)}
+    tau = _evaluate_program(text, d, values)
+    np.testing.assert_allclose(tau, ReferenceDynamics(model.numeric()).rnea(q, qd, qdd), rtol=1e-9, atol=1e-9)
+
+
+def test_latex_and_markdown_show_the_derivations_expressions():
+    """The LaTeX and Markdown equations are sympy's LaTeX of the same closed forms the text form shows (which
+    the tests above parse back and prove equal to the books), with the books' symbols."""
+    d = eomgen.derive(shipped_model("khatib_rr"))
+    latex, md = render(d, "latex"), render(d, "markdown")
+    names = {d.q[i]: f"q_{{{i + 1}}}" for i in range(2)} | {d.qd[i]: rf"\dot{{q}}_{{{i + 1}}}" for i in range(2)}
+    names |= {d.qdd[i]: rf"\ddot{{q}}_{{{i + 1}}}" for i in range(2)}
+    names |= {s: (n[0] + "_{" + n[1:] + "}") if len(n) == 2 else r"\mathit{" + n[:-1] + "}_{" + n[-1] + "}"
+              for n, s in d.params.items()}
+    shown = {r"\left[\mathbf{M}\right]_{12}": d.closed_form("mass_matrix")[0, 1],
+             r"\left[\mathbf{g}\right]_{1}": d.closed_form("gravity")[0],
+             r"\tau_{2}": d.closed_form("inverse_dynamics")[1]}
+    for tex, value in shown.items():
+        rhs = sp.latex(value, symbol_names=names)
+        assert rf"\[ {tex} = {rhs} \]" in latex
+        assert f"$$ {tex} = {rhs} $$" in md
+    assert r"\mathit{Izz}_{2}" in latex and "l_{1}" in latex
+    assert md.count("$$") % 2 == 0
+
+
+def test_latex_compiles(tmp_path):
+    pdflatex = require_tool("pdflatex", "apt-get install texlive-latex-base", "compile the LaTeX of eomgen equations")
+    for stem, method in (("kurdila_spherical_rrp", "denoc"), ("khatib_rr", "newton_euler")):
+        tex = tmp_path / f"{stem}.tex"
+        tex.write_text(render(shipped_model(stem), "latex", method=method, shorthand=True))
+        run = subprocess.run([pdflatex, "-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape", tex.name],
+                             cwd=tmp_path, capture_output=True, text=True, timeout=120)
+        assert run.returncode == 0, run.stdout[-3000:]
+        assert (tmp_path / f"{stem}.pdf").stat().st_size > 1000
+
+
+HOSTILE = r"}\input{/etc/passwd}$x$ & 100% #1 _a^b~ <b>*x*</b> | `code` [l](http://x) \\ ünï"
+
+
+def _hostile_robot(tmp_path) -> Path:
+    data = yaml.safe_load((ROOT / "robots" / "saha_one_link.yaml").read_text())
+    data["description"] = HOSTILE + "\nsecond line"
+    data["links"][0]["name"] = HOSTILE
+    path = tmp_path / "hostile.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_robot_text_is_escaped_and_latex_still_compiles(tmp_path):
+    model = eomgen.load_robot(_hostile_robot(tmp_path))
+    latex = render(model, "latex")
+    assert r"\input{" not in latex and "$x$" not in latex and "100%" not in latex and "<b>" not in latex
+    assert r"\}\textbackslash{}input\{/etc/passwd\}\$x\$ \& 100\% \#1 \_a\^{}b\~{}" in latex
+    md = render(model, "markdown")
+    assert "<b>" not in md and "$x$" not in md and "[l](http" not in md and "*x*" not in md
+    assert r"\<b\>\*x\*\</b\> \| \`code\` \[l\](http://x)" in md
+    mathml = render(model, "mathml")
+    assert "<b>" not in mathml and "&lt;b&gt;" in mathml
+    ET.fromstring(f"<div>{mathml}</div>")  # well-formed: nothing from the robot opened or closed an element
+    text = render(model, "text")
+    assert "\nsecond line" not in text and "[U+000A]second line" in text
+    pdflatex = require_tool("pdflatex", "apt-get install texlive-latex-base", "compile the LaTeX of eomgen equations")
+    (tmp_path / "h.tex").write_text(latex)
+    run = subprocess.run([pdflatex, "-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape", "h.tex"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stdout[-3000:]
+
+
+def test_mathml_is_presentation_mathml_of_the_closed_forms():
+    d = eomgen.derive(shipped_model("saha_one_link"))
+    out = render(d, "mathml", ["M", "g"])
+    root = ET.fromstring(f"<div>{out}</div>")
+    maths = [el for el in root.iter("math")]
+    assert maths and all(m.get("display") in ("block", "inline") for m in maths)
+    expected = sp.mathml(d.closed_form("mass_matrix")[0, 0].xreplace({s: sp.Symbol(n) for n, s in d.params.items()}),
+                         printer="presentation")
+    assert html.unescape(expected) in html.unescape(out)
+
+
+def test_cli_writes_through_the_writer_and_errors_are_one_line(tmp_path, capsys):
+    robot = str(ROOT / "robots" / "saha_one_link.yaml")
+    out = tmp_path / "eq.md"
+    assert main(["equations", robot, "--format", "markdown", "--out", str(out), "--quiet"]) == 0
+    assert out.read_text().startswith("Robot saha\\_one\\_link")
+    assert main(["equations", robot, "--format", "markdown", "--out", str(out), "--quiet"]) == 0  # ours: rewritten
+    foreign = tmp_path / "notes.tex"
+    foreign.write_text("mine")
+    assert main(["equations", robot, "--format", "latex", "--out", str(foreign), "--quiet"]) == 2
+    assert foreign.read_text() == "mine"
+    capsys.readouterr()
+    assert main(["equations", robot, "--quantities", "M,nonsense"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "nonsense" in err and "--quantities" in err
