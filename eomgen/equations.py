@@ -39,6 +39,8 @@ PART_NAMES = {
 }
 RECURSIVE_QUANTITIES = {"M": "mass_matrix", "C": "coriolis_matrix", "g": "gravity", "tau": "inverse_dynamics"}
 CLOSED_FORM_MAX_DOF = 4
+COMPOSITE_MAX_DOF = 2
+"""The DeNOC composite mass matrices M̃_i (6x6) are simplified and shown up to this many DOF (Saha's Example 9.3)."""
 """Above this many DOF the closed forms are unreadable: the recursive form is shown instead."""
 METHOD_TITLES = {"newton_euler": "recursive Newton–Euler", "lagrange": "explicit Lagrange",
                  "denoc": "DeNOC (Saha, Introduction to Robotics, ch. 9)"}
@@ -410,7 +412,12 @@ def _denoc_section(d, P: Printer) -> Section:
         if model.bodies[i].parent >= 0:
             s.items.append(Eq(Math(f"B{k}{k - 1}", rf"\mathbf{{B}}_{{{k},{k - 1}}}"), closed(denoc.propagation_matrix(link))))
         s.items.append(Eq(Math(f"M{k}", rf"\mathbf{{M}}_{{{k}}}"), closed(denoc.link_mass_matrix(link))))
-        s.items.append(Eq(Math(f"Mtilde{k}", rf"\tilde{{\mathbf{{M}}}}_{{{k}}}"), closed(Mt[i])))
+        if model.dof <= COMPOSITE_MAX_DOF:
+            s.items.append(Eq(Math(f"Mtilde{k}", rf"\tilde{{\mathbf{{M}}}}_{{{k}}}"), closed(Mt[i])))
+    if model.dof > COMPOSITE_MAX_DOF:
+        s.items.append(f"The composite mass matrices Mtilde_i = M_i + B_(i+1,i)^T Mtilde_(i+1) B_(i+1,i) (eq. 9.11d) are "
+                       f"shown up to {COMPOSITE_MAX_DOF} DOF (their closed forms grow quickly); the entries of M below "
+                       "are p_i^T Mtilde_i B_ij p_j.")
     return s
 
 

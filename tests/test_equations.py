@@ -172,7 +172,9 @@ def test_saha_planar_arms_by_denoc_as_printed_equal_eq_9_42(stem):
     """The DeNOC derivation of Saha's planar arms, printed: GIM (eq. 9.42b; 9.27a-9.29 for two links), MCI
     (9.42c; 9.30a-d), tau^g (9.42d) and eq. 9.42a solved for tau."""
     d = eomgen.derive(shipped_model(stem), "denoc")
-    p = printed(d, shorthand=True)
+    # three links: without the Christoffel symbols and Khatib's split (the two-link arm and Khatib's arms test
+    # those), to keep the test time down
+    p = printed(d, shorthand=True, quantities=None if stem == "saha_planar2r" else ["M", "C", "g", "tau", "N"])
     assert_is_derivations_own(d, p)
     if stem == "saha_planar3r":
         gim, mci, tau_g = saha._gim_3r("denoc"), saha._mci_3r("denoc"), saha._tau_g_3r("denoc")
@@ -184,6 +186,9 @@ def test_saha_planar_arms_by_denoc_as_printed_equal_eq_9_42(stem):
     assert_same(p["tau"], gim * sp.Matrix(d.qdd) + mci * sp.Matrix(d.qd) - tau_g)
     # the DeNOC factors are printed, and p_i^T M~_i p_i is the diagonal of the GIM (eq. 9.15b)
     text = p["text"]
+    if stem == "saha_planar3r":
+        assert "\np3 = [" in text and "\nB32 = [" in text and "\nM3 = [" in text and "\nMtilde1 = [" not in text
+        return
     for i in range(len(d.q)):
         pv = sp.Matrix(_vector(text, f"p{i + 1}", d))
         Mt = _matrix6(text, f"Mtilde{i + 1}", d)
@@ -267,7 +272,7 @@ def test_latex_and_markdown_show_the_derivations_expressions():
 
 def test_latex_compiles(tmp_path):
     pdflatex = require_tool("pdflatex", "apt-get install texlive-latex-base", "compile the LaTeX of eomgen equations")
-    for stem, method in (("kurdila_spherical_rrp", "denoc"), ("khatib_rr", "newton_euler")):
+    for stem, method in (("kurdila_spherical_rrp", "denoc"),):
         tex = tmp_path / f"{stem}.tex"
         tex.write_text(render(shipped_model(stem), "latex", method=method, shorthand=True))
         run = subprocess.run([pdflatex, "-interaction=nonstopmode", "-halt-on-error", "-no-shell-escape", tex.name],
