@@ -1,8 +1,9 @@
 """``eomgen info``: what a robot is and what its generated code costs, as text.
 
 DOF, joints and parameters; operation counts per function (the intermediate form); Cortex-M4F text sizes of
-the C target; the forward-dynamics algorithms side by side with the recursive forward dynamics of ReDySim
-(Saha, *Introduction to Robotics*, ch. 9, Table 9.6); CasADi graph sizes.
+the C target; the inverse dynamics (Newton–Euler variants and Saha's DeNOC) side by side with the recursive
+inverse-dynamics algorithms of Saha, *Introduction to Robotics*, ch. 9, Table 9.1; the forward-dynamics
+algorithms side by side with the recursive forward dynamics of ReDySim (Table 9.6); CasADi graph sizes.
 """
 
 from __future__ import annotations
@@ -17,6 +18,46 @@ def redysim_forward_dynamics_ops(n: int) -> tuple[int, int]:
     """(mul, add) of ReDySim's recursive forward dynamics for n DOF: 135n − 116 and 131n − 123
     (Saha, *Introduction to Robotics*, Table 9.6)."""
     return 135 * n - 116, 131 * n - 123
+
+
+INVERSE_DYNAMICS_TABLE_9_1 = (
+    # (algorithm, (a, b) of the multiplications a n + b, (c, d) of the additions c n + d)
+    ("Hollerbach (1980)", (412, -277), (320, -201)),
+    ("Luh et al. (1980)", (150, -48), (131, 48)),
+    ("Walker and Orin (1982)", (137, -22), (101, -11)),
+    ("RIDIM (Saha, 1999)", (120, -44), (97, -55)),
+    ("Khalil et al. (1986)", (105, -92), (94, -86)),
+    ("Angeles et al. (1989)", (105, -109), (90, -105)),
+    ("ReDySim (Shah et al., 2013)", (94, -81), (82, -75)),
+    ("Balafoutis et al. (1991)", (93, -69), (81, -65)),
+)
+"""Operation counts of recursive inverse dynamics for an n-DOF all-revolute arm (Saha, *Introduction to
+Robotics*, Table 9.1: multiplications/divisions and additions/subtractions)."""
+
+INVERSE_DYNAMICS_LABELS = {"rnea": "Newton-Euler (RNEA)", "rnea_khalil": "Newton-Euler, Khalil's U matrix",
+                           "denoc": "DeNOC (Saha, Sec. 9.3)"}
+
+
+def table_9_1_ops(n: int) -> list[tuple[str, int, int]]:
+    """(algorithm, multiplications, additions) of Table 9.1 for n DOF."""
+    return [(name, a * n + b, c * n + d) for name, (a, b), (c, d) in INVERSE_DYNAMICS_TABLE_9_1]
+
+
+def inverse_dynamics_lines(model: RobotModel, module, numeric: bool, progress=None) -> list[str]:
+    """Our inverse dynamics of this robot (every Newton–Euler variant and the DeNOC derivation) beside the
+    general-purpose counts of Table 9.1; ours are specialised to this robot (its zeros and constants)."""
+    tau = next((r for r in module.routines if r.name == "inverse_dynamics"), None)
+    if tau is None:
+        return []
+    ours = dict(tau.meta.get("variant_ops") or {tau.meta.get("variant") or "rnea": tau.op_count()})
+    ours["denoc"] = derive(model, "denoc", numeric=numeric, progress=progress).routine("inverse_dynamics").op_count()
+    lines = ["\ninverse dynamics (mul+div, add+sub; this robot) beside Saha, Introduction to Robotics, Table 9.1 "
+             f"(general n-DOF all-revolute arm, n = {module.dof})"]
+    for variant, c in ours.items():
+        lines.append(f"  {'eomgen ' + INVERSE_DYNAMICS_LABELS.get(variant, variant):<40} {c.mul + c.div:>6} M {c.add:>6} A")
+    for name, mul, add in table_9_1_ops(module.dof):
+        lines.append(f"  {name:<40} {mul:>6} M {add:>6} A")
+    return lines
 
 
 FORWARD_DYNAMICS_LABELS = {"aba": "articulated-body (O(n), UDU^T)", "ldlt": "CRBA + RNEA + LDL^T"}
@@ -83,6 +124,7 @@ def info_text(model: RobotModel, numeric: bool = False, sizes: bool = True, prog
         from .targets.c.build import text_size_report
 
         lines.append(text_size_report(module))
+    lines += inverse_dynamics_lines(model, module, numeric, progress)
     lines += forward_dynamics_lines(module)
     lines += casadi_lines(module)
     return "\n".join(lines)
