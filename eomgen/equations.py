@@ -446,7 +446,10 @@ def _recursive_sections(d, parts, P: Printer) -> list[Section]:
         if kinds:
             s.items.append("Named quantities: " + "; ".join(
                 f"{LABEL_NAMES[k][0]}_i: {LABEL_NAMES[k][2]}" for k in kinds) + ".")
-        s.items.append("Each x_k is computed once, in order; the outputs follow.")
+        s.items.append("Each x_k is computed once, in order; the outputs follow. Vectors of link i are in its frame "
+                       "(a tip link symmetric about its joint axis may be carried in the frame before its joint "
+                       "rotation), and a numeric robot's inertial parameters are regrouped onto the parents "
+                       "(DeriveOptions.regroup): the named forces and moments are those of the recursion, tau is exact.")
         at = {}
         for pos, lab, body, values in labels:
             at.setdefault(pos, []).append((lab, body, values))
