@@ -338,3 +338,37 @@ def test_cli_writes_through_the_writer_and_errors_are_one_line(tmp_path, capsys)
     assert main(["equations", robot, "--quantities", "M,nonsense"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "nonsense" in err and "--quantities" in err
+
+
+# Saha, Introduction to Robotics, Table 9.1, the n = 6 column as printed (multiplications, additions)
+TABLE_9_1_N6 = {
+    "Hollerbach (1980)": (2195, 1719), "Luh et al. (1980)": (852, 834), "Walker and Orin (1982)": (800, 595),
+    "RIDIM (Saha, 1999)": (676, 527), "Khalil et al. (1986)": (538, 478), "Angeles et al. (1989)": (521, 435),
+    "ReDySim (Shah et al., 2013)": (483, 417), "Balafoutis et al. (1991)": (489, 421),
+}
+
+
+def test_table_9_1_beside_ours_in_info_and_docs():
+    """The formulas of Table 9.1 reproduce its n = 6 column; `eomgen info` and docs/equations.md show them
+    beside the operation counts of this robot's generated inverse dynamics (Newton–Euler variants, DeNOC)."""
+    from eomgen.info import inverse_dynamics_lines, table_9_1_ops
+
+    assert {name: (m, a) for name, m, a in table_9_1_ops(6)} == TABLE_9_1_N6
+    model = shipped_model("saha_puma")
+    d = eomgen.derive(model)
+    lines = inverse_dynamics_lines(model, d.module(["inverse_dynamics"]), numeric=False)
+    ours = {}
+    for variant in d.variants("inverse_dynamics"):
+        c = d.routine("inverse_dynamics", variant).op_count()
+        ours[variant] = (c.mul + c.div, c.add)
+    c = eomgen.derive(model, "denoc").routine("inverse_dynamics").op_count()
+    ours["denoc"] = (c.mul + c.div, c.add)
+    text = "\n".join(lines)
+    doc = (ROOT / "docs" / "equations.md").read_text()
+    for name, (m, a) in TABLE_9_1_N6.items():
+        assert re.search(rf"{re.escape(name)}\s+{m} M\s+{a} A", text)
+        assert f"| {name} | {m} | {a} |" in doc
+    labels = {"rnea": "Newton–Euler (RNEA)", "rnea_khalil": "Newton–Euler, Khalil's U matrix", "denoc": "DeNOC (Saha, Sec. 9.3)"}
+    for variant, (m, a) in ours.items():
+        assert re.search(rf"{m} M\s+{a} A", text), variant
+        assert f"| eomgen {labels[variant]}, this robot | {m} | {a} |" in doc, variant
