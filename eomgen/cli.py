@@ -100,8 +100,11 @@ def cmd_info(args) -> int:
 def cmd_convert(args) -> int:
     from .robot.convert import WRITERS
 
-    model = _load(args)
-    text = WRITERS[args.to](model)
+    return _write_or_print(args, WRITERS[args.to](_load(args)))
+
+
+def _write_or_print(args, text: str) -> int:
+    """``text`` into ``--out`` (through the writer: never over a file eomgen did not write) or on stdout."""
     if args.out:
         from .writer import write_file
 
@@ -117,17 +120,8 @@ def cmd_equations(args) -> int:
     from .equations import render
 
     quantities = [n.strip() for n in args.quantities.split(",") if n.strip()] if args.quantities else None
-    text = render(_load(args), args.format, quantities, shorthand=args.shorthand, method=args.method, form=args.form,
-                  numeric=args.numeric)
-    if args.out:
-        from .writer import write_file
-
-        write_file(args.out, text)
-        if not args.quiet:
-            print(f"wrote {args.out}", file=sys.stderr)
-    else:
-        sys.stdout.write(text)
-    return 0
+    return _write_or_print(args, render(_load(args), args.format, quantities, shorthand=args.shorthand,
+                                        method=args.method, form=args.form, numeric=args.numeric))
 
 
 def _one_line(message) -> str:

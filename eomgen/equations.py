@@ -341,7 +341,7 @@ def _closed_sections(d, parts, P: Printer) -> list[Section]:
         s.items += [Eq(_entry("C(q,qd)", r"\mathbf{C}(q,\dot{q})", i + 1, j + 1), C[i, j])
                     for i in range(n) for j in range(n) if C[i, j] != 0]
         out.append(s)
-    if "B" in parts and n >= 1:
+    if "B" in parts and n >= 2:
         out.append(_khatib_section(b, n, P))
     if "g" in parts:
         g = d.closed_form("gravity")
@@ -488,6 +488,10 @@ def document(d, parts=None, shorthand=False, form=None, fmt="text"):
     if bad:
         raise EomgenError(f"--quantities: unknown {', '.join(bad)}; expected some of {','.join(PARTS)} "
                           f"(or {','.join(PART_NAMES)})")
+    if form == "recursive" and any(p not in RECURSIVE_QUANTITIES for p in parts):
+        raise EomgenError(f"--quantities: the recursive form ({n} DOF) shows some of {','.join(RECURSIVE_QUANTITIES)}, "
+                          f"not {','.join(p for p in parts if p not in RECURSIVE_QUANTITIES)}; use --form closed for the "
+                          "closed forms (slow beyond 4 DOF)")
     P = Printer(d, fmt, shorthand)
     model = d.source_model
     head = Section("")
