@@ -98,6 +98,11 @@ def escape_text(text) -> str:
     return "".join(c if c.isprintable() else f"[U+{ord(c):04X}]" for c in str(text))
 
 
+def escape_html(text) -> str:
+    """Text for the MathML/HTML fragment: one line of printable characters, then HTML-escaped."""
+    return html.escape(escape_text(text))
+
+
 # ---------------------------------------------------------------------------------------------- document
 @dataclass(frozen=True)
 class Math:
@@ -269,6 +274,17 @@ def _symbols_section(d, P: Printer) -> Section:
             rows.append([str(i + 1), b.name, row.a, row.alpha, dd, theta])
         s.items.append(f"DH table ({conv} convention):")
         s.items.append(Table(head, rows))
+    else:
+        from .robot.transforms import rpy_from_matrix
+
+        rows = []
+        for i, b in enumerate(model.bodies):
+            origin = b.joint.origin
+            rpy = "-" if origin.R.free_symbols else sp.Matrix(
+                [[sp.nsimplify(x, [sp.pi], tolerance=1e-12) for x in rpy_from_matrix(origin.R)]])
+            rows.append([str(i + 1), b.name, sp.Matrix(origin.p).T, rpy, sp.Matrix(b.joint.axis).T])
+        s.items.append("Joints (parent frame to joint frame: translation xyz, then roll-pitch-yaw; axis in the joint frame):")
+        s.items.append(Table(["i", "link", Math("xyz", "xyz"), Math("rpy", "rpy"), Math("axis", "axis")], rows))
     s.items.append(Eq(Math("gravity", r"\mathbf{g}_0"), sp.Matrix(model.gravity).T))
     return s
 
@@ -513,7 +529,7 @@ def _fragment(x, fmt, P: Printer, in_table=False) -> str:
             return "<i>" + html.escape(x.text) + "</i>"
         return "$" + x.latex + "$"
     if isinstance(x, str):
-        return {"text": escape_text, "latex": escape_latex, "markdown": escape_markdown, "mathml": html.escape}[fmt](x)
+        return {"text": escape_text, "latex": escape_latex, "markdown": escape_markdown, "mathml": escape_html}[fmt](x)
     expr = P(x)
     if fmt == "text":
         return expr

@@ -372,3 +372,25 @@ def test_table_9_1_beside_ours_in_info_and_docs():
     for variant, (m, a) in ours.items():
         assert re.search(rf"{m} M\s+{a} A", text), variant
         assert f"| eomgen {labels[variant]}, this robot | {m} | {a} |" in doc, variant
+
+
+@pytest.mark.parametrize("stem", [s.replace("/", "|").replace("\x00", "") for s in
+                                  __import__("test_hostile_names").HOSTILE])
+def test_hostile_file_names_are_escaped_in_every_format(tmp_path, stem):
+    """The file name is the one piece of robot text besides names and description that is printed."""
+    from eomgen.equations import escape_html, escape_latex, escape_markdown, escape_text
+
+    path = tmp_path / f"{stem}.yaml"
+    path.write_text((ROOT / "robots" / "saha_one_link.yaml").read_text())
+    model = eomgen.load_robot(path)
+    name = path.name
+    outs = {fmt: render(model, fmt, ["M"]) for fmt in ("latex", "markdown", "mathml", "text")}
+    assert f"({escape_latex(name)})" in outs["latex"]
+    assert f"({escape_markdown(name)})" in outs["markdown"]
+    assert f"({escape_html(name)})" in outs["mathml"]
+    assert f"({escape_text(name)})" in outs["text"]
+    ET.fromstring(f"<div>{outs['mathml']}</div>")
+    for fmt, special in (("latex", "\\{}$&%#_^~<>|"), ("markdown", "\\`*_{}[]<>#|$&~^!")):
+        if any(c in special for c in name):
+            assert name not in outs[fmt], fmt
+    assert all(line.isprintable() for line in outs["text"].splitlines())
