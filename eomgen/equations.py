@@ -218,8 +218,7 @@ class Printer:
         if self.fmt == "mathml":
             names = {s: sp.Symbol(self.mathml_names[s]) for s in e.free_symbols if s in self.mathml_names}
             return _NAMED_ENTITY.sub(_numeric_entity, sp.mathml(e.xreplace(names), printer="presentation"))
-        names = {s: v for s, v in self.latex_names.items()}
-        return sp.latex(e, symbol_names=names)
+        return sp.latex(e, symbol_names=self.latex_names)
 
     def legend(self) -> list:
         """The shorthand used, as a paragraph."""
@@ -236,9 +235,9 @@ class Printer:
 # ---------------------------------------------------------------------------------------------- content
 def _entry(name_text, name_latex, *idx):
     """``M[1,2]`` / ``[\\mathbf{M}]_{12}``."""
-    t = ",".join(str(i) for i in idx)
-    l = "".join(str(i) if not isinstance(i, str) else i for i in idx)
-    return Math(f"{name_text}[{t}]", rf"\left[{name_latex}\right]_{{{l}}}")
+    text = ",".join(str(i) for i in idx)
+    sub = "".join(str(i) for i in idx)
+    return Math(f"{name_text}[{text}]", rf"\left[{name_latex}\right]_{{{sub}}}")
 
 
 def _symbols_section(d, P: Printer) -> Section:

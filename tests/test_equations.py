@@ -119,9 +119,10 @@ def printed(d, **kw):
     }
 
 
-def assert_is_derivations_own(d, p):
+def assert_is_derivations_own(d, p, keys=("M", "C", "g", "tau")):
     """Each printed closed form is exactly (after expansion) the derivation's closed form."""
-    for key, name in (("M", "mass_matrix"), ("C", "coriolis_matrix"), ("g", "gravity"), ("tau", "inverse_dynamics")):
+    names = {"M": "mass_matrix", "C": "coriolis_matrix", "g": "gravity", "tau": "inverse_dynamics"}
+    for key, name in ((k, names[k]) for k in keys):
         diff = (p[key] - d.closed_form(name)).applyfunc(sp.expand)
         assert diff == sp.zeros(*diff.shape), key
 
@@ -172,21 +173,23 @@ def test_saha_planar_arms_by_denoc_as_printed_equal_eq_9_42(stem):
     """The DeNOC derivation of Saha's planar arms, printed: GIM (eq. 9.42b; 9.27a-9.29 for two links), MCI
     (9.42c; 9.30a-d), tau^g (9.42d) and eq. 9.42a solved for tau."""
     d = eomgen.derive(shipped_model(stem), "denoc")
-    # three links: without the Christoffel symbols and Khatib's split (the two-link arm and Khatib's arms test
-    # those), to keep the test time down
-    p = printed(d, shorthand=True, quantities=None if stem == "saha_planar2r" else ["M", "C", "g", "tau", "N"])
-    assert_is_derivations_own(d, p)
-    if stem == "saha_planar3r":
+    # three links: M, C, g and the DeNOC factors only (eqs. 9.42b-d; tau = eq. 9.42a, the Christoffel symbols
+    # and Khatib's split are tested on the two-link arm and Khatib's arms), to keep the test time down
+    three = stem == "saha_planar3r"
+    p = printed(d, shorthand=True, quantities=["M", "C", "g", "N"] if three else None)
+    assert_is_derivations_own(d, p, ("M", "C", "g") if three else ("M", "C", "g", "tau"))
+    if three:
         gim, mci, tau_g = saha._gim_3r("denoc"), saha._mci_3r("denoc"), saha._tau_g_3r("denoc")
     else:
         gim, mci, tau_g = saha._gim_2r("denoc"), saha._mci_2r("denoc"), saha._tau_g_2r("denoc")
     assert_same(p["M"], gim)
     assert_same(p["C"], mci)
     assert_same(p["g"], -tau_g)
-    assert_same(p["tau"], gim * sp.Matrix(d.qdd) + mci * sp.Matrix(d.qd) - tau_g)
+    if not three:
+        assert_same(p["tau"], gim * sp.Matrix(d.qdd) + mci * sp.Matrix(d.qd) - tau_g)
     # the DeNOC factors are printed, and p_i^T M~_i p_i is the diagonal of the GIM (eq. 9.15b)
     text = p["text"]
-    if stem == "saha_planar3r":
+    if three:
         assert "\np3 = [" in text and "\nB32 = [" in text and "\nM3 = [" in text and "\nMtilde1 = [" not in text
         return
     for i in range(len(d.q)):
