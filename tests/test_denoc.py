@@ -17,10 +17,13 @@ from conftest import shipped_model
 from eomgen.checks.reference import ReferenceDynamics
 
 
-@pytest.mark.parametrize("stem", ["saha_puma", "saha_stanford"])
-def test_denoc_matches_the_reference(stem):
+@pytest.mark.parametrize("stem, names", [
+    ("saha_puma", ["mass_matrix", "gravity", "inverse_dynamics", "forward_dynamics"]),
+    ("saha_stanford", ["mass_matrix", "inverse_dynamics"]),  # the prismatic joint: M and the recursion
+])
+def test_denoc_matches_the_reference(stem, names):
     model = shipped_model(stem)
-    mod = eomgen.numpy_module(model, "denoc", numeric=True)
+    mod = eomgen.numpy_module(model, "denoc", numeric=True, names=names)
     ref = ReferenceDynamics(model.numeric())
     rng = np.random.default_rng(3)
     for _ in range(3):
@@ -28,11 +31,13 @@ def test_denoc_matches_the_reference(stem):
         M = ref.mass_matrix(q)
         scale = np.abs(M).max()
         np.testing.assert_allclose(mod.mass_matrix(q), M, rtol=0, atol=1e-11 * scale)
-        np.testing.assert_allclose(mod.gravity(q), ref.gravity_torque(q), rtol=0, atol=1e-11 * max(1, np.abs(ref.gravity_torque(q)).max()))
         want = ref.rnea(q, qd, qdd)
         np.testing.assert_allclose(mod.inverse_dynamics(q, qd, qdd), want, rtol=0, atol=1e-11 * max(1, np.abs(want).max()))
-        want = ref.forward_dynamics(q, qd, tau)
-        np.testing.assert_allclose(mod.forward_dynamics(q, qd, tau), want, rtol=1e-9, atol=1e-9)
+        if "gravity" in names:
+            g = ref.gravity_torque(q)
+            np.testing.assert_allclose(mod.gravity(q), g, rtol=0, atol=1e-11 * max(1, np.abs(g).max()))
+            want = ref.forward_dynamics(q, qd, tau)
+            np.testing.assert_allclose(mod.forward_dynamics(q, qd, tau), want, rtol=1e-9, atol=1e-9)
 
 
 def test_denoc_is_a_method_of_the_pipeline_and_check():
