@@ -1,4 +1,4 @@
-"""The ``eomgen`` command line: generate, check, info, convert, torques, simulate, regenerate, bench.
+"""The ``eomgen`` command line: generate, check, info, draw, report, convert, torques, simulate, regenerate, bench.
 
 Every user-facing error is an :class:`EomgenError` and is printed as one line on stderr with a non-zero
 exit status; no traceback reaches the user.
@@ -97,6 +97,25 @@ def cmd_info(args) -> int:
     return 0
 
 
+def cmd_draw(args) -> int:
+    from .drawing import draw
+
+    model = _load(args)
+    out = args.out or f"{model.name}.svg"
+    draw(model, out, args.q, frames=args.frames)
+    if not args.quiet:
+        print(f"wrote {out}", file=sys.stderr)
+    return 0
+
+
+def cmd_report(args) -> int:
+    from .report import write_report
+
+    write_report(args.robot, args.out, base=args.base, tip=args.tip, gravity=args.gravity, samples=args.samples,
+                 sizes=not args.no_sizes, progress=Progress(args.quiet))
+    return 0
+
+
 def cmd_convert(args) -> int:
     from .robot.convert import WRITERS
 
@@ -166,6 +185,7 @@ def _add_trajectory_commands(robot_command) -> None:
     tq.add_argument("--dt", type=float, default=0.01, help="sample step [s] (default 0.01)")
     tq.add_argument("--csv", help="write t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun")
     tq.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
+    tq.add_argument("--animate", metavar="OUT.gif|mp4", help="write the motion as an animation (needs matplotlib; mp4: ffmpeg)")
     tq.set_defaults(func=cmd_torques)
 
     sm = robot_command("simulate", "Integrate the forward dynamics from an initial state.")
@@ -180,6 +200,7 @@ def _add_trajectory_commands(robot_command) -> None:
     sm.add_argument("--atol", type=float, default=1e-10, help="rk45 absolute tolerance (default 1e-10)")
     sm.add_argument("--csv", help="write t,q1..qn,qd1..qdn")
     sm.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
+    sm.add_argument("--animate", metavar="OUT.gif|mp4", help="write the motion as an animation (needs matplotlib; mp4: ffmpeg)")
     sm.set_defaults(func=cmd_simulate)
 
 
@@ -217,6 +238,18 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--numeric", action="store_true", help="count with the parameter defaults baked in")
     i.add_argument("--no-sizes", action="store_true", help="skip the Cortex-M4F text sizes of the C target")
     i.set_defaults(func=cmd_info)
+
+    d = robot_command("draw", "Draw the robot at q: joint axes, links, link frames, tool frame, base and gravity.")
+    d.add_argument("--q", type=_vector_arg, help="joint values, comma-separated [rad | m] (default: all zero)")
+    d.add_argument("--frames", action="store_true", help="draw and label the DH / URDF link frames")
+    d.add_argument("--out", help="output file, .svg or .png (default <robot name>.svg)")
+    d.set_defaults(func=cmd_draw)
+
+    rp = robot_command("report", "Write one self-contained HTML page: drawing, description, equations, costs, checks.")
+    rp.add_argument("--out", required=True, help="output HTML file")
+    rp.add_argument("--samples", type=int, default=5, help="random states of the check table (default 5)")
+    rp.add_argument("--no-sizes", action="store_true", help="skip the Cortex-M4F text sizes of the C target")
+    rp.set_defaults(func=cmd_report)
 
     _add_trajectory_commands(robot_command)
 
@@ -283,6 +316,11 @@ def cmd_torques(args) -> int:
         units = [b.joint.units for b in model.bodies]
         plot_joints(args.plot, t, {"tau": tau}, units, f"{model.name}: joint torques/forces, cycloidal trajectory (T = {args.T:g} s)")
         progress(f"wrote {args.plot}")
+    if args.animate:
+        from .drawing import animate
+
+        animate(model, t, q, args.animate)
+        progress(f"wrote {args.animate}")
     print(f"eomgen torques {model.name}: {len(t)} samples, t = 0..{args.T:g} s")
     for i in range(n):
         unit = model.bodies[i].joint.units.effort
@@ -310,6 +348,11 @@ def cmd_simulate(args) -> int:
         units = [b.joint.units for b in model.bodies]
         plot_joints(args.plot, sim.t, {"q": sim.q}, units, f"{model.name}: simulation ({args.integrator}, torque {args.torque})")
         progress(f"wrote {args.plot}")
+    if args.animate:
+        from .drawing import animate
+
+        animate(model, sim.t, sim.q, args.animate)
+        progress(f"wrote {args.animate}")
     print(f"eomgen simulate {model.name}: {args.integrator}, {len(sim.t)} samples, t = 0..{args.T:g} s")
     print("  final q  " + ", ".join(f"{v:.6g}" for v in sim.q[-1]))
     if sim.energy is not None:
@@ -322,7 +365,7 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--gravity")
+VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--q", "--gravity")
 """Flags whose value is a comma-separated vector, which may start with a minus sign."""
 
 

@@ -1,0 +1,375 @@
+"""``eomgen draw``: the robot as a 3-D stick-and-cylinder figure at a configuration q, and its motion as an animation.
+
+Two steps. :func:`build_scene` computes a :class:`Scene` numerically from the model: the world pose of the
+description's link frames (DH frame i, or the URDF child link frames: ``Body.frame``), the base and the tool
+frame, each joint's axis, the link segments and the gravity direction. The kinematics here evaluate the
+model's symbolic joint motions (``Joint.motion.transform``) compiled with :func:`sympy.lambdify`, not the
+NumPy reference of :mod:`eomgen.checks.reference`, so a test can compare the two. :func:`render` then draws a
+scene with matplotlib (the ``plot`` extra); :func:`figure_bytes` writes SVG or PNG deterministically
+(fixed ``svg.hashsalt``, no date, text as glyph paths), and :func:`animate` writes a GIF (Pillow) or MP4
+(ffmpeg) of a joint trajectory.
+
+Text from the robot file (link names) reaches the figure only through :func:`label_text`: printable
+characters, no mathtext, at most 40 characters.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+
+from .errors import EomgenError
+from .robot.model import RobotModel
+
+FORMATS = (".svg", ".png")
+ANIMATION_FORMATS = (".gif", ".mp4")
+MAX_ANIMATION_FRAMES = 100
+AXIS_COLOURS = ("#d62728", "#2ca02c", "#1f77b4")  # x, y, z
+SVG_SALT = "eomgen"  # svg.hashsalt: the ids matplotlib writes are then the same on every run
+
+
+def label_text(name: str, limit: int = 40) -> str:
+    """A robot-file name as plain figure text: unprintable characters as '?', '$' escaped (no mathtext)."""
+    text = "".join(c if c.isprintable() else "?" for c in str(name))
+    if len(text) > limit:
+        text = text[: limit - 1] + "…"
+    return text.replace("\\", "\\\\").replace("$", r"\$")
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A coordinate frame in world (base) coordinates: ``origin`` (3,), ``axes`` (3x3, columns x, y, z)."""
+
+    label: str
+    origin: np.ndarray
+    axes: np.ndarray
+
+
+@dataclass(frozen=True)
+class JointMark:
+    """One joint: where its axis passes (the joint frame origin) and the unit axis direction, world coordinates."""
+
+    name: str
+    type: str
+    origin: np.ndarray
+    axis: np.ndarray
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything the figure shows, as numbers (the renderer only draws these)."""
+
+    robot: str
+    q: np.ndarray
+    base: Frame
+    frames: tuple[Frame, ...]  # the description's link frames, one per body
+    tool: Frame
+    joints: tuple[JointMark, ...]
+    links: tuple[tuple[np.ndarray, np.ndarray], ...]  # segments from the base through every joint and frame to the tool
+    gravity: np.ndarray  # base coordinates, m/s^2
+    scale: float = 1.0  # the arm's reach at q: sets arrow and cylinder sizes
+    dh: bool = True  # frame labels x_i (DH) or link names (URDF)
+    extra: dict = field(default_factory=dict)
+
+    def points(self) -> np.ndarray:
+        """Every point the figure draws (for the view limits)."""
+        L = self.scale
+        pts = [self.base.origin, self.tool.origin]
+        for f in (self.base, *self.frames, self.tool):
+            pts += [f.origin + 0.2 * L * f.axes[:, k] for k in range(3)]
+        for j in self.joints:
+            pts += [j.origin + 0.15 * L * j.axis, j.origin - 0.15 * L * j.axis]
+        return np.array(pts)
+
+
+class SceneBuilder:
+    """The numeric kinematics of one robot for drawing: per body a compiled 4x4 function of its joint value."""
+
+    def __init__(self, model: RobotModel):
+        self.model = model
+        numeric = model.numeric()
+        s = sp.Symbol("s")
+        self._joint = []
+        for b in numeric.bodies:
+            T = (b.joint.origin @ b.joint.motion.transform(s)).matrix()
+            self._joint.append(sp.lambdify(s, T, "numpy"))
+        self._origin = [_matrix(b.joint.origin.matrix()) for b in numeric.bodies]
+        self._axis = [np.array([float(a) for a in b.joint.axis]) for b in numeric.bodies]
+        self._frame = [_matrix(b.frame.matrix()) for b in numeric.bodies]
+        self._tool = _matrix(numeric.tool.matrix())
+        self.gravity = np.array([float(g) for g in numeric.gravity])
+        self.dh = Path(model.source).suffix.lower() in (".yaml", ".yml")
+
+    def body_poses(self, q) -> list[np.ndarray]:
+        """World 4x4 pose of every body frame at q."""
+        poses = []
+        for i, b in enumerate(self.model.bodies):
+            T = np.array(self._joint[i](float(q[i])), dtype=float)
+            poses.append(T if b.parent < 0 else poses[b.parent] @ T)
+        return poses
+
+    def scene(self, q=None) -> Scene:
+        model = self.model
+        n = model.dof
+        q = np.zeros(n) if q is None else np.asarray(q, dtype=float).reshape(-1)
+        if q.shape != (n,) or not np.all(np.isfinite(q)):
+            raise EomgenError(f"--q: expected {n} finite joint values (one per joint), got {len(q)}")
+        poses = self.body_poses(q)
+        link = [T @ F for T, F in zip(poses, self._frame)]
+        tool = poses[-1] @ self._tool
+        joints = []
+        for i, b in enumerate(model.bodies):
+            # the joint frame (the body frame before the motion) holds the axis: fixed in the parent body
+            J = (np.eye(4) if b.parent < 0 else poses[b.parent]) @ self._origin[i]
+            axis = J[:3, :3] @ self._axis[i]
+            joints.append(JointMark(b.joint.name, b.joint.type, J[:3, 3], axis / np.linalg.norm(axis)))
+        chain = [np.zeros(3)]
+        for i in range(n):
+            chain += [joints[i].origin, poses[i][:3, 3], link[i][:3, 3]]
+        chain.append(tool[:3, 3])
+        points = [chain[0]]
+        for p in chain[1:]:
+            if np.linalg.norm(p - points[-1]) > 1e-9:
+                points.append(p)
+        segments = tuple(zip(points[:-1], points[1:]))
+        reach = max([float(np.linalg.norm(p)) for p in points] + [1e-3])
+        names = [b.name for b in model.bodies]
+        labels = [str(i + 1) for i in range(n)] if self.dh else names
+        return Scene(
+            robot=model.name,
+            q=q,
+            base=Frame("0" if self.dh else "base", np.zeros(3), np.eye(3)),
+            frames=tuple(Frame(lbl, T[:3, 3], T[:3, :3]) for lbl, T in zip(labels, link)),
+            tool=Frame("tool", tool[:3, 3], tool[:3, :3]),
+            joints=tuple(joints),
+            links=segments,
+            gravity=self.gravity,
+            scale=reach,
+            dh=self.dh,
+        )
+
+
+def _matrix(m) -> np.ndarray:
+    return np.array(m.evalf(), dtype=float)
+
+
+def build_scene(model: RobotModel, q=None) -> Scene:
+    """The :class:`Scene` of ``model`` at ``q`` (default zero)."""
+    return SceneBuilder(model).scene(q)
+
+
+# ---------------------------------------------------------------------------------------------------- rendering
+def _pyplot():
+    from .plotting import _pyplot as pyplot
+
+    return pyplot()
+
+
+def _deterministic(plt) -> None:
+    """rcParams under which SVG output is byte-identical across runs: fixed id salt, text as glyph paths,
+    one bundled font (DejaVu Sans)."""
+    plt.rcParams.update({"svg.hashsalt": SVG_SALT, "svg.fonttype": "path", "font.family": "DejaVu Sans",
+                         "path.simplify": True})
+
+
+def view_angles(*scenes: Scene) -> tuple[float, float]:
+    """(elevation, azimuth) in degrees. A planar arm (all joint axes parallel, or every link point in one plane
+    over ``scenes``) is seen onto its plane, tilted by 30 degrees so the joint axes still show in depth; any
+    other arm obliquely from the front right."""
+    axes = np.array([j.axis for s in scenes for j in s.joints])
+    normal = None
+    if np.all(np.abs(axes @ axes[0]) > 1 - 1e-9):
+        normal = axes[0]
+    else:
+        pts = np.array([p for s in scenes for seg in s.links for p in seg] + [scenes[0].base.origin])
+        _, sv, vt = np.linalg.svd(pts - pts.mean(axis=0))
+        if len(sv) == 3 and sv[0] > 0 and sv[2] < 0.02 * sv[0] and sv[1] > 0.05 * sv[0]:
+            normal = vt[2]
+    if normal is None:
+        return 25.0, -55.0
+    normal = normal if normal[np.argmax(np.abs(normal))] > 0 else -normal
+    elev = float(np.degrees(np.arcsin(np.clip(normal[2], -1, 1))))
+    azim = float(np.degrees(np.arctan2(normal[1], normal[0]))) if abs(normal[2]) < 0.999 else -90.0
+    return (elev - 30.0 if elev > 45 else elev + 30.0), azim - 25.0
+
+
+def limits(points) -> tuple[np.ndarray, float]:
+    """(centre, half width) of a cube holding every point with a margin."""
+    pts = np.asarray(points, dtype=float)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    half = max(float((hi - lo).max()) / 2 * 1.1, 1e-3)
+    return (lo + hi) / 2, half
+
+
+def _cylinder(ax, centre, axis, radius, length, colour, sides=16):
+    """A closed-side cylinder (``sides`` = 4: a square prism) along ``axis`` through ``centre``."""
+    axis = axis / np.linalg.norm(axis)
+    helper = np.eye(3)[np.argmin(np.abs(axis))]
+    u = np.cross(axis, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(axis, u)
+    phi = np.linspace(0, 2 * np.pi, sides + 1) + (np.pi / 4 if sides == 4 else 0.0)
+    ring = radius * (np.outer(np.cos(phi), u) + np.outer(np.sin(phi), v))
+    ends = np.array([-length / 2, length / 2])
+    X, Y, Z = (np.add.outer(ends * axis[k], ring[:, k]) + centre[k] for k in range(3))
+    return ax.plot_surface(X, Y, Z, color=colour, shade=True, linewidth=0, antialiased=False, alpha=0.9)
+
+
+def _frame_lines(ax, frame: Frame, length: float, key: str, index_label: str | None, labels: bool):
+    """The frame's three axes as lines (Line3D labelled ``key:x`` etc., so tests can read them back)."""
+    for k, name in enumerate("xyz"):
+        tip = frame.origin + length * frame.axes[:, k]
+        (line,) = ax.plot(*np.transpose([frame.origin, tip]), color=AXIS_COLOURS[k], lw=1.6, solid_capstyle="round")
+        line.set_label(f"_{key}:{name}")  # a leading underscore keeps it out of any legend
+        if labels:
+            text = f"${name}_{{{index_label}}}$" if index_label is not None else name
+            ax.text(*(frame.origin + 1.12 * length * frame.axes[:, k]), text, color=AXIS_COLOURS[k], fontsize=7,
+                    ha="center", va="center")
+
+
+def render(scene: Scene, ax=None, frames: bool = True, view=None, bounds=None):
+    """Draw ``scene`` into a 3-D axes (a new figure when ``ax`` is None); returns the axes.
+
+    Links are grey sticks, revolute joints cylinders along their axes, prismatic joints square prisms; with
+    ``frames`` each link frame's axes x (red), y (green), z (blue), labelled; the base frame, the tool frame, a
+    base plate and the gravity arrow are always drawn. ``view`` = (elev, azim) and ``bounds`` = (centre, half)
+    default to :func:`view_angles` and :func:`limits` of the scene."""
+    plt = _pyplot()
+    if ax is None:
+        fig = plt.figure(figsize=(6.4, 6.0))
+        ax = fig.add_subplot(projection="3d")
+    L = scene.scale
+    centre, half = bounds or limits(scene.points())
+    for k, (a, b) in enumerate(scene.links):
+        (line,) = ax.plot(*np.transpose([a, b]), color="#555555", lw=5, solid_capstyle="round")
+        line.set_label(f"_link:{k}")
+    for j in scene.joints:
+        prismatic = j.type == "prismatic"
+        _cylinder(ax, j.origin, j.axis, 0.035 * L if prismatic else 0.05 * L, 0.3 * L if prismatic else 0.16 * L,
+                  "#e8a33d" if prismatic else "#4c72b0", sides=4 if prismatic else 16)
+    # base plate under the base frame, and the base and tool frames
+    _cylinder(ax, scene.base.origin - 0.02 * L * scene.base.axes[:, 2], scene.base.axes[:, 2], 0.12 * L, 0.04 * L,
+              "#999999", sides=24)
+    axis_length = 0.2 * L
+    _frame_lines(ax, scene.base, axis_length, "base", scene.base.label if scene.dh else None, frames)
+    if frames:
+        for i, f in enumerate(scene.frames):
+            _frame_lines(ax, f, axis_length, f"frame{i}", f.label if scene.dh else None, True)
+            if not scene.dh:
+                ax.text(*(f.origin - 0.08 * L * f.axes[:, 2]), label_text(f.label), fontsize=7, color="#333333")
+    _frame_lines(ax, scene.tool, axis_length * 0.8, "tool", None, False)
+    ax.text(*(scene.tool.origin + 0.05 * L), "tool", fontsize=7, color="#333333")
+    g = scene.gravity
+    if np.linalg.norm(g) > 0:
+        d = 0.3 * half * g / np.linalg.norm(g)
+        start = np.clip(centre + half * np.array([-0.8, -0.8, 0.8]), centre - 0.9 * half - np.minimum(d, 0),
+                        centre + 0.9 * half - np.maximum(d, 0))  # a corner of the view, the arrow inside it
+        ax.quiver(*start, *d, color="#8c564b", arrow_length_ratio=0.3, lw=1.5)
+        ax.text(*(start + 1.2 * d), "g", color="#8c564b", fontsize=9)
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x [m]", fontsize=8)
+    ax.set_ylabel("y [m]", fontsize=8)
+    ax.set_zlabel("z [m]", fontsize=8)
+    ax.tick_params(labelsize=6)
+    ax.view_init(*(view or view_angles(scene)))
+    ax.set_title(f"{label_text(scene.robot)}  q = ({', '.join(f'{v:.3g}' for v in scene.q)})", fontsize=9)
+    return ax
+
+
+def figure(model: RobotModel, q=None, frames: bool = True):
+    """(figure, scene): the drawing of ``model`` at ``q``."""
+    plt = _pyplot()
+    _deterministic(plt)
+    scene = build_scene(model, q)
+    ax = render(scene, frames=frames)
+    return ax.figure, scene
+
+
+def figure_bytes(fig, fmt: str) -> bytes:
+    """The figure as SVG or PNG bytes, the same for the same drawing (no date or software stamp)."""
+    buffer = io.BytesIO()
+    metadata = {"Date": None} if fmt == "svg" else {"Software": None}
+    fig.savefig(buffer, format=fmt, dpi=120, metadata=metadata)
+    return buffer.getvalue()
+
+
+def drawing_svg(model: RobotModel, q=None, frames: bool = True) -> str:
+    """The drawing as SVG text."""
+    plt = _pyplot()
+    fig, _ = figure(model, q, frames)
+    try:
+        return figure_bytes(fig, "svg").decode("utf-8")
+    finally:
+        plt.close(fig)
+
+
+def draw(model: RobotModel, out, q=None, frames: bool = True) -> Path:
+    """Write the drawing to ``out`` (.svg or .png, through :mod:`eomgen.writer`)."""
+    from .writer import write_file
+
+    out = Path(out)
+    fmt = out.suffix.lower()
+    if fmt not in FORMATS:
+        raise EomgenError(f"--out {out.name}: expected a file name ending in {' or '.join(FORMATS)}")
+    plt = _pyplot()
+    fig, _ = figure(model, q, frames)
+    try:
+        data = figure_bytes(fig, fmt[1:])
+    finally:
+        plt.close(fig)
+    return write_file(out, data)
+
+
+# ---------------------------------------------------------------------------------------------------- animation
+def animate(model: RobotModel, t, q, out, frames: bool = False, title: str = "") -> Path:
+    """Write the motion q(t) (rows of ``q`` at times ``t``) as a GIF (Pillow) or MP4 (ffmpeg) to ``out``, at
+    most :data:`MAX_ANIMATION_FRAMES` frames in real time, one fixed view and scale for the whole motion."""
+    import tempfile
+
+    from .writer import write_file
+
+    out = Path(out)
+    fmt = out.suffix.lower()
+    if fmt not in ANIMATION_FORMATS:
+        raise EomgenError(f"--animate {out.name}: expected a file name ending in {' or '.join(ANIMATION_FORMATS)}")
+    plt = _pyplot()
+    from matplotlib import animation
+
+    if fmt == ".mp4" and not animation.writers.is_available("ffmpeg"):
+        raise EomgenError(f"--animate {out.name}: MP4 needs ffmpeg (Debian package ffmpeg); write a .gif instead (Pillow)")
+    _deterministic(plt)
+    t, q = np.asarray(t, dtype=float), np.asarray(q, dtype=float)
+    pick = np.unique(np.linspace(0, len(t) - 1, min(len(t), MAX_ANIMATION_FRAMES)).round().astype(int))
+    builder = SceneBuilder(model)
+    scenes = [builder.scene(q[k]) for k in pick]
+    bounds = limits(np.vstack([s.points() for s in scenes]))
+    view = view_angles(*scenes)
+    scale = max(s.scale for s in scenes)
+    fig = plt.figure(figsize=(5.6, 5.2))
+    ax = fig.add_subplot(projection="3d")
+
+    def frame(k):
+        ax.cla()
+        scene = scenes[k]
+        render(Scene(**{**scene.__dict__, "scale": scale}), ax=ax, frames=frames, view=view, bounds=bounds)
+        ax.set_title(f"{title or label_text(model.name)}   t = {t[pick[k]]:.2f} s", fontsize=9)
+
+    duration = max(float(t[pick[-1]] - t[pick[0]]), 1e-9)
+    fps = float(np.clip((len(pick) - 1) / duration, 1.0, 30.0)) if len(pick) > 1 else 1.0
+    anim = animation.FuncAnimation(fig, frame, frames=len(pick), interval=1000.0 / fps)
+    writer = animation.PillowWriter(fps=fps) if fmt == ".gif" else animation.FFMpegWriter(fps=fps)
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / f"animation{fmt}"
+            anim.save(str(path), writer=writer, dpi=90)
+            data = path.read_bytes()
+    finally:
+        plt.close(fig)
+    return write_file(out, data)
