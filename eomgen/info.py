@@ -37,13 +37,24 @@ def robot_lines(model: RobotModel) -> list[str]:
     return lines
 
 
+OP_COLUMNS = ("mul", "add", "div", "trig", "sqrt", "temps")
+
+
+def op_count_rows(routines) -> list[tuple]:
+    """(function, mul, add, div, trig, sqrt, temporaries) of every routine."""
+    rows = []
+    for r in routines:
+        c = r.op_count()
+        rows.append((r.name, c.mul, c.add, c.div, c.trig, c.sqrt, len(r.assignments)))
+    return rows
+
+
 def op_count_lines(routines, symbolic: bool) -> list[str]:
     width = max([len(r.name) for r in routines] + [18])
     lines = [f"\noperation counts ({'symbolic' if symbolic else 'numeric'} parameters)",
              f"{'function':<{width}} {'mul':>6} {'add':>6} {'div':>5} {'trig':>5} {'sqrt':>5} {'temps':>6}"]
-    for r in routines:
-        c = r.op_count()
-        lines.append(f"{r.name:<{width}} {c.mul:>6} {c.add:>6} {c.div:>5} {c.trig:>5} {c.sqrt:>5} {len(r.assignments):>6}")
+    for name, mul, add, div, trig, sqrt, temps in op_count_rows(routines):
+        lines.append(f"{name:<{width}} {mul:>6} {add:>6} {div:>5} {trig:>5} {sqrt:>5} {temps:>6}")
     return lines
 
 

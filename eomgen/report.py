@@ -1,0 +1,177 @@
+"""``eomgen report``: one self-contained HTML page about a robot.
+
+The page (``templates/report/report.html.j2``, Jinja with autoescape) holds the drawing as inline SVG
+(:mod:`eomgen.drawing`), the description table (DH rows or the URDF joints of the chain), the parameters, the
+equations of motion as MathML (SymPy's presentation printer; browsers render MathML natively), the operation
+counts and Cortex-M4F text sizes of :mod:`eomgen.info`, and the ``eomgen check`` table. Nothing is fetched:
+no script, font or style sheet leaves the file. Text from the robot file reaches the page only through the
+template's autoescaping (or, in the drawing, :func:`eomgen.drawing.label_text`).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import sympy as sp
+
+from . import __version__
+from .pipeline import as_model, check, derive
+from .robot.model import RobotModel
+
+MATHML_NS = "http://www.w3.org/1998/Math/MathML"
+
+
+# ------------------------------------------------------------------------------------------ equations (MathML)
+# A stand-in for the ``eomgen equations --format mathml`` module (issue 15, part 1): closed forms of small robots.
+EQUATION_MAX_DOF = 4
+EQUATIONS = (("mass_matrix", "M(q)"), ("coriolis_matrix", "C(q, q̇)"), ("gravity", "g(q)"))
+
+
+def equations_mathml(derivation, names=EQUATIONS) -> list[tuple[str, str]]:
+    """``[(quantity, "<math ...>lhs = closed form</math>")]`` for robots of at most :data:`EQUATION_MAX_DOF` DOF
+    (empty above); q̇_i printed with a dot."""
+    from sympy.printing.mathml import mathml
+
+    if len(derivation.q) > EQUATION_MAX_DOF:
+        return []
+    dots = {qd: sp.Symbol(f"q\u0307_{i + 1}") for i, qd in enumerate(derivation.qd)}
+    out = []
+    for name, lhs in names:
+        body = mathml(derivation.closed_form(name).xreplace(dots), printer="presentation")
+        out.append((name, f'<math xmlns="{MATHML_NS}" display="block"><mrow><mi>{lhs}</mi><mo>=</mo>{body}</mrow></math>'))
+    return out
+
+
+def inline_mathml(expr, largest_denominator: int = 12) -> str:
+    """One expression as inline MathML (table cells); see :func:`_decimal`."""
+    from sympy.printing.mathml import mathml
+
+    return f'<math xmlns="{MATHML_NS}">{mathml(_decimal(expr, largest_denominator), printer="presentation")}</math>'
+
+
+def _decimal(expr, largest_denominator: int):
+    """Rationals with larger denominators (0.381 read as 381/500) as decimals; pi/2 stays exact."""
+    expr = sp.sympify(expr)
+    return expr.xreplace({r: sp.Float(r, 15) for r in expr.atoms(sp.Rational) if r.q > largest_denominator})
+
+
+# ------------------------------------------------------------------------------------------ description table
+def description_table(model: RobotModel, base=None, tip=None) -> dict:
+    """The robot's description as a table: ``{"kind": "dh", "convention", "columns", "rows"}`` for a DH file
+    (cells: MathML of a, α, d, θ with the joint variable), ``{"kind": "urdf", ...}`` with the URDF joints of
+    the chain for a URDF file, ``{"kind": "model", ...}`` with the model's joints otherwise."""
+    source = Path(model.source)
+    suffix = source.suffix.lower()
+    if suffix in (".yaml", ".yml") and source.is_file():
+        from .robot.dh import dh_table
+
+        convention, rows = dh_table(source)
+        return {"kind": "dh", "convention": convention,
+                "columns": ["link", "joint", "a", "α", "d", "θ"],
+                "rows": [[r["name"], r["joint"]] + [inline_mathml(r[k]) for k in ("a", "alpha", "d", "theta")] for r in rows]}
+    if suffix == ".urdf" and source.is_file():
+        from .robot.urdf import parse_urdf, select_chain
+
+        chain = select_chain(parse_urdf(source), base, tip)
+        return {"kind": "urdf", "convention": f"chain {chain.base} → {chain.tip}",
+                "columns": ["joint", "type", "parent", "child", "xyz [m]", "rpy [rad]", "axis"],
+                "rows": [[j.name, j.type, j.parent, j.child, _numbers(j.xyz), _numbers(j.rpy),
+                          _numbers(j.axis) if j.type != "fixed" else ""] for j in chain.path]}
+    return {"kind": "model", "convention": "joints of the model",
+            "columns": ["body", "joint", "type"], "rows": [[b.name, b.joint.name, b.joint.type] for b in model.bodies]}
+
+
+def _numbers(values) -> str:
+    return " ".join(f"{v:.6g}" for v in values)
+
+
+# ------------------------------------------------------------------------------------------ the page
+def _svg_inline(svg: str) -> str:
+    """matplotlib's SVG file as an element for inline HTML: no XML prolog, DOCTYPE or comments."""
+    svg = re.sub(r"<!--.*?-->", "", svg, flags=re.S)
+    return svg[svg.index("<svg"):].strip()
+
+
+def report_context(robot, base=None, tip=None, gravity=None, samples: int = 5, sizes: bool = True, progress=None) -> dict:
+    """Everything the template shows, computed (the template only lays it out)."""
+    from .drawing import drawing_svg
+    from .info import OP_COLUMNS, forward_dynamics_lines, op_count_rows, redysim_forward_dynamics_ops
+    from .quantities import IDENTIFICATION
+
+    say = progress or (lambda stage: None)
+    if isinstance(robot, RobotModel):
+        model = robot
+    else:
+        from .robot import load_robot
+
+        model = load_robot(robot, base=base, tip=tip, gravity=gravity) if (base or tip or gravity) else as_model(robot)
+    say(f"loaded {model.name}: {model.dof} DOF")
+    derivation = derive(model, progress=progress)
+    module = derivation.module()
+    text_sizes = None
+    if sizes:
+        from .targets.c.build import routine_text_sizes
+
+        say("Cortex-M4F text sizes")
+        text_sizes = routine_text_sizes(module)
+    say("drawing")
+    svg = _svg_inline(drawing_svg(model, frames=True))
+    say("equations (MathML)")
+    equations = equations_mathml(derivation)
+    say("eomgen check")
+    checks = check(model, samples=samples)
+    mul, add = redysim_forward_dynamics_ops(model.dof)
+    return {
+        "model": model,
+        "source_name": Path(model.source).name,
+        "version": __version__,
+        "gravity": ", ".join(f"{float(g.xreplace(model.defaults())):.6g}" for g in model.gravity),
+        "svg": svg,
+        "description": description_table(model, base, tip),
+        "parameters": [(p.name, inline_mathml(p.default, 1)) for p in model.parameters],
+        "equations": equations,
+        "equation_max_dof": EQUATION_MAX_DOF,
+        "op_columns": OP_COLUMNS,
+        "op_rows": op_count_rows(list(module.routines) + derivation.routines(IDENTIFICATION)),
+        "symbolic": bool(module.parameters),
+        "forward_dynamics": "\n".join(forward_dynamics_lines(module)).strip(),
+        "redysim": (mul, add),
+        "sizes_requested": sizes,
+        "text_sizes": text_sizes,
+        "check": checks,
+    }
+
+
+def _environment():
+    import jinja2
+
+    from .targets.base import template_dir
+
+    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(template_dir() / "report")),
+                              autoescape=True, undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
+
+
+def report_html(robot, **options) -> str:
+    """The report page of ``robot`` (a model or a robot file) as HTML text; ``options`` as :func:`report_context`."""
+    from markupsafe import Markup
+
+    ctx = report_context(robot, **options)
+    # the SVG and the MathML are markup made by matplotlib and SymPy from escaped or sanitised text
+    ctx["svg"] = Markup(ctx["svg"])
+    ctx["equations"] = [(name, Markup(m)) for name, m in ctx["equations"]]
+    ctx["parameters"] = [(name, Markup(m)) for name, m in ctx["parameters"]]
+    if ctx["description"]["kind"] == "dh":
+        ctx["description"]["rows"] = [row[:2] + [Markup(c) for c in row[2:]] for row in ctx["description"]["rows"]]
+    return _environment().get_template("report.html.j2").render(**ctx)
+
+
+def write_report(robot, out, progress=None, **options) -> Path:
+    """Write the report of ``robot`` to ``out`` (through :mod:`eomgen.writer`)."""
+    from .writer import write_file
+
+    html = report_html(robot, progress=progress, **options)
+    path = write_file(out, html)
+    if progress:
+        progress(f"wrote {out}")
+    return path
