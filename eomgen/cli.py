@@ -206,6 +206,7 @@ def _add_trajectory_commands(robot_command) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     from .pipeline import CHECK_PEERS
+    from .regenerate import FIGURES
     from .robot.convert import FORMATS
 
     parser = _Parser(prog="eomgen", description="Symbolic equations of motion and code for robot manipulators.")
@@ -253,10 +254,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_trajectory_commands(robot_command)
 
-    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robot file in robots/).",
-                        description="Rewrite generated/ (C and NumPy code of every robot file in robots/); removes stale files.")
+    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robot file in robots/) and the drawings.",
+                        description="Rewrite generated/ (C and NumPy code of every robot file in robots/) and the robots' "
+                                    "drawings (--figures); removes stale files.")
     rg.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
     rg.add_argument("--robots", default="robots", help="directory of robot files (default robots)")
+    rg.add_argument("--figures", default=FIGURES, help=f"directory of the robots' drawings (default {FIGURES})")
     rg.set_defaults(func=cmd_regenerate)
 
     from .bench.run import add_arguments as bench_arguments, cmd_bench
@@ -271,9 +274,9 @@ def build_parser() -> argparse.ArgumentParser:
 def cmd_regenerate(args) -> int:
     from .regenerate import regenerate
 
-    changed = regenerate(args.out, args.robots)
+    changed = regenerate(args.out, args.robots, figures=args.figures)
     for rel in changed:
-        print(f"updated {Path(args.out) / rel}")
+        print(f"updated {rel}")
     print(f"{len(changed)} file(s) changed")
     return 0
 

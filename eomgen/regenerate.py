@@ -1,8 +1,10 @@
-"""Rebuild the checked-in ``generated/`` tree: C (double) and NumPy code of every robot in ``robots/`` (YAML and URDF).
+"""Rebuild the checked-in ``generated/`` tree: C (double) and NumPy code of every robot in ``robots/`` (YAML and URDF),
+and the drawings of those robots in ``docs/figures/robots/<name>.svg``.
 
-``expected_files(robots)`` is pure ({relative path: text}); ``regenerate(out, robots)`` writes it and removes
-stale files under ``out/c`` and ``out/numpy``. Run ``eomgen regenerate generated`` from the repository root; ``tests/test_generated_fresh.py`` fails when the
-checked-in files differ from what this produces.
+``expected_files(robots)`` and ``expected_figures(robots)`` are pure ({relative path: text});
+``regenerate(out, robots, figures=...)`` writes them and removes stale files under ``out/c``, ``out/numpy`` and
+``figures``. Run ``eomgen regenerate generated`` from the repository root; ``tests/test_generated_fresh.py`` fails
+when the checked-in files differ from what this produces.
 """
 
 from __future__ import annotations
@@ -35,15 +37,42 @@ def expected_files(robots="robots", progress=None) -> dict[str, str]:
     return out
 
 
-def regenerate(out="generated", robots="robots", progress=None) -> list[str]:
-    """Write the expected files under ``out`` and remove the stale ones eomgen wrote there before (files it did
-    not write are never touched: :mod:`eomgen.writer`); returns the relative paths changed."""
+FIGURES = "docs/figures/robots"
+"""Where ``eomgen regenerate`` puts the drawings (relative to the repository root)."""
+
+
+def expected_figures(robots="robots", progress=None) -> dict[str, str]:
+    """``{"<name>.svg": text}``: the drawing (``eomgen draw --frames`` at q = 0) of every robot file."""
+    from .drawing import drawing_svg
+    from .robot import load_robot
+
+    out = {}
+    for path in robot_files(robots):
+        if progress:
+            progress(f"draw {path.name}")
+        model = load_robot(path)
+        out[f"{model.name}.svg"] = drawing_svg(model, frames=True)
+    return out
+
+
+def _update(out, files: dict, folders) -> list[str]:
+    """Write ``files`` that differ under ``out``; remove what eomgen wrote before under ``folders`` and no longer
+    produces; the relative paths changed."""
     from .writer import OutputDirectory
 
-    files = expected_files(robots, progress)
     target = OutputDirectory(out)
     changed = [rel for rel, text in sorted(files.items())
                if not (target.path / rel).is_file() or (target.path / rel).read_bytes() != text.encode("utf-8")]
     target.write({rel: files[rel] for rel in changed})
-    stale = [rel for folder, _ in TARGETS for rel in target.owned(f"{folder}/") if rel not in files]
+    stale = [rel for folder in folders for rel in target.owned(folder) if rel not in files]
     return changed + target.remove(stale)
+
+
+def regenerate(out="generated", robots="robots", progress=None, figures=None) -> list[Path]:
+    """Write the expected files under ``out`` (and, with ``figures``, the drawings there) and remove the stale ones
+    eomgen wrote there before (files it did not write are never touched: :mod:`eomgen.writer`); returns the paths
+    changed (``out/...``, ``figures/...``)."""
+    changed = [Path(out) / rel for rel in _update(out, expected_files(robots, progress), [f"{folder}/" for folder, _ in TARGETS])]
+    if figures is not None:
+        changed += [Path(figures) / rel for rel in _update(figures, expected_figures(robots, progress), [""])]
+    return changed

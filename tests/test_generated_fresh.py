@@ -52,6 +52,19 @@ def test_contents_identical(expected):
     assert not stale, f"generated/ differs from a fresh regeneration in {stale}; run `eomgen regenerate generated`"
 
 
+def test_figures_fresh():
+    """docs/figures/robots holds exactly the drawing of every robot file, byte for byte (matplotlib's SVG made
+    deterministic: fixed hash salt, no date, text as glyph paths)."""
+    from eomgen.regenerate import FIGURES, expected_figures
+
+    want = expected_figures(ROOT / "robots")
+    folder = ROOT / FIGURES
+    have = {p.name for p in folder.glob("*.svg")}
+    assert have == set(want), f"docs/figures/robots differs in its files: {sorted(have ^ set(want))}; run `eomgen regenerate`"
+    stale = [name for name, text in sorted(want.items()) if (folder / name).read_bytes() != text.encode("utf-8")]
+    assert not stale, f"stale drawings {stale}; run `eomgen regenerate` (from the repository root)"
+
+
 def test_readme_names_the_command():
     text = (GENERATED / "README.md").read_text(encoding="utf-8")
     assert "eomgen regenerate generated" in text
@@ -71,11 +84,15 @@ def test_regenerate_command_writes_and_prunes(tmp_path, capsys):
     shutil.copy(ROOT / "robots" / "saha_one_link.yaml", robots)
     shutil.copy(ROOT / "robots" / "khatib_rr.yaml", robots)
     out = tmp_path / "generated"
+    figures = tmp_path / "figures"
     (out / "c").mkdir(parents=True)
     (out / "c" / "driver.c").write_text("/* the user's own file */\n")
-    assert cli.main(["regenerate", str(out), "--robots", str(robots)]) == 0
+    command = ["regenerate", str(out), "--robots", str(robots), "--figures", str(figures)]
+    assert cli.main(command) == 0
+    assert sorted(p.name for p in figures.glob("*.svg")) == ["khatib_rr.svg", "saha_one_link.svg"]
     (robots / "khatib_rr.yaml").unlink()  # khatib_rr's files are now stale, and eomgen wrote them
-    assert cli.main(["regenerate", str(out), "--robots", str(robots)]) == 0
+    assert cli.main(command) == 0
+    assert [p.name for p in figures.glob("*.svg")] == ["saha_one_link.svg"]
     want = expected_files(robots)
     got = {p.relative_to(out).as_posix(): p.read_text(encoding="utf-8") for p in out.rglob("*")
            if p.is_file() and p.name != MANIFEST}
