@@ -71,6 +71,7 @@ class Scene:
     joints: tuple[JointMark, ...]
     links: tuple[tuple[np.ndarray, np.ndarray], ...]  # segments from the base through every joint and frame to the tool
     gravity: np.ndarray  # base coordinates, m/s^2
+    coms: tuple[np.ndarray, ...] = ()  # each body's centre of mass, world coordinates
     scale: float = 1.0  # the arm's reach at q: sets arrow and cylinder sizes
     dh: bool = True  # frame labels x_i (DH) or link names (URDF)
     extra: dict = field(default_factory=dict)
@@ -78,7 +79,7 @@ class Scene:
     def points(self) -> np.ndarray:
         """Every point the figure draws (for the view limits)."""
         L = self.scale
-        pts = [self.base.origin, self.tool.origin]
+        pts = [self.base.origin, self.tool.origin, *self.coms]
         for f in (self.base, *self.frames, self.tool):
             pts += [f.origin + 0.2 * L * f.axes[:, k] for k in range(3)]
         for j in self.joints:
@@ -101,6 +102,7 @@ class SceneBuilder:
         self._axis = [np.array([float(a) for a in b.joint.axis]) for b in numeric.bodies]
         self._frame = [_matrix(b.frame.matrix()) for b in numeric.bodies]
         self._tool = _matrix(numeric.tool.matrix())
+        self._com = [np.append(_matrix(b.inertial.com).reshape(3), 1.0) for b in numeric.bodies]
         self.gravity = np.array([float(g) for g in numeric.gravity])
         self.dh = Path(model.source).suffix.lower() in (".yaml", ".yml")
 
@@ -136,7 +138,9 @@ class SceneBuilder:
             if np.linalg.norm(p - points[-1]) > 1e-9:
                 points.append(p)
         segments = tuple(zip(points[:-1], points[1:]))
-        reach = max([float(np.linalg.norm(p)) for p in points] + [1e-3])
+        coms = tuple((T @ c)[:3] for T, c in zip(poses, self._com))
+        # the reach sets the size of arrows and cylinders; an arm folded onto its base still has its masses
+        reach = max([float(np.linalg.norm(p)) for p in points + list(coms)] + [1e-3])
         names = [b.name for b in model.bodies]
         labels = [str(i + 1) for i in range(n)] if self.dh else names
         return Scene(
@@ -148,6 +152,7 @@ class SceneBuilder:
             joints=tuple(joints),
             links=segments,
             gravity=self.gravity,
+            coms=coms,
             scale=reach,
             dh=self.dh,
         )
@@ -234,7 +239,7 @@ def _frame_lines(ax, frame: Frame, length: float, key: str, index_label: str | N
 def render(scene: Scene, ax=None, frames: bool = True, view=None, bounds=None):
     """Draw ``scene`` into a 3-D axes (a new figure when ``ax`` is None); returns the axes.
 
-    Links are grey sticks, revolute joints cylinders along their axes, prismatic joints square prisms; with
+    Links are grey sticks, centres of mass black dots, revolute joints cylinders along their axes, prismatic joints square prisms; with
     ``frames`` each link frame's axes x (red), y (green), z (blue), labelled; the base frame, the tool frame, a
     base plate and the gravity arrow are always drawn. ``view`` = (elev, azim) and ``bounds`` = (centre, half)
     default to :func:`view_angles` and :func:`limits` of the scene."""
@@ -247,6 +252,8 @@ def render(scene: Scene, ax=None, frames: bool = True, view=None, bounds=None):
     for k, (a, b) in enumerate(scene.links):
         (line,) = ax.plot(*np.transpose([a, b]), color="#555555", lw=5, solid_capstyle="round")
         line.set_label(f"_link:{k}")
+    if scene.coms:
+        ax.scatter(*np.transpose(scene.coms), color="black", s=12, depthshade=False)
     for j in scene.joints:
         prismatic = j.type == "prismatic"
         _cylinder(ax, j.origin, j.axis, 0.035 * L if prismatic else 0.05 * L, 0.3 * L if prismatic else 0.16 * L,

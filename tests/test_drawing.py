@@ -1,0 +1,167 @@
+"""``eomgen draw``: the drawing's frames, joint axes and links equal the forward kinematics of the independent
+NumPy reference (:mod:`eomgen.checks.reference`), read back both from the scene the drawing code builds and
+from the matplotlib lines it renders (not from pixels); SVG output is byte-identical across processes; names
+from the robot file cannot break the SVG; the ``draw`` command and ``--animate``."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")
+
+from eomgen import cli, load_robot  # noqa: E402
+from eomgen.checks.reference import ReferenceDynamics  # noqa: E402
+from eomgen.drawing import SceneBuilder, build_scene, drawing_svg, render  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+# standard DH with a prismatic joint, modified DH with a prismatic joint, a tool offset, and a URDF
+ROBOTS = ["saha_stanford.yaml", "khatib_rp.yaml", "saha_puma.yaml", "kurdila_spherical_rrp.yaml", "ur5.urdf"]
+
+
+def _homogeneous(R, p):
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, p
+    return T
+
+
+def _reference_frames(model, q):
+    """(link frames of the description, tool frame, body poses) from the NumPy reference."""
+    ref = ReferenceDynamics(model)
+    poses = [_homogeneous(R, p) for R, p in ref.body_poses(q)]
+    return [T @ b.frame for T, b in zip(poses, ref.bodies)], ref.ee_pose(q), poses, ref
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_scene_equals_reference_kinematics(name, rng):
+    model = load_robot(ROOT / "robots" / name)
+    builder = SceneBuilder(model)
+    for q in [np.zeros(model.dof), *rng.uniform(-2, 2, (2, model.dof))]:
+        scene = builder.scene(q)
+        frames, tool, poses, ref = _reference_frames(model, q)
+        for f, T in zip(scene.frames, frames):
+            np.testing.assert_allclose(f.origin, T[:3, 3], atol=1e-12)
+            np.testing.assert_allclose(f.axes, T[:3, :3], atol=1e-12)
+        np.testing.assert_allclose(scene.tool.origin, tool[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(scene.tool.axes, tool[:3, :3], atol=1e-12)
+        np.testing.assert_allclose(scene.base.axes, np.eye(3))
+        for i, (j, b) in enumerate(zip(scene.joints, ref.bodies)):
+            # the joint axis is the joint's motion direction in world coordinates; the body origin lies on it
+            Sw, Sv = b.subspace
+            direction = poses[i][:3, :3] @ (Sw if Sw is not None else Sv)
+            np.testing.assert_allclose(j.axis, direction / np.linalg.norm(direction), atol=1e-12)
+            np.testing.assert_allclose(np.cross(poses[i][:3, 3] - j.origin, j.axis), 0, atol=1e-12)
+        # the stick figure is one polyline from the base through every link frame origin to the tool
+        path = [seg[0] for seg in scene.links[:1]] + [seg[1] for seg in scene.links] or [np.zeros(3)]
+        for a, b in zip(scene.links[:-1], scene.links[1:]):
+            np.testing.assert_array_equal(a[1], b[0])
+        np.testing.assert_allclose(path[0], 0, atol=1e-15)
+        np.testing.assert_allclose(path[-1], tool[:3, 3], atol=1e-12)
+        for T in frames:
+            assert min(np.linalg.norm(p - T[:3, 3]) for p in path) < 1e-12
+        np.testing.assert_allclose(scene.gravity, ref.gravity)
+        for T, c, b in zip(poses, scene.coms, ref.bodies):
+            np.testing.assert_allclose(c, T[:3, :3] @ b.com + T[:3, 3], atol=1e-12)
+
+
+def test_rendered_lines_are_the_reference_frames():
+    """The matplotlib Line3D data of every frame axis start at the reference frame origin and point along its axes."""
+    import matplotlib.pyplot as plt
+
+    model = load_robot(ROOT / "robots" / "saha_stanford.yaml")
+    q = np.array([0.4, -0.7, 0.25, 1.1, -0.3, 0.8])
+    scene = build_scene(model, q)
+    ax = render(scene, frames=True)
+    lines = {line.get_label(): np.array(line.get_data_3d()).T for line in ax.get_lines()}
+    frames, tool, _, _ = _reference_frames(model, q)
+    length = 0.2 * scene.scale
+    for i, T in enumerate(frames):
+        for k, axis in enumerate("xyz"):
+            start, end = lines[f"_frame{i}:{axis}"]
+            np.testing.assert_allclose(start, T[:3, 3], atol=1e-12)
+            np.testing.assert_allclose((end - start) / length, T[:3, k], atol=1e-12)
+    start, end = lines["_tool:z"]
+    np.testing.assert_allclose(start, tool[:3, 3], atol=1e-12)
+    links = [lines[f"_link:{k}"] for k in range(len(scene.links))]
+    np.testing.assert_allclose(links[-1][1], tool[:3, 3], atol=1e-12)
+    # the view holds the whole arm
+    for p in [seg[1] for seg in links]:
+        for lim, v in zip((ax.get_xlim(), ax.get_ylim(), ax.get_zlim()), p):
+            assert lim[0] < v < lim[1]
+    plt.close(ax.figure)
+
+
+def test_svg_byte_identical_across_processes():
+    model = load_robot(ROOT / "robots" / "khatib_rp.yaml")
+    here = drawing_svg(model, q=[0.3, 0.2], frames=True)
+    code = ("import sys; from eomgen import load_robot; from eomgen.drawing import drawing_svg; "
+            f"sys.stdout.write(drawing_svg(load_robot({str(ROOT / 'robots' / 'khatib_rp.yaml')!r}), q=[0.3, 0.2]))")
+    there = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                           env={**__import__("os").environ, "PYTHONHASHSEED": "123"}).stdout
+    assert here == there
+    assert "<dc:date>" not in here
+
+
+HOSTILE_LINKS = ['$\\frac{a}{b}$ </svg> <script>alert(1)</script>', "--><!-- &amp; \"quote\" ]]>", "line\nbreak\ttab ☃"]
+
+
+def _hostile_urdf(folder: Path) -> Path:
+    from xml.sax.saxutils import quoteattr
+
+    src = (ROOT / "robots" / "ur5.urdf").read_text(encoding="utf-8")
+    for old, new in zip(("shoulder_link", "upper_arm_link", "forearm_link"), HOSTILE_LINKS):
+        src = src.replace(f'"{old}"', quoteattr(new).replace("\n", "&#10;"))
+    path = folder / "hostile.urdf"
+    path.write_text(src, encoding="utf-8")
+    return path
+
+
+def test_hostile_link_names_do_not_break_the_svg(tmp_path):
+    """URDF link names (they label the frames) with mathtext, markup, comment ends and control characters: the
+    SVG stays well-formed XML with one <svg> root and no script, and the drawing equals the reference."""
+    path = _hostile_urdf(tmp_path)
+    model = load_robot(path)
+    assert model.bodies[0].name == HOSTILE_LINKS[0]
+    svg = drawing_svg(model, frames=True)
+    root = ET.fromstring(svg.encode("utf-8"))
+    assert root.tag.endswith("svg")
+    assert not [e for e in root.iter() if e.tag.split("}")[-1] in ("script", "foreignObject")]
+    assert "<script" not in svg and "\x1b" not in svg
+    frames, *_ = _reference_frames(model, np.zeros(model.dof))
+    for f, T in zip(build_scene(model).frames, frames):
+        np.testing.assert_allclose(f.origin, T[:3, 3], atol=1e-12)
+
+
+def test_draw_command(tmp_path, capsys):
+    robot = str(ROOT / "robots" / "saha_planar2r.yaml")
+    out = tmp_path / "arm.png"
+    assert cli.main(["draw", robot, "--q", "-0.5,1", "--frames", "--out", str(out), "--quiet"]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert cli.main(["draw", robot, "--out", str(tmp_path / "arm.jpg")]) == 2
+    assert cli.main(["draw", robot, "--q", "1,2,3", "--out", str(tmp_path / "arm.svg")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and ".svg or .png" in err[0] and "expected 2 finite joint values" in err[1]
+    assert not (tmp_path / "arm.svg").exists()
+
+
+def test_torques_animate_gif(tmp_path):
+    """The animation has one frame per sample (at most 100) and shows the motion: the frames differ."""
+    from PIL import Image
+
+    out = tmp_path / "motion.gif"
+    robot = str(ROOT / "robots" / "saha_planar2r.yaml")
+    assert cli.main(["torques", robot, "--q0", "0,0", "--qT", "1.5,-1", "--T", "1", "--dt", "0.1", "--animate", str(out),
+                     "--quiet"]) == 0
+    with Image.open(out) as im:
+        assert im.n_frames == 11
+        im.seek(0)
+        first = np.asarray(im.convert("RGB"), dtype=int)
+        im.seek(im.n_frames - 1)
+        last = np.asarray(im.convert("RGB"), dtype=int)
+    assert np.abs(first - last).sum() > 0
+    assert cli.main(["simulate", robot, "--q0", "0,0", "--T", "0.1", "--animate", str(tmp_path / "motion.avi")]) == 2
