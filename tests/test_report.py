@@ -1,0 +1,169 @@
+"""``eomgen report``: one self-contained HTML page, opened in headless Chromium.
+
+The browser test renders the page of a 2R robot whose link name and description are markup (a script that
+would mark the page, an image): the screenshot is not blank, no console message appears, the SVG drawing and
+the MathML equations are laid out with a size (MathML natively: ``display: block math``, a fraction's
+numerator above its denominator), and the hostile script never ran. A page with a broken script proves the
+console detector sees errors. Without a browser, the page's tables are checked against the robot file and the
+check report, and its markup against anything fetched from outside.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import require_tool
+
+pytest.importorskip("matplotlib")
+
+from eomgen import cli  # noqa: E402
+from eomgen.report import report_html  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+HOSTILE_NAME = '<script>document.documentElement.setAttribute("data-pwned", "1")</script>'
+HOSTILE_DESCRIPTION = '</p><img src="http://example.invalid/x.png" onerror="alert(1)"> & <b>bold</b> ]]> -->'
+CHROMIUM_INSTALL = "apt-get install chromium"
+
+PROBE = """<script>
+(function () {
+  function box(el) {
+    if (!el) return null;
+    var r = el.getBoundingClientRect(), s = getComputedStyle(el);
+    return {w: r.width, h: r.height, top: r.top, bottom: r.bottom, display: s.display, visibility: s.visibility};
+  }
+  var frac = document.querySelector("math mfrac");
+  document.documentElement.setAttribute("data-probe", JSON.stringify({
+    svg: box(document.querySelector("figure svg")),
+    math: box(document.querySelector("math[display=block]")),
+    maths: document.querySelectorAll("math").length,
+    numerator: frac ? box(frac.children[0]) : null,
+    denominator: frac ? box(frac.children[1]) : null
+  }));
+})();
+</script>"""
+
+
+class _Tags(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.tags, self.attrs, self.text = [], [], []
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        self.attrs += attrs
+
+    def handle_data(self, data):
+        self.text.append(data)
+
+
+def _hostile_robot(folder: Path) -> Path:
+    data = yaml.safe_load((ROOT / "robots" / "saha_planar2r.yaml").read_text(encoding="utf-8"))
+    data["links"][0]["name"] = HOSTILE_NAME
+    data["description"] = HOSTILE_DESCRIPTION
+    path = folder / "arm <i>&amp;.yaml"
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def hostile_report(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("report")
+    path = _hostile_robot(folder)
+    out = folder / "report.html"
+    assert cli.main(["report", str(path), "--out", str(out), "--samples", "2", "--quiet"]) == 0
+    return path, out.read_text(encoding="utf-8")
+
+
+def test_page_is_self_contained_and_escaped(hostile_report):
+    _, html = hostile_report
+    parsed = _Tags()
+    parsed.feed(html)
+    assert "script" not in parsed.tags and "img" not in parsed.tags and "i" not in parsed.tags and "b" not in parsed.tags
+    assert "link" not in parsed.tags and "iframe" not in parsed.tags
+    # nothing is fetched: the only references are fragments inside the page (matplotlib's glyphs and clip paths)
+    refs = [v for k, v in parsed.attrs if k in ("src", "href", "xlink:href", "srcset", "data")]
+    assert refs and all(v.startswith("#") for v in refs)
+    assert not re.search(r"url\((?!#)|@import|@font-face", html)
+    text = "".join(parsed.text)
+    assert HOSTILE_NAME in text and HOSTILE_DESCRIPTION in text and "arm <i>&amp;.yaml" in text
+    assert html.count("<svg") == 1 and html.count("</svg>") == 1
+
+
+def test_tables_follow_the_robot_file_and_the_check(hostile_report):
+    """The DH rows show the file's values (a_i symbolic, theta_i = q_i), the parameters their defaults, and the
+    check table one row per check of ``eomgen.check`` with its verdict."""
+    import eomgen
+
+    path, html = hostile_report
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    rows = re.findall(r"<tr><td>(.*?)</td><td>(revolute|prismatic)</td><td>(.*?)</td><td>(.*?)</td><td>(.*?)</td><td>(.*?)</td></tr>", html)
+    assert len(rows) == len(data["links"]) == 2
+    for i, (name, joint, a, alpha, d, theta) in enumerate(rows):
+        assert joint == "revolute"
+        assert f"<mi>a</mi><mi>{i + 1}</mi>" in a  # a: a1, a2 (the parameters of the file)
+        assert alpha.endswith("<mn>0</mn></math>") and d.endswith("<mn>0</mn></math>")
+        assert f"<mi>q</mi><mi>{i + 1}</mi>" in theta
+    assert rows[0][0] == HOSTILE_NAME.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&#34;")
+    for name, value in data["parameters"].items():
+        assert re.search(rf"<tr><td>{name}</td><td><math[^>]*><mn>{value:g}</mn></math></td></tr>", html), name
+    report = eomgen.check(eomgen.load_robot(path), samples=2)
+    for r in report.results:
+        assert f"<td>{r.name}</td>" in html
+    assert f"{len(report.results)} checks ok, 0 failed." in html
+    # three equations, as MathML matrices
+    assert len(re.findall(r'<math xmlns="http://www.w3.org/1998/Math/MathML" display="block">', html)) == 3
+
+
+def _chromium(binary, args, url, tmp_path):
+    cmd = [binary, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-extensions",
+           "--host-resolver-rules=MAP * ~NOTFOUND", "--enable-logging=stderr", "--v=0",
+           f"--user-data-dir={tmp_path / 'profile'}", *args, url]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+    assert run.returncode == 0, run.stderr[-2000:]
+    return run.stdout, [line for line in run.stderr.splitlines() if ":CONSOLE" in line]
+
+
+def test_console_detector_sees_errors(tmp_path):
+    binary = require_tool("chromium", CHROMIUM_INSTALL, "open the HTML report in a headless browser")
+    page = tmp_path / "broken.html"
+    page.write_text("<!DOCTYPE html><html><body><p>x</p><script>undefined_function();</script></body></html>")
+    _, console = _chromium(binary, ["--dump-dom"], page.as_uri(), tmp_path)
+    assert any("Uncaught ReferenceError" in line for line in console)
+
+
+def test_report_renders_in_chromium(hostile_report, tmp_path):
+    from PIL import Image
+
+    binary = require_tool("chromium", CHROMIUM_INSTALL, "open the HTML report in a headless browser")
+    _, html = hostile_report
+    page = tmp_path / "report.html"
+    page.write_text(html, encoding="utf-8")
+    shot = tmp_path / "shot.png"
+    _, console = _chromium(binary, [f"--screenshot={shot}", "--window-size=1200,2400", "--hide-scrollbars"],
+                           page.as_uri(), tmp_path)
+    assert not console, console
+    pixels = np.asarray(Image.open(shot).convert("L"), dtype=float)
+    assert pixels.shape == (2400, 1200)
+    assert (pixels < 200).mean() > 0.01 and pixels.std() > 10  # text, tables and the drawing, not a blank page
+
+    probed = tmp_path / "probed.html"
+    probed.write_text(html.replace("</body>", PROBE + "\n</body>"), encoding="utf-8")
+    dom, console = _chromium(binary, ["--dump-dom"], probed.as_uri(), tmp_path)
+    assert not console, console
+    assert not re.search(r"<html[^>]*data-pwned", dom)  # the link name's script was text, never run
+    assert re.search(r"<html[^>]*data-probe", dom)  # while the probe script did run
+    probe = json.loads(re.search(r'data-probe="([^"]*)"', dom).group(1).replace("&quot;", '"').replace("&amp;", "&"))
+    svg, math = probe["svg"], probe["math"]
+    assert svg["w"] > 300 and svg["h"] > 300 and svg["visibility"] == "visible" and svg["display"] != "none"
+    assert math["w"] > 50 and math["h"] > 20 and math["visibility"] == "visible"
+    assert math["display"] == "block math"  # laid out by the browser's MathML engine, not as unknown inline text
+    assert probe["maths"] >= 3
+    assert probe["numerator"]["bottom"] <= probe["denominator"]["top"] + 0.5  # a fraction, stacked
