@@ -16,7 +16,7 @@ characters, no mathtext, at most 40 characters.
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +37,7 @@ def label_text(name: str, limit: int = 40) -> str:
     text = "".join(c if c.isprintable() else "?" for c in str(name))
     if len(text) > limit:
         text = text[: limit - 1] + "…"
-    return text.replace("\\", "\\\\").replace("$", r"\$")
+    return text.replace("$", r"\$")  # every dollar escaped: matplotlib never switches to mathtext
 
 
 @dataclass(frozen=True)
@@ -74,7 +74,6 @@ class Scene:
     coms: tuple[np.ndarray, ...] = ()  # each body's centre of mass, world coordinates
     scale: float = 1.0  # the arm's reach at q: sets arrow and cylinder sizes
     dh: bool = True  # frame labels x_i (DH) or link names (URDF)
-    extra: dict = field(default_factory=dict)
 
     def points(self) -> np.ndarray:
         """Every point the figure draws (for the view limits)."""
@@ -118,8 +117,10 @@ class SceneBuilder:
         model = self.model
         n = model.dof
         q = np.zeros(n) if q is None else np.asarray(q, dtype=float).reshape(-1)
-        if q.shape != (n,) or not np.all(np.isfinite(q)):
+        if q.shape != (n,):
             raise EomgenError(f"--q: expected {n} finite joint values (one per joint), got {len(q)}")
+        if not np.all(np.isfinite(q)):
+            raise EomgenError(f"--q: expected {n} finite joint values, got {', '.join(map(str, q))}")
         poses = self.body_poses(q)
         link = [T @ F for T, F in zip(poses, self._frame)]
         tool = poses[-1] @ self._tool
@@ -303,7 +304,7 @@ def figure_bytes(fig, fmt: str) -> bytes:
     """The figure as SVG or PNG bytes, the same for the same drawing (no date or software stamp)."""
     buffer = io.BytesIO()
     metadata = {"Date": None} if fmt == "svg" else {"Software": None}
-    fig.savefig(buffer, format=fmt, dpi=120, metadata=metadata)
+    fig.savefig(buffer, format=fmt, dpi=120, metadata=metadata, bbox_inches="tight", pad_inches=0.15)
     return buffer.getvalue()
 
 
@@ -365,7 +366,7 @@ def animate(model: RobotModel, t, q, out, frames: bool = False, title: str = "")
     def frame(k):
         ax.cla()
         scene = scenes[k]
-        render(Scene(**{**scene.__dict__, "scale": scale}), ax=ax, frames=frames, view=view, bounds=bounds)
+        render(replace(scene, scale=scale), ax=ax, frames=frames, view=view, bounds=bounds)
         ax.set_title(f"{title or label_text(model.name)}   t = {t[pick[k]]:.2f} s", fontsize=9)
 
     duration = max(float(t[pick[-1]] - t[pick[0]]), 1e-9)

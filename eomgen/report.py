@@ -16,7 +16,7 @@ from pathlib import Path
 import sympy as sp
 
 from . import __version__
-from .pipeline import as_model, check, derive
+from .pipeline import check, derive
 from .robot.model import RobotModel
 
 MATHML_NS = "http://www.w3.org/1998/Math/MathML"
@@ -105,7 +105,7 @@ def report_context(robot, base=None, tip=None, gravity=None, samples: int = 5, s
     else:
         from .robot import load_robot
 
-        model = load_robot(robot, base=base, tip=tip, gravity=gravity) if (base or tip or gravity) else as_model(robot)
+        model = load_robot(robot, base=base, tip=tip, gravity=gravity)
     say(f"loaded {model.name}: {model.dof} DOF")
     derivation = derive(model, progress=progress)
     module = derivation.module()
@@ -126,7 +126,7 @@ def report_context(robot, base=None, tip=None, gravity=None, samples: int = 5, s
         "model": model,
         "source_name": Path(model.source).name,
         "version": __version__,
-        "gravity": ", ".join(f"{float(g.xreplace(model.defaults())):.6g}" for g in model.gravity),
+        "g_base": ", ".join(f"{float(g.xreplace(model.defaults())):.6g}" for g in model.gravity),
         "svg": svg,
         "description": description_table(model, base, tip),
         "parameters": [(p.name, inline_mathml(p.default, 1)) for p in model.parameters],
@@ -135,7 +135,7 @@ def report_context(robot, base=None, tip=None, gravity=None, samples: int = 5, s
         "op_columns": OP_COLUMNS,
         "op_rows": op_count_rows(list(module.routines) + derivation.routines(IDENTIFICATION)),
         "symbolic": bool(module.parameters),
-        "forward_dynamics": "\n".join(forward_dynamics_lines(module)).strip(),
+        "fd_algorithms": "\n".join(forward_dynamics_lines(module)).strip(),
         "redysim": (mul, add),
         "sizes_requested": sizes,
         "text_sizes": text_sizes,

@@ -165,3 +165,21 @@ def test_torques_animate_gif(tmp_path):
         last = np.asarray(im.convert("RGB"), dtype=int)
     assert np.abs(first - last).sum() > 0
     assert cli.main(["simulate", robot, "--q0", "0,0", "--T", "0.1", "--animate", str(tmp_path / "motion.avi")]) == 2
+
+
+def test_simulate_animate(tmp_path, capsys):
+    """simulate --animate: a GIF of the integrated motion; MP4 without ffmpeg is one clear error."""
+    import shutil
+
+    from PIL import Image
+
+    robot = str(ROOT / "robots" / "saha_planar2r.yaml")
+    out = tmp_path / "fall.gif"
+    assert cli.main(["simulate", robot, "--q0", "0.5,0", "--T", "0.2", "--dt", "0.1", "--animate", str(out), "--quiet"]) == 0
+    with Image.open(out) as im:
+        assert im.n_frames == 3
+    if shutil.which("ffmpeg") is None:
+        capsys.readouterr()
+        assert cli.main(["simulate", robot, "--q0", "0.5,0", "--T", "0.2", "--animate", str(tmp_path / "fall.mp4")]) == 2
+        assert "ffmpeg" in capsys.readouterr().err
+        assert not (tmp_path / "fall.mp4").exists()
