@@ -241,7 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
     i.set_defaults(func=cmd_info)
 
     d = robot_command("draw", "Draw the robot at q: joint axes, links, link frames, tool frame, base and gravity.")
-    d.add_argument("--q", type=_vector_arg, help="joint values, comma-separated [rad | m] (default: all zero)")
+    d.add_argument("--q", type=_vector_arg, metavar="Q1,...", help="joint values, comma-separated [rad | m] (default: all zero)")
     d.add_argument("--frames", action="store_true", help="draw and label the DH / URDF link frames")
     d.add_argument("--out", help="output file, .svg or .png (default <robot name>.svg)")
     d.set_defaults(func=cmd_draw)

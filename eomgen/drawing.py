@@ -371,12 +371,14 @@ def animate(model: RobotModel, t, q, out, frames: bool = False, title: str = "")
 
     duration = max(float(t[pick[-1]] - t[pick[0]]), 1e-9)
     fps = float(np.clip((len(pick) - 1) / duration, 1.0, 30.0)) if len(pick) > 1 else 1.0
-    anim = animation.FuncAnimation(fig, frame, frames=len(pick), interval=1000.0 / fps)
     writer = animation.PillowWriter(fps=fps) if fmt == ".gif" else animation.FFMpegWriter(fps=fps)
     try:
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / f"animation{fmt}"
-            anim.save(str(path), writer=writer, dpi=90)
+            with writer.saving(fig, str(path), dpi=90):  # one draw per frame (FuncAnimation.save draws twice)
+                for k in range(len(pick)):
+                    frame(k)
+                    writer.grab_frame()
             data = path.read_bytes()
     finally:
         plt.close(fig)

@@ -18,8 +18,9 @@ def _pyplot():
     try:
         import matplotlib
     except ImportError:
-        raise EomgenError("plotting needs matplotlib, which is not installed; install it with: pip install matplotlib "
-                          "(or, in the eomgen source folder, pip install -e '.[plot]')") from None
+        raise EomgenError("plots, drawings, animations and the report need matplotlib, which is not installed; install "
+                          'the plot extra: pip install -e ".[plot]" in the eomgen source folder (or pip install matplotlib)'
+                          ) from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

@@ -67,8 +67,9 @@ def description_table(model: RobotModel, base=None, tip=None) -> dict:
         from .robot.dh import dh_table
 
         convention, rows = dh_table(source)
+        previous = "ᵢ₋₁" if convention == "modified" else ""  # Craig's a_{i-1}, alpha_{i-1}
         return {"kind": "dh", "convention": convention,
-                "columns": ["link", "joint", "a", "α", "d", "θ"],
+                "columns": ["link", "joint", f"a{previous}", f"α{previous}", "d", "θ"],
                 "rows": [[r["name"], r["joint"]] + [inline_mathml(r[k]) for k in ("a", "alpha", "d", "theta")] for r in rows]}
     if suffix == ".urdf" and source.is_file():
         from .robot.urdf import parse_urdf, select_chain
@@ -107,6 +108,7 @@ def report_context(robot, base=None, tip=None, gravity=None, samples: int = 5, s
 
         model = load_robot(robot, base=base, tip=tip, gravity=gravity)
     say(f"loaded {model.name}: {model.dof} DOF")
+    checks = check(model, samples=samples, progress=progress)  # first: a bad --samples stops before any work
     derivation = derive(model, progress=progress)
     module = derivation.module()
     text_sizes = None
@@ -119,8 +121,6 @@ def report_context(robot, base=None, tip=None, gravity=None, samples: int = 5, s
     svg = _svg_inline(drawing_svg(model, frames=True))
     say("equations (MathML)")
     equations = equations_mathml(derivation)
-    say("eomgen check")
-    checks = check(model, samples=samples)
     mul, add = redysim_forward_dynamics_ops(model.dof)
     return {
         "model": model,

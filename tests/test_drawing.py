@@ -183,3 +183,17 @@ def test_simulate_animate(tmp_path, capsys):
         assert cli.main(["simulate", robot, "--q0", "0.5,0", "--T", "0.2", "--animate", str(tmp_path / "fall.mp4")]) == 2
         assert "ffmpeg" in capsys.readouterr().err
         assert not (tmp_path / "fall.mp4").exists()
+
+
+def test_missing_matplotlib_is_one_clear_error(tmp_path, capsys, monkeypatch):
+    """Without matplotlib, draw is one line naming the plot extra as the README installs it; nothing is written."""
+    import eomgen.plotting  # noqa: F401 (imported before matplotlib disappears)
+
+    for name in [m for m in sys.modules if m == "matplotlib" or m.startswith("matplotlib.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    out = tmp_path / "arm.svg"
+    assert cli.main(["draw", str(ROOT / "robots" / "saha_planar2r.yaml"), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'pip install -e ".[plot]"' in err[0] and "matplotlib" in err[0]
+    assert not out.exists()
