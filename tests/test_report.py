@@ -30,6 +30,7 @@ from eomgen.report import report_html  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 HOSTILE_NAME = '<script>document.documentElement.setAttribute("data-pwned", "1")</script>'
 HOSTILE_DESCRIPTION = '</p><img src="http://example.invalid/x.png" onerror="alert(1)"> & <b>bold</b> ]]> -->'
+FILE_NAME = "arm <i>&amp;\"'\n.yaml"
 CHROMIUM_INSTALL = "apt-get install chromium"
 
 PROBE = """<script>
@@ -68,7 +69,7 @@ def _hostile_robot(folder: Path) -> Path:
     data = yaml.safe_load((ROOT / "robots" / "saha_planar2r.yaml").read_text(encoding="utf-8"))
     data["links"][0]["name"] = HOSTILE_NAME
     data["description"] = HOSTILE_DESCRIPTION
-    path = folder / "arm <i>&amp;.yaml"
+    path = folder / FILE_NAME
     path.write_text(yaml.safe_dump(data), encoding="utf-8")
     return path
 
@@ -93,7 +94,7 @@ def test_page_is_self_contained_and_escaped(hostile_report):
     assert refs and all(v.startswith("#") for v in refs)
     assert not re.search(r"url\((?!#)|@import|@font-face", html)
     text = "".join(parsed.text)
-    assert HOSTILE_NAME in text and HOSTILE_DESCRIPTION in text and "arm <i>&amp;.yaml" in text
+    assert HOSTILE_NAME in text and HOSTILE_DESCRIPTION in text and FILE_NAME in text
     assert html.count("<svg") == 1 and html.count("</svg>") == 1
 
 
