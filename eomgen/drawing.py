@@ -211,8 +211,8 @@ def limits(points) -> tuple[np.ndarray, float]:
     return (lo + hi) / 2, half
 
 
-def _cylinder(ax, centre, axis, radius, length, colour, sides=16):
-    """A closed-side cylinder (``sides`` = 4: a square prism) along ``axis`` through ``centre``."""
+def _cylinder(ax, centre, axis, radius, length, colour, sides=16, cap=False):
+    """A cylinder (``sides`` = 4: a square prism) along ``axis`` through ``centre``; ``cap``: its top end closed."""
     axis = axis / np.linalg.norm(axis)
     helper = np.eye(3)[np.argmin(np.abs(axis))]
     u = np.cross(axis, helper)
@@ -222,7 +222,10 @@ def _cylinder(ax, centre, axis, radius, length, colour, sides=16):
     ring = radius * (np.outer(np.cos(phi), u) + np.outer(np.sin(phi), v))
     ends = np.array([-length / 2, length / 2])
     X, Y, Z = (np.add.outer(ends * axis[k], ring[:, k]) + centre[k] for k in range(3))
-    return ax.plot_surface(X, Y, Z, color=colour, shade=True, linewidth=0, antialiased=False, alpha=0.9)
+    ax.plot_surface(X, Y, Z, color=colour, shade=True, linewidth=0, antialiased=False, alpha=0.9)
+    if cap:
+        X, Y, Z = (np.outer([0.0, 1.0], ring[:, k]) + centre[k] + length / 2 * axis[k] for k in range(3))
+        ax.plot_surface(X, Y, Z, color=colour, shade=True, linewidth=0, antialiased=False, alpha=0.9)
 
 
 def _frame_lines(ax, frame: Frame, length: float, key: str, index_label: str | None, labels: bool):
@@ -261,7 +264,7 @@ def render(scene: Scene, ax=None, frames: bool = True, view=None, bounds=None):
                   "#e8a33d" if prismatic else "#4c72b0", sides=4 if prismatic else 16)
     # base plate under the base frame, and the base and tool frames
     _cylinder(ax, scene.base.origin - 0.02 * L * scene.base.axes[:, 2], scene.base.axes[:, 2], 0.12 * L, 0.04 * L,
-              "#999999", sides=24)
+              "#999999", sides=24, cap=True)
     axis_length = 0.2 * L
     _frame_lines(ax, scene.base, axis_length, "base", scene.base.label if scene.dh else None, frames)
     if frames:
