@@ -97,7 +97,7 @@ def _svg_inline(svg: str) -> str:
 def report_context(robot, base=None, tip=None, gravity=None, samples: int = 5, sizes: bool = True, progress=None) -> dict:
     """Everything the template shows, computed (the template only lays it out)."""
     from .drawing import drawing_svg
-    from .info import OP_COLUMNS, forward_dynamics_lines, op_count_rows, redysim_forward_dynamics_ops
+    from .info import OP_COLUMNS, forward_dynamics_lines, op_count_rows
     from .quantities import IDENTIFICATION
 
     say = progress or (lambda stage: None)
@@ -121,7 +121,6 @@ def report_context(robot, base=None, tip=None, gravity=None, samples: int = 5, s
     svg = _svg_inline(drawing_svg(model, frames=True))
     say("equations (MathML)")
     equations = equations_mathml(derivation)
-    mul, add = redysim_forward_dynamics_ops(model.dof)
     return {
         "model": model,
         "source_name": Path(model.source).name,
@@ -136,7 +135,6 @@ def report_context(robot, base=None, tip=None, gravity=None, samples: int = 5, s
         "op_rows": op_count_rows(list(module.routines) + derivation.routines(IDENTIFICATION)),
         "symbolic": bool(module.parameters),
         "fd_algorithms": "\n".join(forward_dynamics_lines(module)).strip(),
-        "redysim": (mul, add),
         "sizes_requested": sizes,
         "text_sizes": text_sizes,
         "check": checks,

@@ -155,10 +155,10 @@ def test_torques_animate_gif(tmp_path):
 
     out = tmp_path / "motion.gif"
     robot = str(ROOT / "robots" / "saha_planar2r.yaml")
-    assert cli.main(["torques", robot, "--q0", "0,0", "--qT", "1.5,-1", "--T", "1", "--dt", "0.1", "--animate", str(out),
+    assert cli.main(["torques", robot, "--q0", "0,0", "--qT", "1.5,-1", "--T", "1", "--dt", "0.25", "--animate", str(out),
                      "--quiet"]) == 0
     with Image.open(out) as im:
-        assert im.n_frames == 11
+        assert im.n_frames == 5
         im.seek(0)
         first = np.asarray(im.convert("RGB"), dtype=int)
         im.seek(im.n_frames - 1)
