@@ -168,3 +168,32 @@ def test_report_renders_in_chromium(hostile_report, tmp_path):
     assert math["display"] == "block math"  # laid out by the browser's MathML engine, not as unknown inline text
     assert probe["maths"] >= 3
     assert probe["numerator"]["bottom"] <= probe["denominator"]["top"] + 0.5  # a fraction, stacked
+
+
+def test_description_tables_follow_the_files():
+    """The URDF table lists the chain's joints as the XML says (read here with ElementTree); the DH table of a
+    modified-DH file has Craig's a_{i-1}, alpha_{i-1} columns and the joint variable on theta or d."""
+    import sympy as sp
+    import xml.etree.ElementTree as ET
+
+    from eomgen import load_robot
+    from eomgen.report import description_table
+    from eomgen.robot.dh import dh_table
+
+    urdf = ROOT / "robots" / "ur5.urdf"
+    table = description_table(load_robot(urdf))
+    joints = {j.get("name"): j for j in ET.parse(urdf).getroot().iter("joint")}
+    assert table["kind"] == "urdf" and len(table["rows"]) >= 6
+    for name, jtype, parent, child, xyz, rpy, axis in table["rows"]:
+        el = joints[name]
+        assert (jtype, parent, child) == (el.get("type"), el.find("parent").get("link"), el.find("child").get("link"))
+        origin = el.find("origin")
+        want = [float(v) for v in (origin.get("xyz") if origin is not None else "0 0 0").split()]
+        np.testing.assert_allclose([float(v) for v in xyz.split()], want, rtol=1e-5, atol=1e-12)
+    convention, rows = dh_table(ROOT / "robots" / "khatib_rp.yaml")
+    q1, q2 = sp.symbols("q1 q2")
+    assert convention == "modified"
+    assert [r["joint"] for r in rows] == ["revolute", "prismatic"]
+    assert sp.simplify(rows[0]["theta"] - (q1 - sp.pi / 2)) == 0 and rows[1]["d"] == q2 and rows[1]["alpha"] == -sp.pi / 2
+    columns = description_table(load_robot(ROOT / "robots" / "khatib_rp.yaml"))["columns"]
+    assert columns[2:4] == ["aᵢ₋₁", "αᵢ₋₁"]
