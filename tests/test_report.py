@@ -173,8 +173,9 @@ def test_report_renders_in_chromium(hostile_report, tmp_path):
 def test_description_tables_follow_the_files():
     """The URDF table lists the chain's joints as the XML says (read here with ElementTree); the DH table of a
     modified-DH file has Craig's a_{i-1}, alpha_{i-1} columns and the joint variable on theta or d."""
-    import sympy as sp
     import xml.etree.ElementTree as ET
+
+    import sympy as sp
 
     from eomgen import load_robot
     from eomgen.report import description_table
