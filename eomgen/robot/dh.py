@@ -413,6 +413,6 @@ def _check_physical(mass, inertia, defaults, ctx, label):
         raise ctx.error("the value does not evaluate to a real number with the parameter defaults", link=label, field="mass/inertia") from None
     if not np.isfinite(m) or m < 0:
         raise ctx.error(f"expected a non-negative mass, got {m}", link=label, field="mass")
-    problem = inertia_problem(I)
+    problem = inertia_problem(I, f"{ctx.path}: {label}")
     if problem:
         raise ctx.error(problem, link=label, field="inertia")

@@ -32,23 +32,43 @@ def inertia_matrix(v: Mapping) -> sp.ImmutableMatrix:
     )
 
 
-def inertia_problem(I) -> str | None:
+INERTIA_ROUND_OFF = 1e-4
+"""Largest violation of positive semi-definiteness or of the triangle inequality, relative to the link's
+inertia scale (its largest principal moment), that is taken for round-off in the printed entries (four
+significant digits) and accepted with a warning; a larger one is an error."""
+
+
+def inertia_problem(I, where: str = "inertia") -> str | None:
     """Why a numeric 3x3 rotational inertia is not physical (None if it is): it must be positive
-    semi-definite and each principal moment at most the sum of the other two (triangle inequality)."""
+    semi-definite and each principal moment at most the sum of the other two (triangle inequality).
+
+    A violation of at most :data:`INERTIA_ROUND_OFF` times the largest principal moment is round-off in the
+    file's digits: accepted with an :class:`EomgenWarning` naming ``where`` (Pinocchio accepts such
+    inertias without a word)."""
+    import warnings
+
     import numpy as np
 
     eig = np.linalg.eigvalsh(np.asarray(I, dtype=float))
-    tol = 1e-12 * max(1.0, float(np.abs(eig).max()))
-    if eig.min() < -tol:
-        return f"not physical: principal moments {', '.join(f'{e:.6g}' for e in eig)} include a negative one"
-    for k in range(3):
-        others = eig.sum() - eig[k]
-        if eig[k] > others + tol:
-            return (
-                f"not physical: principal moment {eig[k]:.6g} exceeds the sum of the other two ({others:.6g}) "
-                "(triangle inequality)"
-            )
-    return None
+    scale = float(np.abs(eig).max())
+    moments = ", ".join(f"{e:.6g}" for e in eig)
+    excess = [eig[k] - (eig.sum() - eig[k]) for k in range(3)]
+    k = int(np.argmax(excess))
+    violation = max(-float(eig.min()), float(excess[k]))
+    if -eig.min() > 1e-12 * scale:  # a negative moment is named first: it also breaks the triangle inequality
+        problem = f"principal moments {moments} include a negative one"
+    else:
+        problem = (f"principal moment {eig[k]:.6g} exceeds the sum of the other two ({eig.sum() - eig[k]:.6g}) "
+                   "(triangle inequality)")
+    if violation <= 1e-12 * scale:
+        return None
+    if violation <= INERTIA_ROUND_OFF * scale:
+        from ..errors import EomgenWarning
+
+        warnings.warn(EomgenWarning(f"{where}: {problem}, by {violation / scale:.2g} of the largest principal moment: "
+                                    "accepted as round-off"), stacklevel=3)
+        return None
+    return f"not physical: {problem}"
 
 
 @dataclass(frozen=True)

@@ -286,7 +286,8 @@ def _name(ctx, el, kind) -> str:
 
 
 def parse_urdf(path) -> UrdfRobot:
-    """Read and validate a URDF file: names, joint types, numbers, physical inertias, one tree."""
+    """Read and validate a URDF file: names, joint types, numbers, one tree (inertias: :func:`check_inertias`,
+    for the links of the chosen chain only)."""
     path = Path(path)
     ctx = _Ctx(path)
     root, raw = read_xml(path, ctx)
@@ -376,14 +377,22 @@ def _inertial(ctx, link_el, label) -> UrdfInertial | None:
         if i.get(k) is None:
             raise ctx.error(f"missing attribute {k}; expected all of {', '.join(INERTIA_KEYS)}", label, "inertial/inertia")
         (inertia[k],) = _floats(ctx, i.get(k), 1, label, f"inertial/inertia {k}", kind="inertia")
-    _check_inertia(ctx, inertia, label)
     return UrdfInertial(mass, xyz, rpy, inertia)
 
 
-def _check_inertia(ctx, v, label):
-    problem = inertia_problem(inertia_matrix(v).tolist())
-    if problem:
-        raise ctx.error(problem, label, "inertial/inertia")
+def check_inertias(robot: UrdfRobot, chain: "Chain") -> None:
+    """Every link that moves with the chain has a physical inertia (:func:`.model.inertia_problem`); links the
+    model drops (above the base, behind other moving joints) are not looked at."""
+    ctx = _Ctx(robot.path)
+    for group in chain.groups[1:]:
+        for name in group:
+            u = robot.links[name].inertial
+            if u is None:
+                continue
+            label = _label("link", name)
+            problem = inertia_problem(inertia_matrix(u.inertia).tolist(), f"{Path(robot.path).name}: {label}")
+            if problem:
+                raise ctx.error(problem, label, "inertial/inertia")
 
 
 def _check_tree(ctx, links, joints):
@@ -594,6 +603,7 @@ def select_chain(robot: UrdfRobot, base: str | None = None, tip: str | None = No
 
 # ---------------------------------------------------------------------------------------- model
 def build_model(robot: UrdfRobot, chain: Chain, gravity=None) -> RobotModel:
+    check_inertias(robot, chain)
     moving = [j for j in chain.path if j.type != "fixed"]
     bodies = []
     for k, j in enumerate(moving):
