@@ -1,4 +1,4 @@
-"""The ``eomgen`` command line: generate, check, info, convert, torques, simulate, regenerate, bench.
+"""The ``eomgen`` command line: generate, check, info, convert, torques, simulate, regenerate, robots, bench.
 
 Every user-facing error is an :class:`EomgenError` and is printed as one line on stderr with a non-zero
 exit status; no traceback reaches the user.
@@ -220,11 +220,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_trajectory_commands(robot_command)
 
-    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robot file in robots/).",
-                        description="Rewrite generated/ (C and NumPy code of every robot file in robots/); removes stale files.")
+    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every shipped robot).",
+                        description="Rewrite generated/ (C and NumPy code of every shipped robot, or of --robots); "
+                        "removes stale files eomgen wrote there.")
     rg.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
-    rg.add_argument("--robots", default="robots", help="directory of robot files (default robots)")
+    rg.add_argument("--robots", nargs="+", metavar="DIR_OR_FILE",
+                    help="robot files or directories of them (default: the robots shipped in the package eomgen.robots)")
     rg.set_defaults(func=cmd_regenerate)
+
+    rb = sub.add_parser("robots", help="List the shipped robot files and example-robot-data's URDFs, with paths.",
+                        description="List the shipped robot files and, when example-robot-data is installed, its URDFs "
+                        "with their paths.")
+    rb.set_defaults(func=cmd_robots)
 
     from .bench.run import add_arguments as bench_arguments, cmd_bench
 
@@ -242,6 +249,13 @@ def cmd_regenerate(args) -> int:
     for rel in changed:
         print(f"updated {Path(args.out) / rel}")
     print(f"{len(changed)} file(s) changed")
+    return 0
+
+
+def cmd_robots(args) -> int:
+    from .catalog import robots_text
+
+    sys.stdout.write(robots_text())
     return 0
 
 

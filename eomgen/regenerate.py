@@ -1,28 +1,22 @@
-"""Rebuild the checked-in ``generated/`` tree: C (double) and NumPy code of every robot in ``robots/`` (YAML and URDF).
+"""Rebuild the checked-in ``generated/`` tree: C (double) and NumPy code of every shipped robot (YAML and URDF).
 
 ``expected_files(robots)`` is pure ({relative path: text}); ``regenerate(out, robots)`` writes it and removes
-stale files under ``out/c`` and ``out/numpy``. Run ``eomgen regenerate generated`` from the repository root; ``tests/test_generated_fresh.py`` fails when the
+stale files under ``out/c`` and ``out/numpy``. ``robots`` is a robot file, a directory or a list of them
+(:func:`.catalog.robot_files`); default: the shipped robots of the package ``eomgen.robots``, so
+``eomgen regenerate generated`` works from any directory. ``tests/test_generated_fresh.py`` fails when the
 checked-in files differ from what this produces.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
 
 # (sub-directory, target) pairs written for each robot, with default options (symbolic parameters kept, double).
 TARGETS = (("c", "c"), ("numpy", "numpy"))
 
 
-ROBOT_SUFFIXES = (".yaml", ".urdf")
-
-
-def robot_files(robots) -> list[Path]:
-    """Every robot description in ``robots`` (DH YAML and URDF), sorted by name."""
-    return sorted(p for p in Path(robots).iterdir() if p.suffix in ROBOT_SUFFIXES)
-
-
-def expected_files(robots="robots", progress=None) -> dict[str, str]:
+def expected_files(robots=None, progress=None) -> dict[str, str]:
     """``{"c/<name>.h": text, "c/<name>.c": ..., "numpy/<name>.py": ...}`` for every robot file."""
+    from .catalog import robot_files
     from .pipeline import generate
 
     out = {}
@@ -35,7 +29,7 @@ def expected_files(robots="robots", progress=None) -> dict[str, str]:
     return out
 
 
-def regenerate(out="generated", robots="robots", progress=None) -> list[str]:
+def regenerate(out="generated", robots=None, progress=None) -> list[str]:
     """Write the expected files under ``out`` and remove the stale ones eomgen wrote there before (files it did
     not write are never touched: :mod:`eomgen.writer`); returns the relative paths changed."""
     from .writer import OutputDirectory

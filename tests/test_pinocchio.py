@@ -21,7 +21,6 @@ comparison below passes at 1e-9 for every robot, so its factorisation is the Chr
 
 from __future__ import annotations
 
-import importlib.metadata
 import shutil
 import sys
 import xml.etree.ElementTree as ET
@@ -37,6 +36,7 @@ from eomgen.checks.reference import ReferenceDynamics  # noqa: E402
 from eomgen import derive  # noqa: E402
 from eomgen.targets import target, targets  # noqa: E402
 from eomgen.targets.base import load_module  # noqa: E402
+from eomgen.catalog import example_robot_data_dir  # noqa: E402
 from eomgen.robot.convert import TOOL_LINK, model_to_urdf  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,16 +44,7 @@ TOL = 1e-9
 SAMPLES = 3
 
 
-def _erd_robots() -> Path | None:
-    try:
-        dist = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError:
-        return None
-    path = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
-    return path if path.is_dir() else None
-
-
-ERD = _erd_robots()
+ERD = example_robot_data_dir()
 needs_erd = pytest.mark.skipif(ERD is None, reason="example-robot-data (test extra) is not installed")
 
 

@@ -87,3 +87,55 @@ def test_exactly_physical_inertia_gives_no_warning(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error", EomgenWarning)
         load_robot(_one_link(tmp_path, 0.005, 0.005, 0.01))
+
+
+# ------------------------------------------------------------------ regenerate / robots: no cwd assumptions
+SHIPPED = sorted(p.name for p in (ROOT / "robots").iterdir() if p.suffix in (".yaml", ".urdf"))
+
+
+def test_regenerate_outside_the_repository_uses_the_shipped_robots(tmp_path, monkeypatch, capsys):
+    """``eomgen regenerate OUT`` from another directory: the shipped robots of the package, not ``./robots``."""
+    import eomgen.pipeline
+
+    seen = []
+
+    def fake_generate(path, target, *args, **kwargs):
+        seen.append((Path(path).name, target))
+        return {f"{Path(path).stem}.{target}": "x\n"}
+
+    monkeypatch.setattr(eomgen.pipeline, "generate", fake_generate)
+    monkeypatch.chdir(tmp_path)
+    assert main(["regenerate", "out"]) == 0
+    assert sorted({name for name, _ in seen}) == SHIPPED
+    assert (tmp_path / "out" / "numpy" / "ur5.numpy").read_text() == "x\n"
+
+
+def test_regenerate_takes_robot_files_and_directories(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    one = ROOT / "robots" / "saha_one_link.yaml"
+    assert main(["regenerate", "out", "--robots", str(one)]) == 0
+    assert sorted(p.name for p in (tmp_path / "out").rglob("*.py")) == ["saha_one_link.py"]
+    code = main(["regenerate", "out", "--robots", str(one), str(tmp_path / "missing")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1
+    assert "missing: no such file or directory; expected a robot file or a directory of robot files" in err
+    (tmp_path / "empty").mkdir()
+    assert main(["regenerate", "out", "--robots", str(tmp_path / "empty")]) == 2
+    assert "empty: no robot files" in capsys.readouterr().err
+
+
+def test_robots_lists_the_shipped_robots_and_example_robot_data(capsys):
+    from eomgen.catalog import example_robot_data_dir
+
+    assert main(["robots"]) == 0
+    out = capsys.readouterr().out
+    listed = re.findall(r"^  (\S+\.(?:yaml|urdf))$", out, re.M)
+    erd = example_robot_data_dir()
+    shipped = [name for name in listed if "/" not in name]
+    assert shipped == SHIPPED
+    if erd is None:
+        assert "example-robot-data: not installed" in out
+        return
+    urdfs = [Path(p) for p in listed if "/" in p]
+    assert urdfs and all(p.is_file() and p.suffix == ".urdf" for p in urdfs)
+    assert any(p.name == "ur5_robot.urdf" for p in urdfs)  # the UR5 the shipped ur5.urdf was taken from
