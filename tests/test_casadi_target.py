@@ -516,3 +516,36 @@ def test_ocp_example_converges_and_satisfies_reference_dynamics(name, tmp_path):
     assert worst < 5e-3, worst
     png = ocp.plot(res, tmp_path / f"{name}.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_ocp_example_takes_the_task_from_the_command_line(tmp_path, monkeypatch, capsys):
+    """A robot without a built-in task (Khatib's RR arm) with --q0/--qT/--T/--nodes from the command line: the
+    solution starts and ends where asked, at rest, and RK4 on the reference dynamics replays every interval."""
+    ocp = example()
+    seen = []
+    monkeypatch.setattr(ocp, "plot", lambda result, path: seen.append(result) or Path(path))
+    robot = str(ROOT / "robots" / "khatib_rr.yaml")
+    assert ocp.main([robot, "--q0", "-pi/2,0", "--qT", "0,0.5", "--T", "1.5", "--nodes", "12",
+                     "--png", str(tmp_path / "rr.png")]) == 0
+    (res,) = seen
+    assert res.success and len(res.tau) == 12 and abs(res.t[-1] - 1.5) < 1e-12
+    np.testing.assert_allclose(res.q[0], [-np.pi / 2, 0], atol=1e-8)
+    np.testing.assert_allclose(res.q[-1], [0, 0.5], atol=1e-8)
+    np.testing.assert_allclose(res.qd[[0, -1]], 0.0, atol=1e-8)
+    ref, n = reference("khatib_rr"), 2
+    X, h = np.hstack([res.q, res.qd]), res.t[1] - res.t[0]
+    for k in range(len(res.tau)):
+        y = ocp.rk4_step(lambda x, u: np.concatenate([x[n:], ref.forward_dynamics(x[:n], x[n:], u)]), X[k], res.tau[k], h)
+        np.testing.assert_allclose(y, X[k + 1], atol=1e-7, rtol=0)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["ur5.urdf"], "no task for robot 'ur5' (built-in tasks: saha_planar3r, saha_puma); give --q0 and --qT"),
+    (["khatib_rr.yaml", "--q0", "0,0,0", "--qT", "1,1"], "--q0: expected 2 values for 'khatib_rr' (2 DOF), got 3"),
+    (["khatib_rr.yaml", "--q0", "0,0", "--qT", "1,1", "--T", "0"], "--T: expected a positive duration, got 0.0"),
+    (["no_such_robot.yaml"], "no_such_robot.yaml"),
+])
+def test_ocp_example_refuses_a_robot_or_task_it_cannot_handle_in_one_line(argv, message, capsys):
+    code = example().main([str(ROOT / "robots" / argv[0])] + argv[1:])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and message in err, err

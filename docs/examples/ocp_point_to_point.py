@@ -6,7 +6,12 @@ constraint, rest-to-rest boundary conditions, box limits on the torques. Cost: t
 IPOPT gets exact first and second derivatives, which CasADi computes through the straight-line SX graph.
 
     python docs/examples/ocp_point_to_point.py robots/saha_planar3r.yaml --png planar3r.png
-    python docs/examples/ocp_point_to_point.py robots/saha_puma.yaml --intervals 40 --png puma.png
+    python docs/examples/ocp_point_to_point.py robots/saha_puma.yaml --nodes 40 --png puma.png
+    python docs/examples/ocp_point_to_point.py robots/ur5.urdf --q0 0,-1.57,0,0,0,0 --qT 1,-1,1,0,0.5,0 --T 2
+
+A robot with a task in ``TASKS`` uses it unless the command line overrides parts of it; any other robot needs
+``--q0`` and ``--qT`` (``--T`` defaults to 1 s; torque and speed limits are optional). A robot it cannot handle
+(unreadable, a missing task, vectors of the wrong length) is one error line and exit status 2.
 
 Needs eomgen (for ``eomgen.casadi_functions``; a generated ``<name>_casadi.py`` module works the same way),
 casadi (IPOPT ships with it) and, for the plot, matplotlib.
@@ -15,6 +20,7 @@ casadi (IPOPT ships with it) and, for the plot, matplotlib.
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -82,15 +88,37 @@ def interval_map(forward_dynamics, h: float, substeps: int) -> ca.Function:
     return ca.Function("F", [x, u], [y], ["x", "u"], ["x_next"])
 
 
+def task_for(model, **overrides) -> dict:
+    """The task of ``model``: ``TASKS[model.name]`` (if any) with the ``overrides`` that are not None; q0, qf and T
+    are required, tau_max/qd_max optional (None: unbounded). Raises :class:`eomgen.EomgenError` naming what is
+    missing or of the wrong length."""
+    task = dict(TASKS.get(model.name, {}))
+    task.update({k: v for k, v in overrides.items() if v is not None})
+    missing = [flag for key, flag in (("q0", "--q0"), ("qf", "--qT"), ("T", "--T")) if key not in task]
+    if missing:
+        raise eomgen.EomgenError(
+            f"no task for robot {model.name!r} (built-in tasks: {', '.join(TASKS)}); give {' and '.join(missing)}, "
+            f"e.g. --q0 {','.join(['0'] * model.dof)} --qT {','.join(['0.5'] * model.dof)} --T 1")
+    for key, flag in (("q0", "--q0"), ("qf", "--qT"), ("tau_max", "--tau-max")):
+        if task.get(key) is not None and len(task[key]) != model.dof:
+            raise eomgen.EomgenError(f"{flag}: expected {model.dof} values for {model.name!r} ({model.dof} DOF), "
+                                     f"got {len(task[key])}")
+    if not float(task["T"]) > 0:
+        raise eomgen.EomgenError(f"--T: expected a positive duration, got {task['T']}")
+    return task
+
+
 def solve(robot, intervals=50, substeps=None, task=None, print_level=0, tol=1e-9) -> Result:
     """Solve the point-to-point problem of ``TASKS[model.name]`` (or ``task``) for a robot file or model."""
     model = robot if isinstance(robot, eomgen.RobotModel) else eomgen.load_robot(robot)
-    task = dict(TASKS[model.name] if task is None else task)
+    task = task_for(model) if task is None else dict(task)
+    if int(intervals) < 1:
+        raise eomgen.EomgenError(f"--nodes: expected at least 1 shooting interval, got {intervals}")
     funcs = eomgen.casadi_functions(model, numeric=True, names=["forward_dynamics", "gravity"])
     fd, grav = funcs["forward_dynamics"], funcs["gravity"]
     n = model.dof
     q0, qf = np.asarray(task["q0"], float), np.asarray(task["qf"], float)
-    tau_max = np.asarray(task["tau_max"], float)
+    tau_max = np.full(n, np.inf) if task.get("tau_max") is None else np.asarray(task["tau_max"], float)
     N, T = int(intervals), float(task["T"])
     h = T / N
     substeps = int(task.get("substeps", 1) if substeps is None else substeps)
@@ -103,7 +131,8 @@ def solve(robot, intervals=50, substeps=None, task=None, print_level=0, tol=1e-9
     opti.subject_to(X[:, 0] == np.concatenate([q0, np.zeros(n)]))
     opti.subject_to(X[:, N] == np.concatenate([qf, np.zeros(n)]))
     opti.subject_to(F.map(N)(X[:, :N], U) == X[:, 1:])  # the multiple-shooting continuity constraints
-    opti.subject_to(opti.bounded(-tau_max, U, tau_max))
+    if np.isfinite(tau_max).any():
+        opti.subject_to(opti.bounded(-tau_max, U, tau_max))
     if task.get("qd_max") is not None:
         qd_max = np.broadcast_to(np.asarray(task["qd_max"], float), (n,))
         opti.subject_to(opti.bounded(-qd_max, X[n:, :], qd_max))
@@ -153,7 +182,7 @@ def plot(result: Result, path) -> Path:
         axes[0].plot(result.t, result.q[:, j], color=color, label=f"q{j + 1}")
         axes[1].plot(result.t, result.qd[:, j], color=color, label=f"qd{j + 1}")
         axes[2].step(result.t, np.append(result.tau[:, j], result.tau[-1, j]), where="post", color=color, label=f"tau{j + 1}")
-        for sign in (-1, 1):
+        for sign in (-1, 1) if np.isfinite(result.tau_max[j]) else ():
             axes[2].axhline(sign * result.tau_max[j], color=color, linestyle=":", linewidth=0.8)
     axes[0].set_ylabel("q [rad]")
     axes[1].set_ylabel("qd [rad/s]")
@@ -172,17 +201,34 @@ def plot(result: Result, path) -> Path:
 
 
 def main(argv=None) -> int:
+    from eomgen.cli import _vector_arg, join_vector_values  # comma-separated vectors such as -pi/2,0,0.5
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("robot", help="robot file with a task in TASKS (saha_planar3r.yaml, saha_puma.yaml)")
-    parser.add_argument("--intervals", type=int, default=50, help="shooting intervals (default 50)")
-    parser.add_argument("--substeps", type=int, help="RK4 steps per interval (default: the task's)")
+    parser.add_argument("robot", help=f"robot file (DH YAML or URDF); built-in tasks for {', '.join(TASKS)}")
+    parser.add_argument("--base", metavar="LINK", help="URDF: first link of the chain")
+    parser.add_argument("--tip", metavar="LINK", help="URDF: last link of the chain")
+    parser.add_argument("--q0", type=_vector_arg, help="start joint positions, comma-separated [rad | m]")
+    parser.add_argument("--qT", type=_vector_arg, help="goal joint positions, comma-separated [rad | m]")
+    parser.add_argument("--T", type=float, help="duration [s] (default: the task's, else 1)")
+    parser.add_argument("--tau-max", type=_vector_arg, help="torque limits per joint (default: the task's, else none)")
+    parser.add_argument("--qd-max", type=float, help="joint speed limit (default: the task's, else none)")
+    parser.add_argument("--nodes", type=int, default=50, help="shooting intervals, i.e. torque nodes (default 50)")
+    parser.add_argument("--substeps", type=int, help="RK4 steps per interval (default: the task's, else 1)")
     parser.add_argument("--png", help="write the plot here (default: <robot>_ocp.png)")
     parser.add_argument("--verbose", action="store_true", help="IPOPT iteration log")
-    args = parser.parse_args(argv)
-    result = solve(args.robot, args.intervals, args.substeps, print_level=5 if args.verbose else 0)
+    args = parser.parse_args(join_vector_values(list(sys.argv[1:] if argv is None else argv)))
+    try:
+        model = eomgen.load_robot(args.robot, base=args.base, tip=args.tip)
+        T = args.T if args.T is not None or model.name in TASKS else 1.0
+        task = task_for(model, q0=args.q0, qf=args.qT, T=T, tau_max=args.tau_max, qd_max=args.qd_max)
+        result = solve(model, args.nodes, args.substeps, task, print_level=5 if args.verbose else 0)
+    except eomgen.EomgenError as exc:
+        print(f"{parser.prog}: error: {exc}", file=sys.stderr)
+        return 2
     print(f"{result.robot}: {result.stats['return_status']} after {result.stats['iter_count']} iterations, "
           f"cost {result.cost:.6g} N^2 m^2 s")
-    print(f"peak |tau| / limit: {np.round(np.abs(result.tau).max(axis=0) / result.tau_max, 3)}")
+    if np.isfinite(result.tau_max).all():
+        print(f"peak |tau| / limit: {np.round(np.abs(result.tau).max(axis=0) / result.tau_max, 3)}")
     path = plot(result, args.png or f"{result.robot}_ocp.png")
     print(f"plot: {path}")
     return 0 if result.success else 1
