@@ -164,7 +164,7 @@ def _add_trajectory_commands(robot_command) -> None:
     tq.add_argument("--qT", required=True, type=_vector_arg, help="final joint values, comma-separated [rad | m]")
     tq.add_argument("--T", type=float, default=10.0, help="duration [s] (default 10)")
     tq.add_argument("--dt", type=float, default=0.01, help="sample step [s] (default 0.01)")
-    tq.add_argument("--csv", help="write t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun")
+    tq.add_argument("--csv", help="write t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun (docs/simulation.md)")
     tq.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
     tq.set_defaults(func=cmd_torques)
 
@@ -173,13 +173,14 @@ def _add_trajectory_commands(robot_command) -> None:
     sm.add_argument("--qd0", type=_vector_arg, help="initial joint velocities, comma-separated (default 0)")
     sm.add_argument("--T", type=float, default=5.0, help="duration [s] (default 5)")
     sm.add_argument("--dt", type=float, default=0.01, help="output (and RK4) step [s] (default 0.01)")
-    sm.add_argument("--torque", default="zero", help="zero (default) or a CSV file t,tau1..taun (linear interpolation)")
+    sm.add_argument("--torque", default="zero", help="zero (default) or a CSV file with columns t,tau1..taun, others ignored (e.g. a torques --csv file; "
+                    "linear interpolation)")
     sm.add_argument("--integrator", choices=INTEGRATORS, default=INTEGRATORS[-1],
                     help="fixed-step RK4 or adaptive Dormand-Prince RK45 (default)")
     sm.add_argument("--rtol", type=float, default=1e-8, help="rk45 relative tolerance (default 1e-8)")
     sm.add_argument("--atol", type=float, default=1e-10, help="rk45 absolute tolerance (default 1e-10)")
     sm.add_argument("--csv", help="write t,q1..qn,qd1..qdn")
-    sm.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
+    sm.add_argument("--plot", help="write a PNG: positions and velocities per joint, energy below (needs matplotlib)")
     sm.set_defaults(func=cmd_simulate)
 
 
@@ -279,8 +280,8 @@ def _vector_arg(text):
 
 
 def cmd_torques(args) -> int:
+    from .csvio import Series, write_csv
     from .plotting import plot_joints
-    from .simulate import write_csv
     from .trajectory import torque_profile
 
     progress = Progress(args.quiet)
@@ -289,9 +290,8 @@ def cmd_torques(args) -> int:
     t, q, qd, qdd, tau = torque_profile(model, args.q0, args.qT, args.T, args.dt)
     progress(f"inverse dynamics at {len(t)} samples")
     n = model.dof
-    names = ["t"] + [f"{k}{i + 1}" for k in ("q", "qd", "qdd", "tau") for i in range(n)]
     if args.csv:
-        write_csv(args.csv, names, [t, q, qd, qdd, tau])
+        write_csv(args.csv, Series(t, q=q, qd=qd, qdd=qdd, tau=tau))
         progress(f"wrote {args.csv}")
     if args.plot:
         units = [b.joint.units for b in model.bodies]
@@ -305,8 +305,9 @@ def cmd_torques(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from .plotting import plot_joints
-    from .simulate import load_torque_file, simulate, write_csv
+    from .csvio import Series, write_csv
+    from .plotting import literal, plot_joints
+    from .simulate import generated_module, load_torque_file, simulate, total_energy
 
     progress = Progress(args.quiet)
     model = _load(args)
@@ -317,12 +318,13 @@ def cmd_simulate(args) -> int:
     sim = simulate(model, args.q0, qd0, args.T, args.dt, torque, args.integrator, args.rtol, args.atol)
     progress(f"{args.integrator}: {sim.steps} steps, {sim.rejected} rejected, {sim.evaluations} evaluations")
     if args.csv:
-        names = ["t"] + [f"{k}{i + 1}" for k in ("q", "qd") for i in range(n)]
-        write_csv(args.csv, names, [sim.t, sim.q, sim.qd])
+        write_csv(args.csv, Series(sim.t, q=sim.q, qd=sim.qd))
         progress(f"wrote {args.csv}")
     if args.plot:
         units = [b.joint.units for b in model.bodies]
-        plot_joints(args.plot, sim.t, {"q": sim.q}, units, f"{model.name}: simulation ({args.integrator}, torque {args.torque})")
+        energy = sim.energy if sim.energy is not None else total_energy(model, sim.q, sim.qd, generated_module(model))
+        plot_joints(args.plot, sim.t, {"q": sim.q, "qd": sim.qd}, units,
+                    f"{model.name}: simulation ({args.integrator}, torque {literal(_one_line(Path(args.torque).name))})", energy)
         progress(f"wrote {args.plot}")
     print(f"eomgen simulate {model.name}: {args.integrator}, {len(sim.t)} samples, t = 0..{args.T:g} s")
     print("  final q  " + ", ".join(f"{v:.6g}" for v in sim.q[-1]))

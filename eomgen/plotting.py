@@ -26,40 +26,63 @@ def _pyplot():
     return plt
 
 
+def literal(text: str) -> str:
+    """``text`` (e.g. a file name) shown as written in a title: matplotlib's mathtext ``$`` escaped."""
+    return str(text).replace("$", r"\$")
+
+
 def axis_label(kind: str, joint: int, units: Units) -> str:
     unit = getattr(units, UNIT_FIELD[kind]).replace("^2", "$^2$")  # mathtext superscript
     return f"${SYMBOLS[kind]}_{{{joint + 1}}}$ [{unit}]"
 
 
-def plot_joints(path, t, series, units, title=""):
+def plot_joints(path, t, series, units, title="", energy=None):
     """Write a PNG with one panel per joint (see :func:`figure_joints`) through :mod:`eomgen.writer`."""
     import io
 
     from .writer import write_file
 
     plt = _pyplot()
-    fig = figure_joints(t, series, units, title)
+    fig = figure_joints(t, series, units, title, energy)
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110)
     write_file(path, buffer.getvalue())
     plt.close(fig)
 
 
-def figure_joints(t, series, units, title=""):
+def figure_joints(t, series, units, title="", energy=None):
     """One row of panels per joint, one column per kind; ``series``: {kind: (N, n) array}, kind in q, qd,
-    qdd, tau; ``units``: per joint, its :class:`~eomgen.robot.joints.Units` (``joint.units``)."""
+    qdd, tau; ``units``: per joint, its :class:`~eomgen.robot.joints.Units` (``joint.units``). ``energy``:
+    optional (N, 2) array of the total energy E = T + V and the kinetic energy T, drawn (E, T and V) in one
+    more panel across the bottom."""
     plt = _pyplot()
     kinds = list(series)
     n = len(units)
-    fig, axes = plt.subplots(n, len(kinds), sharex=True, figsize=(4.2 * len(kinds) + 1.5, 1.7 * n + 1.0), squeeze=False)
+    rows = n + (energy is not None)
+    fig = plt.figure(figsize=(4.2 * len(kinds) + 1.5, 1.7 * rows + 1.0))
+    grid = fig.add_gridspec(rows, len(kinds))
+    first = None
     for c, kind in enumerate(kinds):
         data = series[kind]
         for j in range(n):
-            ax = axes[j][c]
+            ax = fig.add_subplot(grid[j, c], sharex=first)
+            first = first or ax
             ax.plot(t, data[:, j], lw=1.4)
             ax.set_ylabel(axis_label(kind, j, units[j]))
             ax.grid(True, alpha=0.3)
-        axes[-1][c].set_xlabel("time t [s]")
+            if j < rows - 1:
+                ax.tick_params(labelbottom=False)
+            else:
+                ax.set_xlabel("time t [s]")
+    if energy is not None:
+        ax = fig.add_subplot(grid[n, :], sharex=first)
+        E, T = energy[:, 0], energy[:, 1]
+        for values, label in ((E, "total E = T + V"), (T, "kinetic T"), (E - T, "potential V")):
+            ax.plot(t, values, lw=1.4, label=label)
+        ax.set_ylabel("energy [J]")
+        ax.set_xlabel("time t [s]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize="small")
     if title:
         fig.suptitle(title)
     fig.tight_layout()

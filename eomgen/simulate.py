@@ -9,7 +9,6 @@ joint friction the energy decreases instead; see docs/simulation.md).
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -138,34 +137,12 @@ def zero_torque(n):
 
 
 def load_torque_file(path, n):
-    """τ(t) from a CSV file with header ``t,tau1..taun``, linear interpolation, end values held outside."""
-    path = Path(path)
-    try:
-        with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise EomgenError(f"{path}: cannot read the torque file ({exc.strerror})") from None
-    expected = ["t"] + [f"tau{i + 1}" for i in range(n)]
-    if not rows or [c.strip() for c in rows[0]] != expected:
-        got = ",".join(rows[0]) if rows else "an empty file"
-        raise EomgenError(f"{path}: line 1: expected the header {','.join(expected)}, got {got}")
-    data = []
-    for k, row in enumerate(rows[1:], start=2):
-        if not row:
-            continue
-        if len(row) != n + 1:
-            raise EomgenError(f"{path}: line {k}: expected {n + 1} comma-separated numbers, got {len(row)}")
-        try:
-            data.append([float(v) for v in row])
-        except ValueError:
-            raise EomgenError(f"{path}: line {k}: expected numbers, got {','.join(row)}") from None
-    if not data:
-        raise EomgenError(f"{path}: no data rows after the header")
-    data = np.array(data)
-    if not np.all(np.isfinite(data)) or np.any(np.diff(data[:, 0]) <= 0):
-        raise EomgenError(f"{path}: column t: expected finite values with strictly increasing times")
-    ts, taus = data[:, 0], data[:, 1:]
-    return lambda t: np.array([np.interp(t, ts, taus[:, i]) for i in range(n)])
+    """τ(t) from a CSV file of the :mod:`eomgen.csvio` family with columns ``t`` and ``tau1..taun`` (others,
+    e.g. those ``eomgen torques --csv`` writes, are ignored), linear interpolation, end values held outside."""
+    from .csvio import interpolator, read_csv
+
+    series = read_csv(path, n, required=("tau",), optional=(), what="torque file")
+    return interpolator(series.t, series.tau)
 
 
 _MODULES: dict = {}
@@ -227,16 +204,3 @@ def simulate(model: RobotModel, q0, qd0, T, dt, torque=None, integrator="rk45", 
     if unactuated:
         sim.energy = total_energy(model, sim.q, sim.qd, module)
     return sim
-
-
-def csv_text(header, columns) -> str:
-    """A header row and one row per sample (``columns`` stacked side by side), 12 significant digits."""
-    data = np.column_stack(columns)
-    return "".join([",".join(header) + "\n"] + [",".join(f"{v:.12g}" for v in row) + "\n" for row in data])
-
-
-def write_csv(path, header, columns):
-    """Write :func:`csv_text` to ``path`` through :mod:`eomgen.writer` (never over a file eomgen did not write)."""
-    from .writer import write_file
-
-    write_file(path, csv_text(header, columns))

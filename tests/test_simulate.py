@@ -182,7 +182,7 @@ def test_bad_torque_file_is_one_line_error(tmp_path, capsys):
     argv = ["simulate", str(ROOT / "robots" / "saha_planar3r.yaml"), "--q0", "0,0,0", "--torque", str(bad), "--quiet"]
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert "expected the header t,tau1,tau2,tau3" in err and "Traceback" not in err
+    assert "line 1: missing column tau2 (expected t, tau1..tau3" in err and "Traceback" not in err
 
 
 def test_plot_has_one_panel_per_joint_with_units():
@@ -228,3 +228,40 @@ def test_plot_without_matplotlib_says_how_to_install(tmp_path, monkeypatch, caps
     err = capsys.readouterr().err
     assert "pip install matplotlib" in err and "Traceback" not in err
     assert not (tmp_path / "x.png").exists()
+
+
+def test_simulate_plot_shows_positions_velocities_and_energy(tmp_path, monkeypatch):
+    """``simulate --plot``: q and qd per joint and an energy panel (E, T, V), also for an actuated run; the energy
+    equals ½ q̇ᵀ M q̇ + V from the numeric reference at the simulated states."""
+    import matplotlib.pyplot as plt
+
+    import eomgen.plotting
+    from eomgen.checks.reference import ReferenceDynamics
+    from eomgen.cli import main
+    from eomgen.plotting import figure_joints
+
+    seen = {}
+    monkeypatch.setattr(eomgen.plotting, "plot_joints", lambda path, t, series, units, title="", energy=None:
+                        seen.update(t=t, series=series, units=units, energy=energy))
+    torque = tmp_path / "tau.csv"
+    torque.write_text("t,tau1,tau2\n0,0.5,-0.2\n1,0.5,-0.2\n")
+    argv = ["simulate", str(ROOT / "robots" / "saha_planar2r.yaml"), "--q0", "0.3,-0.2", "--T", "0.5", "--dt", "0.05",
+            "--torque", str(torque), "--plot", str(tmp_path / "x.png"), "--quiet"]
+    assert main(argv) == 0
+    assert list(seen["series"]) == ["q", "qd"]
+    q, qd, E = seen["series"]["q"], seen["series"]["qd"], seen["energy"]
+    ref = ReferenceDynamics(shipped_model("saha_planar2r"))
+    for k in (0, 5, 10):
+        T = 0.5 * qd[k] @ ref.mass_matrix(q[k]) @ qd[k]
+        np.testing.assert_allclose(E[k], [T + ref.potential_energy(q[k]), T], rtol=1e-9, atol=1e-12)
+    fig = figure_joints(seen["t"], seen["series"], seen["units"], "t", seen["energy"])
+    try:
+        assert len(fig.axes) == 2 * 2 + 1
+        energy_axis = fig.axes[-1]
+        assert energy_axis.get_ylabel() == "energy [J]"
+        np.testing.assert_array_equal(energy_axis.lines[0].get_ydata(), E[:, 0])
+        np.testing.assert_allclose(energy_axis.lines[2].get_ydata(), E[:, 0] - E[:, 1])
+        assert [ax.get_ylabel() for ax in fig.axes[:4]] == ["$q_{1}$ [rad]", "$q_{2}$ [rad]",
+                                                            "$\\dot q_{1}$ [rad/s]", "$\\dot q_{2}$ [rad/s]"]
+    finally:
+        plt.close(fig)
