@@ -139,3 +139,25 @@ def test_robots_lists_the_shipped_robots_and_example_robot_data(capsys):
     urdfs = [Path(p) for p in listed if "/" in p]
     assert urdfs and all(p.is_file() and p.suffix == ".urdf" for p in urdfs)
     assert any(p.name == "ur5_robot.urdf" for p in urdfs)  # the UR5 the shipped ur5.urdf was taken from
+
+
+# ------------------------------------------------------------------ options that do not apply are refused
+@pytest.mark.parametrize("target, flag, value", [
+    ("numpy", "--real", "float"), ("numpy", "--trig", "poly"), ("casadi", "--real", "float"),
+    ("casadi", "--trig", "libm"), ("octave", "--real", "float"),
+])
+def test_option_of_another_target_is_refused(tmp_path, capsys, target, flag, value):
+    out = tmp_path / "out"
+    code = main(["generate", str(ROOT / "robots" / "saha_one_link.yaml"), "--target", target, flag, value,
+                 "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and err == f"eomgen: error: {flag} applies to --target c, not to --target {target}\n"
+    assert not out.exists()  # nothing generated
+
+
+def test_option_of_another_target_is_refused_in_python():
+    import eomgen
+    from eomgen.errors import EomgenError
+
+    with pytest.raises(EomgenError, match=r"target 'numpy' has no option real \(its options: none\)"):
+        eomgen.generate(ROOT / "robots" / "saha_one_link.yaml", "numpy", real="float")
