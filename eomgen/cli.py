@@ -32,7 +32,7 @@ def _load(args):
     from .robot import load_robot
 
     return load_robot(args.robot, base=getattr(args, "base", None), tip=getattr(args, "tip", None),
-                      gravity=getattr(args, "gravity", None))
+                      gravity=getattr(args, "gravity", None), name=getattr(args, "name", None))
 
 
 def _target_flags():
@@ -200,6 +200,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--tip", metavar="LINK", help="URDF: last link; its frame is the end-effector frame (default: the unique leaf)")
         p.add_argument("--gravity", metavar="X,Y,Z", help="gravity in base coordinates, e.g. 0,0,-9.81 (URDF default; "
                        "overrides a DH file's gravity)")
+        p.add_argument("--name", metavar="IDENTIFIER", help="the robot's name: generated module/file name and symbol "
+                       "prefix (default: the file's robot name)")
         return p
 
     _add_generate(robot_command("generate", "Derive the equations of motion and write code for a target."))

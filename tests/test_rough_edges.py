@@ -161,3 +161,41 @@ def test_option_of_another_target_is_refused_in_python():
 
     with pytest.raises(EomgenError, match=r"target 'numpy' has no option real \(its options: none\)"):
         eomgen.generate(ROOT / "robots" / "saha_one_link.yaml", "numpy", real="float")
+
+
+# ------------------------------------------------------------------ --name
+def test_name_chooses_the_module_and_prefix(tmp_path, capsys):
+    """The URDF's robot name is tiago_antenna; ``--name tiago_arm`` names the module, file and C symbols, and the
+    code is the same robot's (its mass matrix equals Pinocchio's)."""
+    from eomgen.targets.base import load_module
+
+    out = tmp_path / "out"
+    base = ["--base", "torso_lift_link", "--name", "tiago_arm", "--out", str(out), "--quiet"]
+    assert main(["generate", str(TIAGO), "--target", "numpy", *base]) == 0
+    assert main(["generate", str(TIAGO), "--target", "c", *base]) == 0
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["tiago_arm.c", "tiago_arm.h", "tiago_arm.py"]
+    assert "tiago_arm_mass_matrix" in (out / "tiago_arm.h").read_text()
+    mod = load_module((out / "tiago_arm.py").read_text(), "tiago_arm_test")
+    q = np.array([0.7, -0.4])
+    pin = pytest.importorskip("pinocchio")
+    pmodel = pin.buildModelFromUrdf(str(TIAGO))
+    qfull = np.array([0.05, *q])  # Pinocchio has the whole chain; the torso lift does not change the arm's M block
+    np.testing.assert_allclose(mod.mass_matrix(q), pin.crba(pmodel, pmodel.createData(), qfull)[1:, 1:], atol=1e-9)
+
+
+@pytest.mark.parametrize("name, message", [
+    ("x-y", "--name: expected an identifier (a letter, then letters, digits or _) of at most 63 characters, got 'x-y'"),
+    ("1arm", "got '1arm'"),
+    ("arm\n", "got 'arm\\\\n'"),
+    ("a" * 64, "of at most 63 characters"),
+    ("while", "--name: 'while' is a Python, C or Octave keyword; choose another name"),
+])
+def test_bad_name_is_one_line(tmp_path, capsys, name, message):
+    code = main(["generate", str(ROOT / "robots" / "saha_one_link.yaml"), "--target", "numpy", "--name", name,
+                 "--out", str(tmp_path / "o"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and message in err, err
+
+
+def test_name_in_python():
+    assert load_robot(ROOT / "robots" / "saha_one_link.yaml", name="link1").name == "link1"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import RobotFileError
+from ..errors import EomgenError, RobotFileError
 from .model import RobotModel
 
 _READERS = {}  # file suffix -> reader function; the readers at the end of this module register with @reader
@@ -25,9 +25,16 @@ def load_robot(path, **options) -> RobotModel:
     """Load a robot description (DH YAML, URDF) into a :class:`RobotModel`.
 
     Options (``None`` means default): ``base``/``tip`` link names (URDF only), ``gravity`` (3 numbers or
-    "x,y,z"; overrides the file's gravity).
+    "x,y,z"; overrides the file's gravity), ``name`` (the robot's name, i.e. the generated module name and
+    symbol prefix, instead of the file's: :func:`robot_name`).
     """
     options = {k: v for k, v in options.items() if v is not None}
+    name = options.pop("name", None)
+    if name is not None:
+        from dataclasses import replace
+
+        name = robot_name(name)
+        return replace(load_robot(path, **options), name=name)
 
     path = Path(path)
     suffix = path.suffix.lower()
@@ -37,6 +44,21 @@ def load_robot(path, **options) -> RobotModel:
     if not path.is_file():
         raise RobotFileError(path, "no such file")
     return _READERS[suffix](path, **options)
+
+
+def robot_name(name) -> str:
+    """``name`` if it can name a robot's generated code (``--name``): a full match of ``[A-Za-z][A-Za-z0-9_]*``,
+    at most :data:`.urdf.MAX_IDENTIFIER` characters, not a Python, C or Octave keyword; else an
+    :class:`EomgenError` saying what is expected."""
+    from .dh import IDENTIFIER
+    from .urdf import MAX_IDENTIFIER, RESERVED_IDENTIFIERS, shown
+
+    if not isinstance(name, str) or not IDENTIFIER.fullmatch(name) or len(name) > MAX_IDENTIFIER:
+        raise EomgenError(f"--name: expected an identifier (a letter, then letters, digits or _) of at most "
+                          f"{MAX_IDENTIFIER} characters, got {shown(name)!r}")
+    if name in RESERVED_IDENTIFIERS:
+        raise EomgenError(f"--name: {name!r} is a Python, C or Octave keyword; choose another name")
+    return name
 
 
 @reader(".yaml", ".yml")
