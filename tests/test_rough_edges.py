@@ -199,3 +199,59 @@ def test_bad_name_is_one_line(tmp_path, capsys, name, message):
 
 def test_name_in_python():
     assert load_robot(ROOT / "robots" / "saha_one_link.yaml", name="link1").name == "link1"
+
+
+# ------------------------------------------------------------------ URDF -> DH numbers without float noise
+def test_urdf_to_dh_writes_the_numbers_without_float_noise(tmp_path):
+    """UR5 -> DH: the published UR5 DH lengths (Universal Robots' DH table: d1 = 0.089159, a2 = 0.425,
+    a3 = 0.39225, d4 = 0.10915, d5 = 0.09465 m; d6 = 0.0823 m goes into the tool) appear as written there, not as
+    0.39225000000000004; every other number is short or an exact multiple of pi/12; the table is the same robot."""
+    import math
+
+    import yaml
+
+    from eomgen.robot.convert import model_to_dh
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", EomgenWarning)
+        ur5 = load_robot(ROOT / "robots" / "ur5.urdf", tip="tool0")
+    text = model_to_dh(ur5)
+    data = yaml.safe_load(text)
+    lengths = sorted(abs(v) for r in data["links"] for v in (r["a"], r["d"]) if v)
+    assert lengths == sorted([0.089159, 0.425, 0.39225, 0.10915, 0.09465])
+    assert 0.0823 in [abs(v) for v in data["tool"]["xyz"]]
+    for token in re.findall(r"-?\d+\.\d+(?:e-?\d+)?", text.split("\n", 3)[3]):
+        v = float(token)
+        assert token == repr(v)
+        multiple = v / (math.pi / 12)
+        digits = len(token.lstrip("-").split("e")[0].replace(".", "").lstrip("0"))
+        assert digits <= 13 or (multiple == round(multiple) and v == round(multiple) * math.pi / 12
+                                or v == round(multiple) / 12 * math.pi), token
+    path = tmp_path / "ur5_dh.yaml"
+    path.write_text(text)
+    dh = load_robot(path)
+    q = np.array([0.3, -1.1, 0.8, 0.2, -0.6, 1.4])
+    np.testing.assert_allclose(ReferenceDynamics(dh).mass_matrix(q), ReferenceDynamics(ur5).mass_matrix(q), atol=1e-10)
+    np.testing.assert_allclose(ReferenceDynamics(dh).gravity_torque(q), ReferenceDynamics(ur5).gravity_torque(q), atol=1e-10)
+
+
+# ------------------------------------------------------------------ convert says when it bakes parameters in
+@pytest.mark.parametrize("to", ["urdf", "dh"])
+def test_convert_of_a_symbolic_robot_says_it_bakes_the_parameters_in(tmp_path, capsys, to):
+    out = tmp_path / f"x.{'urdf' if to == 'urdf' else 'yaml'}"
+    assert main(["convert", str(ROOT / "robots" / "symbolic_planar3r.yaml"), "--to", to, "--out", str(out), "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert re.fullmatch(r"eomgen: warning: symbolic_planar3r: .*: the symbolic parameters l1, l2, l3, m1, m2, m3, cx1, "
+                        r"cy1, \.\.\. \(33 in all\) are baked in at their defaults\n", err), err
+    # the written file is the robot at the defaults (the numeric reference of both agrees)
+    q = np.array([0.4, -0.7, 1.1])
+    sym = load_robot(ROOT / "robots" / "symbolic_planar3r.yaml")
+    np.testing.assert_allclose(ReferenceDynamics(load_robot(out)).mass_matrix(q), ReferenceDynamics(sym).mass_matrix(q),
+                               atol=1e-12)
+
+
+def test_convert_of_a_numeric_robot_gives_no_warning(tmp_path, capsys):
+    assert main(["convert", str(ROOT / "robots" / "saha_puma.yaml"), "--to", "urdf", "--out", str(tmp_path / "x.urdf"),
+                 "--quiet"]) == 0
+    assert capsys.readouterr().err == ""

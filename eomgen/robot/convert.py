@@ -4,7 +4,7 @@ Model → URDF: one link per body (inertial at the COM, inertia about the COM in
 per body whose ``<origin>`` is the joint's fixed transform with the constant offset folded in (URDF has no
 offset), a base link and a ``tool`` link fixed to the last body at the end-effector frame. Revolute joints
 are written ``continuous`` (a DH table has no limits); prismatic joints need a ``<limit>`` in URDF and get a
-placeholder. Symbolic parameters are baked in at their defaults (URDF holds numbers only).
+placeholder. Symbolic parameters are baked in at their defaults (URDF holds numbers only), with a warning.
 
 Model (e.g. URDF) → DH: modified (Craig) DH frames are placed on the joint axes at q = 0 (x_i along the common
 normal from axis i to axis i+1, origin at its foot; for parallel axes where x_{i-1} meets axis i), which is
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -29,7 +30,7 @@ import numpy as np
 import sympy as sp
 import yaml
 
-from ..errors import ConversionError
+from ..errors import ConversionError, EomgenWarning
 from .dh import VARIABLE as DH_KINDS
 from .joints import Prismatic, Revolute
 from .model import INERTIA_ENTRIES, RobotModel, rpy_from_matrix
@@ -110,10 +111,21 @@ def _origin_xml(R, p, indent):
     return f'{indent}<origin xyz="{" ".join(fmt(v) for v in p)}" rpy="{" ".join(fmt(v) for v in rpy)}"/>'
 
 
+def _bake(model: RobotModel, why: str) -> RobotModel:
+    """``model`` with its parameters at their defaults, saying so (an :class:`EomgenWarning`) when it has any."""
+    if model.parameters:
+        names = ", ".join(p.name for p in model.parameters[:8])
+        names += f", ... ({len(model.parameters)} in all)" if len(model.parameters) > 8 else ""
+        warnings.warn(EomgenWarning(f"{model.name}: {why}: the symbolic parameters {names} are baked in at their "
+                                    "defaults"), stacklevel=3)
+    return model.numeric()
+
+
 def model_to_urdf(model: RobotModel) -> str:
-    """URDF text of ``model`` (parameters at their defaults); deterministic, no host paths."""
+    """URDF text of ``model`` (parameters at their defaults, with a warning and a comment listing them);
+    deterministic, no host paths."""
     baked = model.parameters
-    model = model.numeric()
+    model = _bake(model, "URDF holds numbers only (the values are listed in a comment)")
     links = _unique([b.name for b in model.bodies])
     joints = _unique([b.joint.name for b in model.bodies], (TOOL_JOINT,))
     lines = [
@@ -229,8 +241,9 @@ def dh_frames(model: RobotModel):
 
 def model_to_dh(model: RobotModel) -> str:
     """Modified-DH YAML text of a serial ``model``, or :class:`ConversionError` naming the joint that does
-    not fit. Frames are re-chosen along each joint axis (DH frames), inertial data and the tool re-expressed."""
-    model = model.numeric()
+    not fit. Frames are re-chosen along each joint axis (DH frames), inertial data and the tool re-expressed
+    (numerically: parameters at their defaults, with a warning)."""
+    model = _bake(model, "the DH frames are computed numerically")
     for i, b in enumerate(model.bodies):
         if b.parent != i - 1:
             raise ConversionError(
@@ -294,10 +307,27 @@ def model_to_dh(model: RobotModel) -> str:
     return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120)
 
 
+ROUND_OFF = 1e-13
+"""Relative size of the floating-point noise the frame arithmetic leaves in a converted number (a few hundred
+ulp): a value is written as the shortest decimal within it (0.39225000000000004 -> 0.39225), a value within
+it of a multiple of pi/12 as that multiple's double (3.141592653589793)."""
+
+
 def _clean(v) -> float | int:
-    """Rounding residue (|v| < 1e-15, e.g. cos(pi/2)) becomes an exact 0 in the written file."""
+    """``v`` for the written file: rounding residue (|v| < 1e-15, e.g. cos(pi/2)) an exact 0, a multiple of
+    pi/12 (an angle) that multiple, otherwise the double of the shortest decimal within :data:`ROUND_OFF`
+    (relative) of ``v``; its ``repr`` is then the shortest text that reads back as it."""
     v = float(v)
-    return 0 if abs(v) < 1e-15 else v
+    if abs(v) < 1e-15:
+        return 0
+    k = round(v / (math.pi / 12))
+    if k and abs(k * math.pi / 12 - v) <= ROUND_OFF * abs(v):
+        return k * math.pi / 12 if k % 12 else k // 12 * math.pi
+    for digits in range(1, 18):
+        short = float(f"{v:.{digits}g}")
+        if abs(short - v) <= ROUND_OFF * abs(v):
+            return short
+    return v
 
 
 WRITERS = {"urdf": model_to_urdf, "dh": model_to_dh}
