@@ -255,3 +255,31 @@ def test_convert_of_a_numeric_robot_gives_no_warning(tmp_path, capsys):
     assert main(["convert", str(ROOT / "robots" / "saha_puma.yaml"), "--to", "urdf", "--out", str(tmp_path / "x.urdf"),
                  "--quiet"]) == 0
     assert capsys.readouterr().err == ""
+
+
+# ------------------------------------------------------------------ check's table
+def test_check_table_says_what_it_tests_and_pd_row_is_a_positive_value_against_a_lower_bound():
+    import eomgen
+    from eomgen.checks.suite import random_states
+
+    model = load_robot(ROOT / "robots" / "khatib_rr.yaml")
+    report = eomgen.check(model, samples=3, seed=4)
+    text = str(report)
+    assert text.splitlines()[1].startswith("tests the generated NumPy module of each derivation")
+    (pd,) = [r for r in report.results if r.name.startswith("M positive definite")]
+    ref = ReferenceDynamics(model)
+    q = random_states(model.dof, 3, 4)[0]
+    Ms = [ref.mass_matrix(qk) for qk in q]
+    want = min(np.linalg.eigvalsh(M).min() for M in Ms) / max(np.abs(M).max() for M in Ms)
+    assert pd.error == pytest.approx(want, rel=1e-9) and pd.error > 0 and pd.passed
+    row = next(line for line in text.splitlines() if line.startswith("M positive definite"))
+    assert re.search(r"\s\d\.\d\de-\d\d\s+>= 1\.0e-14\s+ok$", row), row  # a positive value, a lower bound
+
+
+def test_check_lower_bound_row_fails_below_it():
+    from eomgen.checks.suite import CheckResult, format_table
+
+    bad = CheckResult("M positive definite (value: smallest eigenvalue / max|M|)", -0.25, 1e-14, at_least=True)
+    assert not bad.passed and not CheckResult("x", float("nan"), 1.0, at_least=True).passed
+    assert format_table([bad]).splitlines()[2].endswith("-2.50e-01  >= 1.0e-14  FAIL")
+    assert CheckResult("err", 2e-10, 1e-9).passed and not CheckResult("err", 2e-9, 1e-9).passed

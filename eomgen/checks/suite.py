@@ -24,13 +24,23 @@ FD_TOL = 1e-6  # relative, finite-difference properties
 
 @dataclass(frozen=True)
 class CheckResult:
+    """One row of the table: ``error`` (a relative error, or the measured value) against ``tolerance``, an upper
+    bound, or a lower bound when ``at_least`` (e.g. M's smallest eigenvalue)."""
+
     name: str
     error: float
     tolerance: float
+    at_least: bool = False
 
     @property
     def passed(self) -> bool:
-        return bool(np.isfinite(self.error) and self.error <= self.tolerance)
+        if not np.isfinite(self.error):
+            return False
+        return bool(self.error >= self.tolerance if self.at_least else self.error <= self.tolerance)
+
+    @property
+    def limit(self) -> str:
+        return f"{'>=' if self.at_least else '<='} {self.tolerance:.1e}"
 
 
 @dataclass(frozen=True)
@@ -59,8 +69,15 @@ class CheckReport:
     def table(self) -> str:
         return format_table(self.results)
 
+    def subject(self) -> str:
+        """What the table tests (the generated NumPy module, against what)."""
+        if self.against == "pinocchio":
+            return "tests the generated NumPy module (parameter defaults) against Pinocchio on the same URDF chain"
+        return ("tests the generated NumPy module of each derivation (Newton-Euler; Lagrange up to 4 DOF)\n"
+                "against the independent numeric reference (RNEA/CRBA), and physical properties of its M and C")
+
     def __str__(self) -> str:
-        return f"{self.title()}\n{self.table()}"
+        return f"{self.title()}\n{self.subject()}\n{self.table()}"
 
 
 def rel_error(a, b) -> float:
@@ -157,7 +174,7 @@ def _property_checks(gen, ref, scales, q, qd, qdd, p) -> list[CheckResult]:
     M = call(gen, "mass_matrix", q, qd, qdd, 0, p)
     out = [CheckResult("M symmetric", max(scales.error(m, m.T, "mass_matrix") for m in M), 1e-12)]
     min_eig = min(np.linalg.eigvalsh(m).min() for m in M) / scales("mass_matrix")
-    out.append(CheckResult("M positive definite (error = -smallest eigenvalue / max|M|)", -min_eig, -1e-14))
+    out.append(CheckResult("M positive definite (value: smallest eigenvalue / max|M|)", min_eig, 1e-14, at_least=True))
     h = 1e-6
     skew_err, power_err = 0.0, 0.0
     for s in range(len(q)):
@@ -184,9 +201,9 @@ def _property_checks(gen, ref, scales, q, qd, qdd, p) -> list[CheckResult]:
 
 def format_table(results) -> str:
     width = max(len(r.name) for r in results)
-    lines = [f"{'check':<{width}}  {'error':>10}  {'tolerance':>10}  result", "-" * (width + 34)]
+    lines = [f"{'check':<{width}}  {'error/value':>11}  {'limit':>10}  result", "-" * (width + 35)]
     for r in results:
-        lines.append(f"{r.name:<{width}}  {r.error:10.2e}  {r.tolerance:10.1e}  {'ok' if r.passed else 'FAIL'}")
+        lines.append(f"{r.name:<{width}}  {r.error:11.2e}  {r.limit:>10}  {'ok' if r.passed else 'FAIL'}")
     failed = sum(not r.passed for r in results)
     lines.append(f"{len(results) - failed} checks ok, {failed} failed")
     return "\n".join(lines)
