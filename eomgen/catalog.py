@@ -8,7 +8,7 @@ import importlib.metadata
 from importlib import resources
 from pathlib import Path
 
-from .errors import EomgenError
+from .errors import EomgenError, install_extra
 
 ROBOT_SUFFIXES = (".yaml", ".urdf")
 ERD_ROBOTS = "cmeel.prefix/share/example-robot-data/robots"
@@ -68,8 +68,7 @@ def robots_text() -> str:
     lines = [f"shipped with eomgen ({shipped_dir()}):"] + [f"  {p.name}" for p in shipped]
     root = example_robot_data_dir()
     if root is None:
-        lines.append("example-robot-data: not installed (pip install example-robot-data, or the test extra: "
-                     'pip install -e ".[test]")')
+        lines.append(f"example-robot-data: not installed (pip install example-robot-data, or {install_extra('bench')})")
     else:
         urdfs = example_robot_data_urdfs()
         lines.append(f"example-robot-data ({root}), {len(urdfs)} URDFs:")

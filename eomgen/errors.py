@@ -9,6 +9,12 @@ def one_line(text: str) -> str:
     return "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in text)
 
 
+def install_extra(extra: str) -> str:
+    """How to install an optional extra of eomgen, the way the README does (eomgen is installed from its source
+    folder, not from a package index): ``pip install -e ".[plot]"``."""
+    return f'pip install -e ".[{extra}]" (in the eomgen source folder)'
+
+
 class EomgenError(Exception):
     """Base class of every error eomgen reports to the user (the CLI prints it without a traceback)."""
 

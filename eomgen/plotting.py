@@ -7,7 +7,7 @@ non-interactive Agg backend, so no display is needed.
 
 from __future__ import annotations
 
-from .errors import EomgenError
+from .errors import EomgenError, install_extra
 from .robot.joints import Units
 
 UNIT_FIELD = {"q": "position", "qd": "velocity", "qdd": "acceleration", "tau": "effort"}
@@ -19,7 +19,7 @@ def _pyplot():
         import matplotlib
     except ImportError:
         raise EomgenError("plotting needs matplotlib, which is not installed; install it with: pip install matplotlib "
-                          "(or, in the eomgen source folder, pip install -e '.[plot]')") from None
+                          f"or {install_extra('plot')}") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

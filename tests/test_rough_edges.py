@@ -283,3 +283,28 @@ def test_check_lower_bound_row_fails_below_it():
     assert not bad.passed and not CheckResult("x", float("nan"), 1.0, at_least=True).passed
     assert format_table([bad]).splitlines()[2].endswith("-2.50e-01  >= 1.0e-14  FAIL")
     assert CheckResult("err", 2e-10, 1e-9).passed and not CheckResult("err", 2e-9, 1e-9).passed
+
+
+# ------------------------------------------------------------------ install hints name the extra as the README does
+def test_no_message_suggests_installing_eomgen_from_an_index():
+    """eomgen is installed from its source folder (README: ``pip install -e ".[plot]"``); a hint such as
+    ``pip install eomgen[plot]`` points at a package no index has. Every source and doc file is scanned."""
+    files = [*(ROOT / "eomgen").rglob("*.py"), *(ROOT / "docs").rglob("*.md"), *(ROOT / "docs").rglob("*.sh"),
+             ROOT / "README.md"]
+    bad = re.compile(r"pip install (?:-e )?(?:eomgen\[|\.\[|'\.\[)")
+    hits = [f"{p.relative_to(ROOT)}: {m.group(0)}" for p in files for m in bad.finditer(p.read_text(encoding="utf-8"))]
+    assert not hits, hits
+
+
+def test_install_hints_name_the_extra_the_readme_way(monkeypatch, tmp_path, capsys):
+    import sys
+
+    from eomgen.checks.pinocchio_check import INSTALL_HINT
+
+    assert 'pip install -e ".[plot]"' in (ROOT / "README.md").read_text(encoding="utf-8")
+    assert 'pip install -e ".[bench]"' in INSTALL_HINT
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    code = main(["simulate", str(ROOT / "robots" / "saha_one_link.yaml"), "--q0", "0.1", "--T", "0.1",
+                 "--plot", str(tmp_path / "x.png"), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and 'pip install -e ".[plot]"' in err and err.count("\n") == 1

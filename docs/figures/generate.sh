@@ -1,6 +1,6 @@
 #!/bin/sh
 # Regenerates every figure of docs/simulation.md (Saha, Introduction to Robotics, ch. 9, Figs. 9.7-9.19).
-# Run from the repository root:  sh docs/figures/generate.sh      (needs: pip install -e .[plot])
+# Run from the repository root:  sh docs/figures/generate.sh      (needs: pip install -e ".[plot]")
 set -e
 R=robots
 F=docs/figures

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import EomgenError, EomgenWarning
+from ..errors import EomgenError, EomgenWarning, install_extra
 from ..robot.model import RobotModel
 from ..pipeline import numpy_module
 from .pinocchio_build import build_pinocchio_model
@@ -32,7 +32,7 @@ from .suite import TOL, CheckResult, call, random_states, rel_error
 
 INSTALL_HINT = (
     "the Pinocchio cross-check is optional and Pinocchio is not installed; install it with "
-    "'pip install pin' (or 'pip install eomgen[test]') to use --against pinocchio"
+    f"'pip install pin' (or {install_extra('bench')}) to use --against pinocchio"
 )
 
 
