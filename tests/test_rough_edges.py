@@ -308,3 +308,23 @@ def test_install_hints_name_the_extra_the_readme_way(monkeypatch, tmp_path, caps
                  "--plot", str(tmp_path / "x.png"), "--quiet"])
     err = capsys.readouterr().err
     assert code == 2 and 'pip install -e ".[plot]"' in err and err.count("\n") == 1
+
+
+# ------------------------------------------------------------------ bench: value columns = the ratio's statistic
+@pytest.mark.parametrize("ours, peer, ratio, values", [
+    ([10.0, 30.0, 20.0], [10.0, 10.0, 40.0], 1.0, (10.0, 10.0)),  # medians of each side would say 20 / 10 = 2
+    ([1.0, 2.0, 3.0, 4.0], [1.0, 1.0, 1.0, 1.0], 2.0, (2.0, 1.0)),  # even count: the lower median repeat
+])
+def test_bench_value_columns_are_the_median_repeat(ours, peer, ratio, values):
+    from eomgen.bench.report import markdown_ratios, ratio_stats
+
+    st = ratio_stats(ours, peer)
+    assert st["ratio"] == ratio and (st["ours_value"], st["peer_value"]) == values
+    assert st["ours_value"] / st["peer_value"] == st["ratio"]
+    assert (st["min"], st["max"]) == (min(o / p for o, p in zip(ours, peer)), max(o / p for o, p in zip(ours, peer)))
+    row = {"robot": "r", "quantity": "C gravity", "peer": "pin", "unit": "ns/call", **st, "goal": 1.0,
+           "direction": "<=", "met": True}
+    table = markdown_ratios({"robots": [{"ratios": [row]}]})
+    cells = [c.strip() for c in table.splitlines()[2].split("|")[1:-1]]
+    shown_ours, shown_peer = (float(c.split()[0]) for c in cells[3:5])
+    assert shown_ours / shown_peer == pytest.approx(float(cells[5].split()[0]))

@@ -1,7 +1,10 @@
 """Bench results → ratios (ours / peer with min–max over repeats), a markdown report and a scaling plot.
 
 A ratio is computed per repeat from the two measurements taken side by side in that repeat (the C and
-C++ harnesses run alternately), then summarised as median (min–max). No absolute time is a claim.
+C++ harnesses run alternately), then summarised as median (min–max). The value columns next to it are the two
+measurements of the median repeat itself (the lower median for an even number of repeats), so ours / peer in
+the value columns is exactly the ratio shown: a median of each side would be a different statistic, which in a
+short run can contradict the ratio. No absolute time is a claim.
 """
 
 from __future__ import annotations
@@ -57,13 +60,16 @@ def config_dict(cfg) -> dict:
 
 
 def ratio_stats(ours, peer) -> dict | None:
-    """Per-repeat ratios ours_i / peer_i → median, min, max (None if either side is missing)."""
+    """Per-repeat ratios ours_i / peer_i → median (the lower one for an even count), min, max, and the two
+    measurements of the median repeat (``ours_value`` / ``peer_value`` == ``ratio``); None if a side is missing."""
     if not ours or not peer:
         return None
     k = min(len(ours), len(peer))
-    r = np.asarray(ours[:k], dtype=float) / np.asarray(peer[:k], dtype=float)
-    return {"ratio": float(np.median(r)), "min": float(r.min()), "max": float(r.max()),
-            "ours_value": float(np.median(ours)), "peer_value": float(np.median(peer)), "repeats": k}
+    o, p = np.asarray(ours[:k], dtype=float), np.asarray(peer[:k], dtype=float)
+    r = o / p
+    i = int(np.argsort(r, kind="stable")[(k - 1) // 2])
+    return {"ratio": float(r[i]), "min": float(r.min()), "max": float(r.max()),
+            "ours_value": float(o[i]), "peer_value": float(p[i]), "repeats": k}
 
 
 def _row(robot, quantity, peer, stats, goal, direction, unit):
@@ -159,7 +165,7 @@ def _fmt(x, digits=3):
 
 
 def markdown_ratios(results: dict) -> str:
-    lines = ["| robot | quantity | peer | ours | peer value | ours/peer median (min–max) | goal | met |",
+    lines = ["| robot | quantity | peer | ours (median repeat) | peer (median repeat) | ours/peer median (min–max) | goal | met |",
              "|---|---|---|---|---|---|---|---|"]
     for r in results.get("robots", []):
         for row in r.get("ratios", []):
@@ -176,7 +182,8 @@ def _header(results: dict) -> list[str]:
             f"Machine: {m['cpu']}, {m['cores']} cores, {_fmt(m['memory_gib'])} GiB, {m['os']}; Python {m['python']}; "
             f"{m['gcc']}; load average at start {_fmt(m['load_average_1min_at_start'])}.",
             "Versions: " + ", ".join(f"{k} {v}" for k, v in m["versions"].items()) + ".", "",
-            "## Ratios (ours / peer, per-repeat side-by-side, median (min–max))", "", markdown_ratios(results)]
+            "## Ratios (ours / peer, per-repeat side-by-side, median (min–max))", "",
+            "The value columns are the two measurements of the median repeat, so ours / peer there is the ratio.", "", markdown_ratios(results)]
 
 
 def _section_status(results: dict) -> list[str]:
@@ -229,7 +236,7 @@ def _trig_modes(results: dict) -> list[str]:
     if not rows:
         return []
     return ["", "## Generated C: `--trig poly` (default) against `--trig libm`, ns/call, interleaved", "",
-            "| robot | function | poly ns | libm ns | poly/libm median (min–max) |", "|---|---|---|---|---|", *rows]
+            "| robot | function | poly ns (median repeat) | libm ns (median repeat) | poly/libm median (min–max) |", "|---|---|---|---|---|", *rows]
 
 
 def _shared_pass(results: dict) -> list[str]:
@@ -251,7 +258,8 @@ def _shared_pass(results: dict) -> list[str]:
     if not rows:
         return []
     return ["", "## Shared pass: `all_dynamics` (M, C, g together) against the three functions called one after another", "",
-            "| robot | all_dynamics ns | M + C + g ns | ratio median (min–max) | mul/add: shared vs separate |",
+            "| robot | all_dynamics ns (median repeat) | M + C + g ns (median repeat) | ratio median (min–max) | "
+            "mul/add: shared vs separate |",
             "|---|---|---|---|---|", *rows]
 
 
