@@ -173,8 +173,8 @@ def _add_trajectory_commands(robot_command) -> None:
     sm.add_argument("--qd0", type=_vector_arg, help="initial joint velocities, comma-separated (default 0)")
     sm.add_argument("--T", type=float, default=5.0, help="duration [s] (default 5)")
     sm.add_argument("--dt", type=float, default=0.01, help="output (and RK4) step [s] (default 0.01)")
-    sm.add_argument("--torque", default="zero", help="zero (default) or a CSV file with columns t,tau1..taun, others ignored (e.g. a torques --csv file; "
-                    "linear interpolation)")
+    sm.add_argument("--torque", default="zero", help="zero (default) or a CSV file with columns t,tau1..taun, others "
+                    "ignored (e.g. a torques --csv file; linear interpolation)")
     sm.add_argument("--integrator", choices=INTEGRATORS, default=INTEGRATORS[-1],
                     help="fixed-step RK4 or adaptive Dormand-Prince RK45 (default)")
     sm.add_argument("--rtol", type=float, default=1e-8, help="rk45 relative tolerance (default 1e-8)")
