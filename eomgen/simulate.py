@@ -10,7 +10,6 @@ joint friction the energy decreases instead; see docs/simulation.md).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
