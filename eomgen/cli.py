@@ -1,5 +1,5 @@
 """The ``eomgen`` command line: generate, check, info, equations, draw, report, convert, torques, simulate,
-regenerate, bench.
+regenerate, robots, bench.
 
 Every user-facing error is an :class:`EomgenError` and is printed as one line on stderr with a non-zero
 exit status; no traceback reaches the user.
@@ -33,7 +33,7 @@ def _load(args):
     from .robot import load_robot
 
     return load_robot(args.robot, base=getattr(args, "base", None), tip=getattr(args, "tip", None),
-                      gravity=getattr(args, "gravity", None))
+                      gravity=getattr(args, "gravity", None), name=getattr(args, "name", None))
 
 
 def _target_flags():
@@ -196,7 +196,7 @@ def _add_trajectory_commands(robot_command) -> None:
     tq.add_argument("--qT", required=True, type=_vector_arg, help="final joint values, comma-separated [rad | m]")
     tq.add_argument("--T", type=float, default=10.0, help="duration [s] (default 10)")
     tq.add_argument("--dt", type=float, default=0.01, help="sample step [s] (default 0.01)")
-    tq.add_argument("--csv", help="write t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun")
+    tq.add_argument("--csv", help="write t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun (docs/simulation.md)")
     tq.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
     tq.add_argument("--animate", metavar="OUT.gif|mp4", help="write the motion as an animation (needs matplotlib; mp4: ffmpeg)")
     tq.set_defaults(func=cmd_torques)
@@ -206,13 +206,14 @@ def _add_trajectory_commands(robot_command) -> None:
     sm.add_argument("--qd0", type=_vector_arg, help="initial joint velocities, comma-separated (default 0)")
     sm.add_argument("--T", type=float, default=5.0, help="duration [s] (default 5)")
     sm.add_argument("--dt", type=float, default=0.01, help="output (and RK4) step [s] (default 0.01)")
-    sm.add_argument("--torque", default="zero", help="zero (default) or a CSV file t,tau1..taun (linear interpolation)")
+    sm.add_argument("--torque", default="zero", help="zero (default) or a CSV file with columns t,tau1..taun, others "
+                    "ignored (e.g. a torques --csv file; linear interpolation)")
     sm.add_argument("--integrator", choices=INTEGRATORS, default=INTEGRATORS[-1],
                     help="fixed-step RK4 or adaptive Dormand-Prince RK45 (default)")
     sm.add_argument("--rtol", type=float, default=1e-8, help="rk45 relative tolerance (default 1e-8)")
     sm.add_argument("--atol", type=float, default=1e-10, help="rk45 absolute tolerance (default 1e-10)")
     sm.add_argument("--csv", help="write t,q1..qn,qd1..qdn")
-    sm.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
+    sm.add_argument("--plot", help="write a PNG: positions and velocities per joint, energy below (needs matplotlib)")
     sm.add_argument("--animate", metavar="OUT.gif|mp4", help="write the motion as an animation (needs matplotlib; mp4: ffmpeg)")
     sm.set_defaults(func=cmd_simulate)
 
@@ -234,6 +235,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--tip", metavar="LINK", help="URDF: last link; its frame is the end-effector frame (default: the unique leaf)")
         p.add_argument("--gravity", metavar="X,Y,Z", help="gravity in base coordinates, e.g. 0,0,-9.81 (URDF default; "
                        "overrides a DH file's gravity)")
+        p.add_argument("--name", metavar="IDENTIFIER", help="the robot's name: generated module/file name and symbol "
+                       "prefix (default: the file's robot name)")
         return p
 
     _add_generate(robot_command("generate", "Derive the equations of motion and write code for a target."))
@@ -283,13 +286,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_trajectory_commands(robot_command)
 
-    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robot file in robots/) and the drawings.",
-                        description="Rewrite generated/ (C and NumPy code of every robot file in robots/) and the robots' "
-                                    "drawings (--figures); removes stale files.")
+    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every shipped robot) and, with --figures, the drawings.",
+                        description="Rewrite generated/ (C and NumPy code of every shipped robot, or of --robots) and, "
+                        "with --figures DIR, the robots' drawings; removes stale files eomgen wrote there.")
     rg.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
-    rg.add_argument("--robots", default="robots", help="directory of robot files (default robots)")
-    rg.add_argument("--figures", default=FIGURES, help=f"directory of the robots' drawings (default {FIGURES})")
+    rg.add_argument("--robots", nargs="+", metavar="DIR_OR_FILE",
+                    help="robot files or directories of them (default: the robots shipped in the package eomgen.robots)")
+    rg.add_argument("--figures", metavar="DIR", help=f"also write the robots' drawings there (the repository keeps them in {FIGURES})")
     rg.set_defaults(func=cmd_regenerate)
+
+    rb = sub.add_parser("robots", help="List the shipped robot files and example-robot-data's URDFs, with paths.",
+                        description="List the shipped robot files and, when example-robot-data is installed, its URDFs "
+                        "with their paths.")
+    rb.set_defaults(func=cmd_robots)
 
     from .bench.run import add_arguments as bench_arguments, cmd_bench
 
@@ -307,6 +316,13 @@ def cmd_regenerate(args) -> int:
     for rel in changed:
         print(f"updated {rel}")
     print(f"{len(changed)} file(s) changed")
+    return 0
+
+
+def cmd_robots(args) -> int:
+    from .catalog import robots_text
+
+    sys.stdout.write(robots_text())
     return 0
 
 
@@ -339,8 +355,8 @@ def _vector_arg(text):
 
 
 def cmd_torques(args) -> int:
+    from .csvio import Series, write_csv
     from .plotting import plot_joints
-    from .simulate import write_csv
     from .trajectory import torque_profile
 
     progress = Progress(args.quiet)
@@ -349,9 +365,8 @@ def cmd_torques(args) -> int:
     t, q, qd, qdd, tau = torque_profile(model, args.q0, args.qT, args.T, args.dt)
     progress(f"inverse dynamics at {len(t)} samples")
     n = model.dof
-    names = ["t"] + [f"{k}{i + 1}" for k in ("q", "qd", "qdd", "tau") for i in range(n)]
     if args.csv:
-        write_csv(args.csv, names, [t, q, qd, qdd, tau])
+        write_csv(args.csv, Series(t, q=q, qd=qd, qdd=qdd, tau=tau))
         progress(f"wrote {args.csv}")
     if args.plot:
         units = [b.joint.units for b in model.bodies]
@@ -370,8 +385,9 @@ def cmd_torques(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from .plotting import plot_joints
-    from .simulate import load_torque_file, simulate, write_csv
+    from .csvio import Series, write_csv
+    from .plotting import literal, plot_joints
+    from .simulate import generated_module, load_torque_file, simulate, total_energy
 
     progress = Progress(args.quiet)
     model = _load(args)
@@ -382,12 +398,13 @@ def cmd_simulate(args) -> int:
     sim = simulate(model, args.q0, qd0, args.T, args.dt, torque, args.integrator, args.rtol, args.atol)
     progress(f"{args.integrator}: {sim.steps} steps, {sim.rejected} rejected, {sim.evaluations} evaluations")
     if args.csv:
-        names = ["t"] + [f"{k}{i + 1}" for k in ("q", "qd") for i in range(n)]
-        write_csv(args.csv, names, [sim.t, sim.q, sim.qd])
+        write_csv(args.csv, Series(sim.t, q=sim.q, qd=sim.qd))
         progress(f"wrote {args.csv}")
     if args.plot:
         units = [b.joint.units for b in model.bodies]
-        plot_joints(args.plot, sim.t, {"q": sim.q}, units, f"{model.name}: simulation ({args.integrator}, torque {args.torque})")
+        energy = sim.energy if sim.energy is not None else total_energy(model, sim.q, sim.qd, generated_module(model))
+        plot_joints(args.plot, sim.t, {"q": sim.q, "qd": sim.qd}, units,
+                    f"{model.name}: simulation ({args.integrator}, torque {literal(_one_line(Path(args.torque).name))})", energy)
         progress(f"wrote {args.plot}")
     if args.animate:
         from .drawing import animate

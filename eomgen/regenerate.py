@@ -1,29 +1,24 @@
-"""Rebuild the checked-in ``generated/`` tree: C (double) and NumPy code of every robot in ``robots/`` (YAML and URDF),
-and the drawings of those robots in ``docs/figures/robots/<name>.svg``.
+"""Rebuild the checked-in ``generated/`` tree: C (double) and NumPy code of every shipped robot (YAML and URDF),
+and, with ``figures``, the drawings of those robots (``docs/figures/robots/<name>.svg`` in the repository).
 
 ``expected_files(robots)`` and ``expected_figures(robots)`` are pure ({relative path: text});
 ``regenerate(out, robots, figures=...)`` writes them and removes stale files under ``out/c``, ``out/numpy`` and
-``figures``. Run ``eomgen regenerate generated`` from the repository root; ``tests/test_generated_fresh.py`` fails
-when the checked-in files differ from what this produces.
+``figures``. ``robots`` is a robot file, a directory or a list of them (:func:`.catalog.robot_files`); default:
+the shipped robots of the package ``eomgen.robots``, so ``eomgen regenerate generated`` works from any
+directory. ``tests/test_generated_fresh.py`` fails when the checked-in files differ from what this produces.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from .catalog import robot_files
+
 # (sub-directory, target) pairs written for each robot, with default options (symbolic parameters kept, double).
 TARGETS = (("c", "c"), ("numpy", "numpy"))
 
 
-ROBOT_SUFFIXES = (".yaml", ".urdf")
-
-
-def robot_files(robots) -> list[Path]:
-    """Every robot description in ``robots`` (DH YAML and URDF), sorted by name."""
-    return sorted(p for p in Path(robots).iterdir() if p.suffix in ROBOT_SUFFIXES)
-
-
-def expected_files(robots="robots", progress=None) -> dict[str, str]:
+def expected_files(robots=None, progress=None) -> dict[str, str]:
     """``{"c/<name>.h": text, "c/<name>.c": ..., "numpy/<name>.py": ...}`` for every robot file."""
     from .pipeline import generate
 
@@ -41,7 +36,7 @@ FIGURES = "docs/figures/robots"
 """Where ``eomgen regenerate`` puts the drawings (relative to the repository root)."""
 
 
-def expected_figures(robots="robots", progress=None) -> dict[str, str]:
+def expected_figures(robots=None, progress=None) -> dict[str, str]:
     """``{"<name>.svg": text}``: the drawing (``eomgen draw --frames`` at q = 0) of every robot file."""
     from .drawing import drawing_svg
     from .robot import load_robot
@@ -68,7 +63,7 @@ def _update(out, files: dict, folders) -> list[str]:
     return changed + target.remove(stale)
 
 
-def regenerate(out="generated", robots="robots", progress=None, figures=None) -> list[Path]:
+def regenerate(out="generated", robots=None, progress=None, figures=None) -> list[Path]:
     """Write the expected files under ``out`` (and, with ``figures``, the drawings there) and remove the stale ones
     eomgen wrote there before (files it did not write are never touched: :mod:`eomgen.writer`); returns the paths
     changed (``out/...``, ``figures/...``)."""
