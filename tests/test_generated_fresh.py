@@ -60,7 +60,7 @@ def test_figures_fresh():
     want = expected_figures(ROOT / "robots")
     folder = ROOT / FIGURES
     have = {p.name for p in folder.glob("*.svg")}
-    assert have == set(want), f"docs/figures/robots differs in its files: {sorted(have ^ set(want))}; run `eomgen regenerate`"
+    assert have == set(want), f"docs/figures/robots differs in its files: {sorted(have ^ set(want))}; run `eomgen regenerate generated --figures docs/figures/robots`"
     stale = [name for name, text in sorted(want.items()) if (folder / name).read_bytes() != text.encode("utf-8")]
     assert not stale, f"stale drawings {stale}; run `eomgen regenerate` (from the repository root)"
 
