@@ -145,25 +145,16 @@ def symbolic_inertials(model: RobotModel) -> RobotModel:
     bodies, params = [], []
     for i, b in enumerate(model.bodies, start=1):
         sym = {k: sp.Symbol(f"{k}_{i}", real=True) for k in ("m", "mx", "my", "mz", "XX", "XY", "XZ", "YY", "YZ", "ZZ")}
-        m0 = b.inertial.mass
-        c0, Ic0 = b.inertial.com, b.inertial.inertia
-        h0 = [m0 * c0[k] for k in range(3)]
-        cc = sum(c0[k] ** 2 for k in range(3))
-        Io0 = [[Ic0[r, k] + m0 * ((cc if r == k else 0) - c0[r] * c0[k]) for k in range(3)] for r in range(3)]
-        defaults = {"m": m0, "mx": h0[0], "my": h0[1], "mz": h0[2], "XX": Io0[0][0], "XY": Io0[0][1],
-                    "XZ": Io0[0][2], "YY": Io0[1][1], "YZ": Io0[1][2], "ZZ": Io0[2][2]}
+        ine = b.inertial
+        h0, Io0 = ine.first_moment, ine.inertia_origin
+        defaults = {"m": ine.mass, "mx": h0[0], "my": h0[1], "mz": h0[2], "XX": Io0[0, 0], "XY": Io0[0, 1],
+                    "XZ": Io0[0, 2], "YY": Io0[1, 1], "YZ": Io0[1, 2], "ZZ": Io0[2, 2]}
         for k, s in sym.items():
             params.append(Parameter(s.name, s, sp.sympify(defaults[k])))
-        m, h = sym["m"], [sym["mx"], sym["my"], sym["mz"]]
-        Io = [[sym["XX"], sym["XY"], sym["XZ"]], [sym["XY"], sym["YY"], sym["YZ"]], [sym["XZ"], sym["YZ"], sym["ZZ"]]]
-        com = sp.ImmutableMatrix([h[k] / m for k in range(3)])
-        # I_c = I_o − m(|c|² 1 − c cᵀ), written out so that I_c + m(|c|² 1 − c cᵀ) cancels back to I_o
-        Ic = sp.ImmutableMatrix(
-            3, 3,
-            [sp.expand(Io[r][k] - ((sum(h[j] ** 2 for j in range(3)) if r == k else 0) - h[r] * h[k]) / m)
-             for r in range(3) for k in range(3)],
-        )
-        bodies.append(replace(b, inertial=Inertial(m, com, Ic)))
+        h = sp.ImmutableMatrix([sym["mx"], sym["my"], sym["mz"]])
+        Io = sp.ImmutableMatrix([[sym["XX"], sym["XY"], sym["XZ"]], [sym["XY"], sym["YY"], sym["YZ"]],
+                                 [sym["XZ"], sym["YZ"], sym["ZZ"]]])
+        bodies.append(replace(b, inertial=Inertial(sym["m"], h, Io)))
     return replace(model, name=f"{model.name}_sym60" if model.dof == 6 else f"{model.name}_sym", bodies=tuple(bodies),
                    parameters=tuple(params))
 

@@ -46,8 +46,8 @@ class _Body:
     p0: np.ndarray
     axis: np.ndarray
     mass: float
-    com: np.ndarray
-    inertia_com: np.ndarray
+    first_moment: np.ndarray  # h = m c (body frame); m = 0 with h = 0 is a legal massless body
+    inertia_origin: np.ndarray  # about the body-frame origin
     frame: np.ndarray  # 4x4 body -> link frame
     armature: float = 0.0  # reflected rotor inertia G^2 J_m
     viscous: float = 0.0
@@ -58,15 +58,6 @@ class _Body:
     def subspace(self):
         """(angular, linear) NumPy parts of the motion subspace, None where structurally zero."""
         return tuple(None if s is None else np.array(s, dtype=float) for s in self.motion.subspace)
-
-    @property
-    def first_moment(self):
-        return self.mass * self.com
-
-    @property
-    def inertia_origin(self):
-        c = self.com
-        return self.inertia_com + self.mass * (c @ c * np.eye(3) - np.outer(c, c))
 
 
 class ReferenceDynamics:
@@ -95,8 +86,8 @@ class ReferenceDynamics:
                     p0=_arr(b.joint.origin.p, values).reshape(3),
                     axis=axis,
                     mass=_num(b.inertial.mass, values),
-                    com=_arr(b.inertial.com, values).reshape(3),
-                    inertia_com=_arr(b.inertial.inertia, values),
+                    first_moment=_arr(b.inertial.first_moment, values).reshape(3),
+                    inertia_origin=_arr(b.inertial.inertia_origin, values),
                     frame=_arr(b.frame.matrix(), values),
                     armature=_num(b.joint.drive.armature, values),
                     viscous=_num(b.joint.drive.viscous, values),
@@ -271,5 +262,5 @@ class ReferenceDynamics:
     def potential_energy(self, q):
         V = 0.0
         for (R, p), b in zip(self.body_poses(np.asarray(q)), self.bodies):
-            V = V - b.mass * self.gravity @ (R @ b.com + p)
+            V = V - self.gravity @ (R @ b.first_moment + b.mass * p)
         return V

@@ -33,6 +33,7 @@ from .model import (
     Transform,
     inertia_matrix,
     inertia_problem,
+    pseudo_inertia_problem,
     rot_x,
     rot_z,
     rpy,
@@ -40,7 +41,10 @@ from .model import (
 )
 
 TOP_KEYS = {"name", "convention", "gravity", "parameters", "links", "tool", "description"}
-LINK_KEYS = {"name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "actuator", "friction"}
+LINK_KEYS = {"name", "joint", "a", "alpha", "d", "theta", "mass", "com", "inertia", "first_moment", "inertia_origin",
+             "actuator", "friction"}
+INERTIAL_KEYS = {"com": ("com", "inertia"), "linear": ("first_moment", "inertia_origin")}
+"""The two ways a link gives its inertial data besides ``mass`` (:data:`.model.INERTIAL_FORMS`)."""
 VARIABLE = {Revolute.name: "theta", Prismatic.name: "d"}
 """The joint kinds a DH row can hold, by name, and the DH parameter their joint variable adds to."""
 CONVENTIONS = ("standard", "modified")
@@ -61,6 +65,7 @@ RANGES = {
     "angle": (-1e3, 1e3, "an angle in rad with |value| <= 1e3"),
     "mass": (0.0, 1e6, "a non-negative mass in kg, 0 <= value <= 1e6"),
     "inertia": (-1e9, 1e9, "an inertia entry in kg m^2 with |value| <= 1e9"),
+    "first_moment": (-1e10, 1e10, "a first moment (mass times COM) in kg m with |value| <= 1e10"),
     "gravity": (-1e3, 1e3, "a gravity component in m/s^2 with |value| <= 1e3"),
     "parameter": (-1e9, 1e9, "a parameter default with |value| <= 1e9"),
     "rotor_inertia": (0.0, 1e9, "a value >= 0 and <= 1e9 (rotor inertia, kg m^2)"),
@@ -299,15 +304,25 @@ def _body(i, row, convention, post_prev: Transform, fields: _Fields, defaults) -
     if "mass" not in row:
         raise ctx.error("missing; expected the link's mass in kg (a number or expression)", link=label, field="mass")
     mass = fields.expr(row["mass"], "mass", label, "mass")
-    com = sp.ImmutableMatrix(fields.vector(row.get("com", [0, 0, 0]), "com", label, kind="length"))
-    inertia = _inertia(row.get("inertia", {}), lambda v, f, l: fields.expr(v, f, l, "inertia"), ctx, label, defaults)
-    _check_physical(mass, inertia, defaults, ctx, label)
+    form = _inertial_form(row, ctx, label)
+    vec_key, mat_key = INERTIAL_KEYS[form]
+    vec_kind = "length" if form == "com" else "first_moment"
+    vec = sp.ImmutableMatrix(fields.vector(row.get(vec_key, [0, 0, 0]), vec_key, label, kind=vec_kind))
+    mat = _inertia(row.get(mat_key, {}), lambda v, f, l: fields.expr(v, f, l, "inertia"), ctx, label, defaults, mat_key)
+    if form == "com":
+        _check_physical(mass, mat, defaults, ctx, label)
+    else:
+        _check_pseudo_inertia(mass, vec, mat, defaults, ctx, label)
 
     origin, offset, post = _placement(convention, VARIABLE[jtype], post_prev, **dh)
     drive = parse_drive(row, fields.expr, lambda msg, link, field: ctx.error(msg, link=link, field=field), label, defaults,
                         check=fields.value)
     joint = Joint(name=f"joint{i + 1}", type=jtype, origin=origin, axis=sp.ImmutableMatrix([0, 0, 1]), offset=offset, drive=drive)
-    inertial = Inertial(mass, com, inertia).transformed(post)
+    if form == "com":  # moving c and I_c first keeps I_o = I_c + m(|c|² 1 − c cᵀ) short (e.g. m (c + a)²)
+        R, p = sp.Matrix(post.R), sp.Matrix(post.p)
+        inertial = Inertial.from_com(mass, R * vec + p, sp.ImmutableMatrix(R * mat * R.T))
+    else:
+        inertial = Inertial(mass, vec, mat, form="linear").transformed(post)
     return Body(name=link_name, parent=i - 1, joint=joint, inertial=inertial, frame=post)
 
 
@@ -358,26 +373,38 @@ def _parameters(raw, ctx) -> tuple[Parameter, ...]:
     return tuple(out)
 
 
-def _inertia(raw, expr, ctx, label, defaults) -> sp.ImmutableMatrix:
+def _inertial_form(row, ctx, label) -> str:
+    """``com`` or ``linear``: which form of inertial data the link row gives (``com`` when it gives neither)."""
+    given = {form: [k for k in keys if k in row] for form, keys in INERTIAL_KEYS.items()}
+    if given["com"] and given["linear"]:
+        raise ctx.error(
+            f"mixes the COM form ({', '.join(given['com'])}) with the linear form ({', '.join(given['linear'])}); "
+            "give either com + inertia (about the COM) or first_moment + inertia_origin (about the frame origin)",
+            link=label, field=given["linear"][0],
+        )
+    return "linear" if given["linear"] else "com"
+
+
+def _inertia(raw, expr, ctx, label, defaults, field="inertia") -> sp.ImmutableMatrix:
     if isinstance(raw, dict):
         unknown = _unknown(raw, set(INERTIA_KEYS))
         if unknown:
-            raise ctx.error(f"unknown key(s) {unknown}; expected some of {', '.join(INERTIA_KEYS)}", link=label, field="inertia")
-        return inertia_matrix({k: expr(raw.get(k, 0), f"inertia.{k}", label) for k in INERTIA_KEYS})
+            raise ctx.error(f"unknown key(s) {unknown}; expected some of {', '.join(INERTIA_KEYS)}", link=label, field=field)
+        return inertia_matrix({k: expr(raw.get(k, 0), f"{field}.{k}", label) for k in INERTIA_KEYS})
     if isinstance(raw, list) and len(raw) == 3 and all(isinstance(r, list) and len(r) == 3 for r in raw):
-        m = sp.ImmutableMatrix([[expr(raw[r][c], f"inertia[{r}][{c}]", label) for c in range(3)] for r in range(3)])
+        m = sp.ImmutableMatrix([[expr(raw[r][c], f"{field}[{r}][{c}]", label) for c in range(3)] for r in range(3)])
         for r, c in ((0, 1), (0, 2), (1, 2)):
             if not _same(m[r, c], m[c, r], defaults):
                 raise ctx.error(
-                    f"the inertia matrix is not symmetric: entry [{r}][{c}] = {m[r, c]} but [{c}][{r}] = {m[c, r]}",
+                    f"the {field} matrix is not symmetric: entry [{r}][{c}] = {m[r, c]} but [{c}][{r}] = {m[c, r]}",
                     link=label,
-                    field="inertia",
+                    field=field,
                 )
         return m
     raise ctx.error(
         f"expected a mapping with keys {', '.join(INERTIA_KEYS)} (omitted keys are 0) or a symmetric 3x3 list, got {shown(raw)}",
         link=label,
-        field="inertia",
+        field=field,
     )
 
 
@@ -416,3 +443,17 @@ def _check_physical(mass, inertia, defaults, ctx, label):
     problem = inertia_problem(I)
     if problem:
         raise ctx.error(problem, link=label, field="inertia")
+
+
+def _check_pseudo_inertia(mass, h, Io, defaults, ctx, label):
+    """Linear-form data at the defaults: the pseudo-inertia positive semi-definite (mass >= 0 is its range)."""
+    try:
+        m = float(sp.sympify(mass).xreplace(defaults))
+        hv = np.array(h.xreplace(defaults).evalf(), dtype=float)
+        I = np.array(Io.xreplace(defaults).evalf(), dtype=float)
+    except (TypeError, ValueError):
+        raise ctx.error("the value does not evaluate to a real number with the parameter defaults", link=label,
+                        field="first_moment/inertia_origin") from None
+    problem = pseudo_inertia_problem(m, hv, I)
+    if problem:
+        raise ctx.error(problem[1], link=label, field=problem[0])

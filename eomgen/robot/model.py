@@ -51,22 +51,119 @@ def inertia_problem(I) -> str | None:
     return None
 
 
+def pseudo_inertia_problem(m, h, Io) -> tuple[str, str] | None:
+    """(field, why) when numeric linear-form data are not physical (None if they are): the pseudo-inertia
+    J = [[½ tr(I_o) 1 − I_o, h], [hᵀ, m]] must be positive semi-definite (Wensing, Kim & Slotine, "Linear
+    matrix inequalities for physically consistent inertial parameter identification", IEEE RA-L 2017, eq. 9
+    ff.). Its upper block Σ ≽ 0 is the triangle inequality of I_o (field ``inertia_origin``); given that,
+    J ≽ 0 says h fits m and I_o (``first_moment``): a massless body (m = 0) needs h = 0."""
+    import numpy as np
+
+    Io, h = np.asarray(Io, dtype=float), np.asarray(h, dtype=float).reshape(3)
+    sigma = 0.5 * np.trace(Io) * np.eye(3) - Io
+    J = np.block([[sigma, h[:, None]], [h[None, :], np.array([[float(m)]])]])
+    tol = 1e-12 * max(1.0, float(np.abs(J).max()))
+    eig = np.linalg.eigvalsh(sigma)
+    if eig.min() < -tol:
+        return "inertia_origin", (
+            f"not physical: ½ tr(I_o) 1 − I_o has a negative eigenvalue ({eig.min():.6g}); the principal moments "
+            "about the origin must be >= 0 and obey the triangle inequality"
+        )
+    low = float(np.linalg.eigvalsh(J).min())
+    if low < -tol:
+        return "first_moment", (
+            f"not physical: the pseudo-inertia [[½ tr(I_o) 1 − I_o, h], [hᵀ, m]] is not positive semi-definite "
+            f"(smallest eigenvalue {low:.6g}); the first moment h = m c does not fit the mass and inertia"
+            + (" (a massless link needs h = 0)" if float(m) == 0 else "")
+        )
+    return None
+
+
+def shorter(e):
+    """``e`` or its expansion, whichever has fewer operations (e.g. m·(MX/m) + … cancels to a symbol)."""
+    e = sp.sympify(e)
+    x = sp.expand(e)
+    return x if sp.count_ops(x) < sp.count_ops(e) else e
+
+
+def _skew(v):
+    return sp.Matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+
+INERTIAL_FORMS = ("com", "linear")
+"""How a robot file gives a body's inertial data: mass, COM and inertia about the COM (``com``), or mass,
+first moment m·c and inertia about the link frame's origin (``linear``, linear in the parameters)."""
+
+
 @dataclass(frozen=True)
 class Inertial:
-    """Mass, centre of mass and rotational inertia about the centre of mass, all in the body frame."""
+    """A body's inertial data in its linear form, all in the body frame: mass m, first moment h = m c and
+    rotational inertia I_o about the body-frame origin. The dynamics are linear in (m, h, I_o), and nothing
+    here divides by m (a massless body, m = 0 with h = 0, is legal). The COM form is derived (:attr:`com`,
+    :attr:`inertia`) or given to :meth:`from_com`. ``form`` records which form the description used
+    (``eomgen convert`` writes it back); it takes no part in comparisons."""
 
     mass: sp.Expr
-    com: sp.ImmutableMatrix  # 3x1
-    inertia: sp.ImmutableMatrix  # 3x3, symmetric, about the COM
+    first_moment: sp.ImmutableMatrix  # 3x1, h = m c
+    inertia_origin: sp.ImmutableMatrix  # 3x3, symmetric, about the body-frame origin
+    form: str = field(default="linear", compare=False)
+
+    @classmethod
+    def from_com(cls, mass, com, inertia) -> "Inertial":
+        """From mass, COM c and inertia I_c about the COM: h = m c, I_o = I_c + m(|c|² 1 − c cᵀ)."""
+        m = sp.sympify(mass)
+        c = sp.Matrix(com)
+        cc = (c.T * c)[0, 0]
+        Io = [[shorter(inertia[r, k] + m * ((cc if r == k else 0) - c[r] * c[k])) for k in range(3)] for r in range(3)]
+        return cls(m, sp.ImmutableMatrix([shorter(m * x) for x in c]), sp.ImmutableMatrix(Io), form="com")
+
+    @classmethod
+    def zero(cls) -> "Inertial":
+        return cls(sp.S.Zero, sp.ImmutableMatrix([0, 0, 0]), sp.ImmutableMatrix(sp.zeros(3)), form="com")
+
+    @property
+    def com(self) -> sp.ImmutableMatrix:
+        """c = h / m (the origin when m is zero: a massless body has h = 0). Divides by m."""
+        if sp.sympify(self.mass) == 0:
+            return sp.ImmutableMatrix([0, 0, 0])
+        return sp.ImmutableMatrix([shorter(x / self.mass) for x in self.first_moment])
+
+    @property
+    def inertia(self) -> sp.ImmutableMatrix:
+        """I_c = I_o − m(|c|² 1 − c cᵀ) = I_o − (|h|² 1 − h hᵀ)/m, about the COM (I_o when m is zero). Divides by m."""
+        if sp.sympify(self.mass) == 0:
+            return self.inertia_origin
+        h = self.first_moment
+        hh = (h.T * h)[0, 0]
+        return sp.ImmutableMatrix(
+            3, 3, [shorter(self.inertia_origin[r, k] - ((hh if r == k else 0) - h[r] * h[k]) / self.mass)
+                   for r in range(3) for k in range(3)]
+        )
 
     def xreplace(self, mapping) -> "Inertial":
         return Inertial(
-            sp.sympify(self.mass).xreplace(mapping), self.com.xreplace(mapping), self.inertia.xreplace(mapping)
+            sp.sympify(self.mass).xreplace(mapping), self.first_moment.xreplace(mapping),
+            self.inertia_origin.xreplace(mapping), form=self.form,
         )
 
     def transformed(self, T: Transform) -> "Inertial":
-        """The same body's data expressed in a frame F, where T maps the current frame into F."""
-        return Inertial(self.mass, sp.ImmutableMatrix(T.R * self.com + T.p), sp.ImmutableMatrix(T.R * self.inertia * T.R.T))
+        """The same body's data expressed in a frame F, where T maps the current frame into F (x_F = R x + p):
+        h' = R h + m p, I_o' = R I_o Rᵀ − m[p]×[p]× − [p]×[R h]× − [R h]×[p]× (linear in m, h, I_o)."""
+        m, R, p = sp.sympify(self.mass), sp.Matrix(T.R), sp.Matrix(T.p)
+        Rh = R * sp.Matrix(self.first_moment)
+        P, H = _skew(p), _skew(Rh)
+        Io = R * sp.Matrix(self.inertia_origin) * R.T - m * P * P - P * H - H * P
+        return Inertial(
+            m, sp.ImmutableMatrix([shorter(x) for x in Rh + m * p]),
+            sp.ImmutableMatrix(3, 3, [shorter(x) for x in Io]), form=self.form,
+        )
+
+    def __add__(self, other: "Inertial") -> "Inertial":
+        """Two bodies in one frame rigidly joined: m, h and I_o add."""
+        return Inertial(
+            sp.sympify(self.mass) + other.mass, sp.ImmutableMatrix(self.first_moment + other.first_moment),
+            sp.ImmutableMatrix(self.inertia_origin + other.inertia_origin), form=self.form,
+        )
 
 
 @dataclass(frozen=True)

@@ -430,27 +430,16 @@ def origin_transform(xyz, angles) -> Transform:
 def _link_inertial(link: UrdfLink) -> Inertial:
     """The link's inertial data in its own link frame (massless when it has no ``<inertial>``)."""
     if link.inertial is None:
-        return Inertial(sp.S.Zero, sp.ImmutableMatrix([0, 0, 0]), sp.ImmutableMatrix(sp.zeros(3)))
+        return Inertial.zero()
     u = link.inertial
     v = {k: number(x) for k, x in u.inertia.items()}
-    local = Inertial(number(u.mass), sp.ImmutableMatrix([0, 0, 0]), inertia_matrix(v))
+    local = Inertial.from_com(number(u.mass), sp.ImmutableMatrix([0, 0, 0]), inertia_matrix(v))
     return local.transformed(origin_transform(u.xyz, u.rpy))
 
 
 def combine(parts) -> Inertial:
-    """One rigid body from inertials in a common frame: masses add, COMs by first moments, inertias by
-    the parallel-axis theorem about the combined COM."""
-    parts = list(parts)
-    mass = sum((sp.sympify(p.mass) for p in parts), sp.S.Zero)
-    if mass == 0:
-        inertia = sum((p.inertia for p in parts), sp.zeros(3))
-        return Inertial(sp.S.Zero, sp.ImmutableMatrix([0, 0, 0]), sp.ImmutableMatrix(inertia))
-    com = sum((p.mass * p.com for p in parts), sp.zeros(3, 1)) / mass
-    inertia = sp.zeros(3)
-    for p in parts:
-        d = p.com - com
-        inertia += p.inertia + p.mass * ((d.T * d)[0, 0] * sp.eye(3) - d * d.T)
-    return Inertial(mass, sp.ImmutableMatrix(com), sp.ImmutableMatrix(inertia))
+    """One rigid body from inertials in a common frame: mass, first moment and inertia about the origin add."""
+    return sum(parts, Inertial.zero())
 
 
 def parse_gravity(value, path):

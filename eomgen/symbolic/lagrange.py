@@ -1,7 +1,9 @@
 """Explicit Lagrange formulation: the independent symbolic cross-check of the Newton–Euler path.
 
-M = Σ m_i J_viᵀ J_vi + J_ωiᵀ R_i I_i R_iᵀ J_ωi with J_vi obtained by differentiating the COM position,
-g = ∂V/∂q (= −Σ J_viᵀ m_i g), and C from the Christoffel symbols of M. Full expressions, no temporaries:
+From each body's kinetic energy T_i = ½ m |v_o|² + v_o·(ω × h) + ½ ωᵀ I_o ω about its frame origin o (world
+h = R h_i, I_o = R I_oi Rᵀ: the linear form, no division by a mass):
+M = Σ m J_vᵀ J_v + J_ωᵀ I_o J_ω + J_ωᵀ [h]× J_v − J_vᵀ [h]× J_ω with J_v obtained by differentiating the origin
+position, g = ∂V/∂q with V = −Σ gᵀ(m o + h), and C from the Christoffel symbols of M. Full expressions, no temporaries:
 slow beyond about 4 DOF, which is fine for a cross-check.
 """
 
@@ -33,12 +35,14 @@ def lagrange_terms(model: RobotModel, q, qd):
     for i, b in enumerate(model.bodies):
         T = Ts[i]
         R = T[:3, :3]
-        pc = T[:3, :3] * sp.Matrix(b.inertial.com) + T[:3, 3]
-        Jv = pc.jacobian(qv)
+        o = T[:3, 3]
+        Jv = o.jacobian(qv)
         Jw = _angular_jacobian(model, Ts, i)
         m = b.inertial.mass
-        M += m * Jv.T * Jv + Jw.T * (R * sp.Matrix(b.inertial.inertia) * R.T) * Jw
-        V += -m * (g_vec.T * pc)[0]
+        h = R * sp.Matrix(b.inertial.first_moment)
+        H = sp.Matrix([[0, -h[2], h[1]], [h[2], 0, -h[0]], [-h[1], h[0], 0]])
+        M += m * Jv.T * Jv + Jw.T * (R * sp.Matrix(b.inertial.inertia_origin) * R.T) * Jw + Jw.T * H * Jv - Jv.T * H * Jw
+        V += -(g_vec.T * (m * o + h))[0]
     g = sp.Matrix([sp.diff(V, qi) for qi in q])
     dM = [M.diff(qk) for qk in q]
     C = sp.zeros(n, n)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..robot.model import RobotModel
+from ..robot.model import RobotModel, shorter
 from . import linalg as la
 from . import regroup as regrouping
 from . import spatial as sv
@@ -17,23 +17,17 @@ from .kinematics import Kinematics
 from .program import Program
 
 
-def _shorter(e):
-    """``e`` or its expansion, whichever has fewer operations (barycentric parameters cancel to a symbol)."""
-    x = sp.expand(e)
-    return x if sp.count_ops(x) < sp.count_ops(e) else e
-
-
 def origin_inertials(P: Program, model: RobotModel, regroup: bool = True):
-    """Per body: (m, h, I_o) with h = m c and I_o = I_c + m(|c|² 1 − c cᵀ), as temporaries; with ``regroup``,
-    regrouped (:mod:`.regroup`: same joint-space dynamics, sparser parameters) when they are all numbers."""
+    """Per body: (m, h, I_o) of its :class:`~eomgen.robot.model.Inertial` (h = m c, I_o about the body origin)
+    as temporaries; with ``regroup``, regrouped (:mod:`.regroup`: same joint-space dynamics, sparser
+    parameters) when they are all numbers."""
     raw = []
     for b in model.bodies:
-        m = sp.sympify(b.inertial.mass)
-        c = la.tolist(b.inertial.com)
-        Ic = la.tolist(b.inertial.inertia)
-        cc = la.dot(c, c)
-        Io = [[_shorter(Ic[r][k] + m * ((cc if r == k else 0) - c[r] * c[k])) for k in range(3)] for r in range(3)]
-        raw.append((m, la.scale(m, c), Io))
+        ine = b.inertial
+        m = sp.sympify(ine.mass)
+        h = [shorter(x) for x in ine.first_moment]
+        Io = [[shorter(ine.inertia_origin[r, k]) for k in range(3)] for r in range(3)]
+        raw.append((m, h, Io))
     if regroup and regrouping.applicable(model):
         raw = regrouping.regroup(model, raw)
     return [(P.let(m), P.vec(h), P.mat(Io)) for m, h, Io in raw]

@@ -43,7 +43,7 @@ def applicable(model: RobotModel) -> bool:
     parts = [model.gravity]
     for b in model.bodies:
         j, I = b.joint, b.inertial
-        parts += [j.origin.R, j.origin.p, j.axis, sp.ImmutableMatrix([I.mass]), I.com, I.inertia]
+        parts += [j.origin.R, j.origin.p, j.axis, sp.ImmutableMatrix([I.mass]), I.first_moment, I.inertia_origin]
     return not any(m.free_symbols for m in parts)
 
 
