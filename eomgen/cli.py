@@ -101,7 +101,7 @@ def cmd_convert(args) -> int:
     from .robot.convert import WRITERS
 
     model = _load(args)
-    text = WRITERS[args.to](model)
+    text = WRITERS[args.to](model, inertial=args.inertial)
     if args.out:
         from .writer import write_file
 
@@ -186,6 +186,7 @@ def _add_trajectory_commands(robot_command) -> None:
 def build_parser() -> argparse.ArgumentParser:
     from .pipeline import CHECK_PEERS
     from .robot.convert import FORMATS
+    from .robot.model import INERTIAL_FORMS
 
     parser = _Parser(prog="eomgen", description="Symbolic equations of motion and code for robot manipulators.")
     parser.add_argument("--version", action="version", version=f"eomgen {__version__}")
@@ -211,6 +212,9 @@ def build_parser() -> argparse.ArgumentParser:
     v = robot_command("convert", "Write the robot in another description format (DH YAML -> URDF, URDF -> DH YAML).")
     v.add_argument("--to", required=True, choices=FORMATS, help="output format")
     v.add_argument("--out", help="output file (default: standard output)")
+    v.add_argument("--inertial", choices=INERTIAL_FORMS, help="DH output: write inertial data as mass, COM and inertia "
+                   "about the COM (com) or mass, first moment and inertia about the frame origin (linear); default: "
+                   "each link's form in the source (URDF holds com only)")
     v.set_defaults(func=cmd_convert)
 
     i = robot_command("info", "Print DOF, joints, parameters and the operation count of each function.")

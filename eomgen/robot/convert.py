@@ -32,7 +32,7 @@ import yaml
 from ..errors import ConversionError
 from .dh import VARIABLE as DH_KINDS
 from .joints import Prismatic, Revolute
-from .model import INERTIA_ENTRIES, RobotModel, rpy_from_matrix
+from .model import INERTIA_ENTRIES, INERTIAL_FORMS, Inertial, RobotModel, Transform, rpy_from_matrix
 
 URDF_TYPE = {Revolute.name: "continuous", Prismatic.name: "prismatic"}
 """Joint kind name → the URDF joint type written for it (revolute as continuous: a model has no limits)."""
@@ -110,9 +110,26 @@ def _origin_xml(R, p, indent):
     return f'{indent}<origin xyz="{" ".join(fmt(v) for v in p)}" rpy="{" ".join(fmt(v) for v in rpy)}"/>'
 
 
-def model_to_urdf(model: RobotModel) -> str:
-    """URDF text of ``model`` (parameters at their defaults); deterministic, no host paths."""
+def _check_form(inertial, allowed=INERTIAL_FORMS):
+    if inertial is not None and inertial not in allowed:
+        raise ConversionError(
+            f"inertial form {one_line(inertial)!r}: this format holds {' or '.join(allowed)} "
+            f"(the forms are {', '.join(INERTIAL_FORMS)})"
+        )
+
+
+def model_to_urdf(model: RobotModel, inertial: str | None = None) -> str:
+    """URDF text of ``model`` (parameters at their defaults); deterministic, no host paths. URDF holds the COM
+    form only (``inertial`` None or ``"com"``): linear-form data are converted at the defaults, and a
+    massless link is written with mass 0 at its frame origin, its inertia about the origin."""
+    if inertial == "linear":
+        raise ConversionError(
+            "URDF holds only mass, COM and inertia about the COM; the linear form (first_moment, inertia_origin) "
+            "can be written with --to dh"
+        )
+    _check_form(inertial)
     baked = model.parameters
+    linear = [b for b in model.bodies if b.inertial.form == "linear"]
     model = model.numeric()
     links = _unique([b.name for b in model.bodies])
     joints = _unique([b.joint.name for b in model.bodies], (TOOL_JOINT,))
@@ -128,13 +145,23 @@ def model_to_urdf(model: RobotModel) -> str:
     if baked:
         values = ", ".join(f"{p.name}={fmt(_f(p.default))}" for p in baked)
         lines.append(_comment(f"Symbolic parameters baked in at their defaults: {values}"))
+    if linear:
+        lines.append(_comment(
+            f"{len(linear)} link(s) given in the linear form (first moment, inertia about the frame origin): written as "
+            "mass, COM and inertia about the COM, which is all URDF holds"
+        ))
+    massless = [links[i] for i, b in enumerate(model.bodies) if b.inertial.mass == 0]
+    if massless:
+        lines.append(_comment(
+            f"Massless link(s) {', '.join(massless)}: mass 0 at the link frame origin, inertia about that origin"
+        ))
     lines += [f"<robot name={quoteattr(xml_name(model.name))}>", f"  <link name={quoteattr(BASE_LINK)}/>"]
     for i, b in enumerate(model.bodies):
         if b.joint.type not in URDF_TYPE:
             raise ConversionError(f"joint '{one_line(b.joint.name)}': URDF has no joint type for a {b.joint.type} joint")
         R, p, axis = _body_placement(b)
         m = _f(b.inertial.mass)
-        c = _arr(b.inertial.com).reshape(3)
+        c = _arr(b.inertial.com).reshape(3)  # the origin for a massless link (h = 0 at the defaults)
         I = _arr(b.inertial.inertia)
         parent = BASE_LINK if b.parent < 0 else links[b.parent]
         jtype = URDF_TYPE[b.joint.type]
@@ -227,9 +254,23 @@ def dh_frames(model: RobotModel):
     return poses, frames
 
 
-def model_to_dh(model: RobotModel) -> str:
+def _inertial_fields(ine: Inertial, form: str) -> dict:
+    """A DH row's inertial keys of numeric ``ine`` in ``form`` (:data:`.model.INERTIAL_FORMS`)."""
+    vec, mat = (ine.com, ine.inertia) if form == "com" else (ine.first_moment, ine.inertia_origin)
+    I = _arr(mat)
+    keys = ("com", "inertia") if form == "com" else ("first_moment", "inertia_origin")
+    return {
+        keys[0]: [_clean(v) for v in _arr(vec).reshape(3)],
+        keys[1]: {k: _clean(I[r, s]) for k, (r, s) in INERTIA_ENTRIES.items()},
+    }
+
+
+def model_to_dh(model: RobotModel, inertial: str | None = None) -> str:
     """Modified-DH YAML text of a serial ``model``, or :class:`ConversionError` naming the joint that does
-    not fit. Frames are re-chosen along each joint axis (DH frames), inertial data and the tool re-expressed."""
+    not fit. Frames are re-chosen along each joint axis (DH frames), inertial data and the tool re-expressed.
+    ``inertial``: write every link's inertial data in that form (``com`` or ``linear``); None keeps each
+    link's form of the source."""
+    _check_form(inertial)
     model = model.numeric()
     for i, b in enumerate(model.bodies):
         if b.parent != i - 1:
@@ -262,8 +303,7 @@ def model_to_dh(model: RobotModel) -> str:
         d = -p[1] * sa + p[2] * ca
         F_inv = np.linalg.solve(frames[i], poses[i])  # body frame -> DH frame
         Rf, pf = F_inv[:3, :3], F_inv[:3, 3]
-        c = Rf @ _arr(b.inertial.com).reshape(3) + pf
-        I = Rf @ _arr(b.inertial.inertia) @ Rf.T
+        ine = b.inertial.transformed(Transform(sp.ImmutableMatrix(Rf), sp.ImmutableMatrix(pf)))
         rows.append(
             {
                 "name": b.name,
@@ -273,8 +313,7 @@ def model_to_dh(model: RobotModel) -> str:
                 "theta": _clean(theta),
                 "d": _clean(d),
                 "mass": _clean(_f(b.inertial.mass)),
-                "com": [_clean(v) for v in c],
-                "inertia": {k: _clean(I[r, s]) for k, (r, s) in INERTIA_ENTRIES.items()},
+                **_inertial_fields(ine, inertial or b.inertial.form),
             }
         )
         prev = frames[i]
