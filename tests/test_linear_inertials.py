@@ -227,8 +227,8 @@ def test_massless_link_in_c_is_finite_and_matches_the_reference(models, tmp_path
 # ------------------------------------------------------------------------------------------ the model
 def test_transformed_is_the_parallel_axis_theorem():
     """Inertial.transformed on the linear form against the COM route: c' = R c + p, I_c' = R I_c Rᵀ, then
-    I_o' = I_c' + m(|c'|² 1 − c' c'ᵀ) (parallel-axis theorem; Kurdila & Ben-Tzvi, *Dynamics and Control of
-    Robotic Systems*, ch. 5), with numbers."""
+    I_o' = I_c' + m(|c'|² 1 − c' c'ᵀ) (Kurdila & Ben-Tzvi, *Dynamics and Control of Robotic Systems*,
+    Section 4.2.3: Theorem 4.6, rotation, and Theorem 4.8, parallel axis theorem), with numbers."""
     m, c = 2.0, np.array([0.1, -0.2, 0.05])
     Ic = np.array([[0.03, 0.001, -0.002], [0.001, 0.02, 0.0015], [-0.002, 0.0015, 0.025]])
     T = translation(0.3, -0.1, 0.2) @ rot_z(sp.Rational(7, 10)) @ rot_x(sp.Rational(-4, 10))
@@ -281,7 +281,7 @@ def test_massless_link_with_a_first_moment_is_not_physical(tmp_path):
 
 def test_first_moment_too_large_for_the_inertia_is_not_physical(tmp_path):
     """m = 1, c = (0.5, 0, 0) needs I_o,yy, I_o,zz >= m c_x² = 0.25; with 0.01 the pseudo-inertia is not PSD
-    although I_o alone is (Wensing, Kim & Slotine 2017)."""
+    although I_o alone is (the pseudo-inertia condition of Wensing, Kim & Slotine, IEEE RA-L 2018, arXiv 1701.04395)."""
     values = defaults()
     values.update({"M3": 1.0, "MX3": 0.5, "MY3": 0.0, "MZ3": 0.0, "XX3": 0.01, "YY3": 0.01, "ZZ3": 0.01,
                    "XY3": 0.0, "XZ3": 0.0, "YZ3": 0.0})

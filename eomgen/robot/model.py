@@ -54,8 +54,8 @@ def inertia_problem(I) -> str | None:
 def pseudo_inertia_problem(m, h, Io) -> tuple[str, str] | None:
     """(field, why) when numeric linear-form data are not physical (None if they are): the pseudo-inertia
     J = [[½ tr(I_o) 1 − I_o, h], [hᵀ, m]] must be positive semi-definite (Wensing, Kim & Slotine, "Linear
-    matrix inequalities for physically consistent inertial parameter identification", IEEE RA-L 2017, eq. 9
-    ff.). Its upper block Σ ≽ 0 is the triangle inequality of I_o (field ``inertia_origin``); given that,
+    Matrix Inequalities for Physically Consistent Inertial Parameter Identification", IEEE Robotics and
+    Automation Letters 3(1), 2018; arXiv 1701.04395, 2017). Its upper block Σ ≽ 0 is the triangle inequality of I_o (field ``inertia_origin``); given that,
     J ≽ 0 says h fits m and I_o (``first_moment``): a massless body (m = 0) needs h = 0."""
     import numpy as np
 
