@@ -127,6 +127,22 @@ def test_linear_form_code_never_divides_by_a_parameter(models, name):
     assert divisions_by_parameters(derive(models["linear"]), name) == []
 
 
+def test_jacobian_coriolis_never_divides_and_handles_a_massless_link(models):
+    """The per-body Jacobian Coriolis formula (an option) is written in the linear form too."""
+    from eomgen import DeriveOptions
+
+    options = DeriveOptions(coriolis="jacobian")
+    lin = models["linear"]
+    assert divisions_by_parameters(derive(lin, options=options), "coriolis_matrix") == []
+    mod = numpy_module(lin, options=options, names=["coriolis_matrix"])
+    p = parameter_vector(lin, massless_values())
+    ref = ReferenceDynamics(lin, p)
+    rng = np.random.default_rng(12)
+    for _ in range(2):
+        q, qd = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
+        np.testing.assert_allclose(mod.coriolis_matrix(q, qd, p), ref.coriolis_matrix(q, qd), rtol=1e-10, atol=1e-12)
+
+
 def test_the_division_check_sees_divisions():
     """The checker is not vacuous: a routine computing 1/M1 is caught (here a hand-built model whose COM is
     h/M1 and whose inertia about the COM is I_o − |h|²/M1, as a COM-form file must write it)."""

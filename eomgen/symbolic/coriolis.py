@@ -11,7 +11,8 @@ composite Coriolis factor is BC_i = ½(İC_i + hC_i ×̄*) and, for every j on t
 the three forces being carried to frame j like the CRBA's. C_ij = Σ_k ½(∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k
 exactly, so Ṁ − 2C is skew-symmetric.
 
-``jacobian``: the earlier per-body world-frame formula C = Σ m J_vᵀ J̇_v + J_ωᵀ (I J̇_ω + B(ω) J_ω), kept as
+``jacobian``: the earlier per-body world-frame formula C = Σ m J_vᵀ J̇_v + J_ωᵀ (I J̇_ω + B(ω) J_ω) (here about
+each body origin, in the linear inertial form), kept as
 a measured alternative (O(n³), about 3× the operations for a 6-DOF arm).
 """
 
@@ -158,8 +159,11 @@ def _columns(P, model, kin, bodies, composites):
 
 # ------------------------------------------------------------------ per-body world-frame formula
 def coriolis_jacobian(P: Program, model: RobotModel, kin: Kinematics, qd):
-    """Christoffel C from each body's COM Jacobian: column j of J_v is s_v + s_ω × (c − o_j) and of J_ω is s_ω,
-    with joint j's world subspace (s_ω, s_v), whose rate is ω_j × s."""
+    """Christoffel C from each body's origin Jacobian and its linear-form inertia (m, h, I_o; world axes):
+    column j of J_v is s_v + s_ω × (o − o_j) and of J_ω is s_ω, with joint j's world subspace (s_ω, s_v),
+    whose rate is ω_j × s. The COM formula m J_cᵀ J̇_c + J_ωᵀ(I_c J̇_ω + B(ω; I_c) J_ω) with J_c = J_v − [c]× J_ω
+    becomes J_vᵀ(m J̇_v − [ω × h]× J_ω − [h]× J̇_ω) + J_ωᵀ([h]× J̇_v + I_o J̇_ω + B(ω; I_o) J_ω), the terms in
+    h hᵀ/m cancelling, so nothing divides by a mass."""
     n = model.dof
     world = kin.world
     S = [kin.world_subspace(i) for i in range(n)]
@@ -179,36 +183,42 @@ def coriolis_jacobian(P: Program, model: RobotModel, kin: Kinematics, qd):
     for i, b in enumerate(model.bodies):
         R, o = world[i]
         m = b.inertial.mass
-        com = P.vec(la.add(o, la.matvec(R, la.tolist(b.inertial.com))))
-        v_com = P.vec(la.add(v_origin[i], la.cross(omega[i], la.sub(com, o))))
-        RI = P.mat(la.matmul(R, la.tolist(b.inertial.inertia)))
+        h = P.vec(la.matvec(R, la.tolist(b.inertial.first_moment)))
+        RI = P.mat(la.matmul(R, la.tolist(b.inertial.inertia_origin)))
         Iw = [[None] * 3 for _ in range(3)]
         for r in range(3):
             for k in range(r, 3):
                 Iw[r][k] = Iw[k][r] = P.let(la.dot(RI[r], R[k]))
         w = omega[i]
         Iw_w = P.vec(la.matvec(Iw, w))
+        wh = P.vec(la.cross(w, h))
         chain = model.chain(i)
-        Jv, Jvd, rot = {}, {}, {}
+        Jv, Jvd, rot, lin = {}, {}, {}, {}
         for j in chain:
             (zw, zv), (dw, dv) = S[j], Sdot[j]
             if zw is None:  # a translation: J_v column s_v, rate ω_j × s_v
                 Jv[j], Jvd[j] = zv, dv
-                continue
-            r_j = P.vec(la.sub(com, world[j][1]))
-            Jv[j] = P.vec(sv.add(zv, la.cross(zw, r_j)))
-            Jvd[j] = P.vec(sv.add(dv, la.cross(dw, r_j), la.cross(zw, la.sub(v_com, v_origin[j]))))
-            # I ṡ_ω + B(ω) s_ω
-            Bz = la.scale(
-                sp.Rational(1, 2),
-                la.sub(la.sub(la.cross(w, la.matvec(Iw, zw)), la.matvec(Iw, la.cross(w, zw))), la.cross(Iw_w, zw)),
-            )
-            rot[j] = P.vec(la.add(la.matvec(Iw, dw), Bz))
+            else:
+                r_j = P.vec(la.sub(o, world[j][1]))
+                Jv[j] = P.vec(sv.add(zv, la.cross(zw, r_j)))
+                Jvd[j] = P.vec(sv.add(dv, la.cross(dw, r_j), la.cross(zw, la.sub(v_origin[i], v_origin[j]))))
+                # I_o ṡ_ω + B(ω) s_ω
+                Bz = la.scale(
+                    sp.Rational(1, 2),
+                    la.sub(la.sub(la.cross(w, la.matvec(Iw, zw)), la.matvec(Iw, la.cross(w, zw))), la.cross(Iw_w, zw)),
+                )
+                rot[j] = P.vec(la.add(la.matvec(Iw, dw), Bz))
+                # −(ω × h) × s_ω − h × ṡ_ω (what J_vᵀ sees of joint j's rotation)
+                lin[j] = P.vec(la.add(la.cross(zw, wh), la.cross(dw, h)))
         for j in chain:
             for k in chain:
                 term = m * la.dot(Jv[j], Jvd[k]) if m != 0 else sp.S.Zero
-                if j in rot and k in rot:
-                    term += la.dot(S[j][0], rot[k])
+                if k in lin:
+                    term += la.dot(Jv[j], lin[k])
+                if j in rot:
+                    term += la.dot(S[j][0], la.cross(h, Jvd[k]))
+                    if k in rot:
+                        term += la.dot(S[j][0], rot[k])
                 if term != 0:
                     C[j][k] = C[j][k] + P.let(term)
     return [[P.let(C[r][c]) for c in range(n)] for r in range(n)]
