@@ -281,8 +281,10 @@ def _run(assignments, outputs, values):
 
 
 def _by_energy(ref, qv):
-    """M(q) = Σ m J_cᵀ J_c + J_ωᵀ (R I_c Rᵀ) J_ω and g(q) = ∂V/∂q from the reference's forward kinematics
-    only (complex-step derivatives of poses and potential energy): independent of every recursion."""
+    """M(q) = Σ m J_oᵀ J_o + J_ωᵀ (R I_o Rᵀ) J_ω + J_ωᵀ [h]× J_o − J_oᵀ [h]× J_ω (kinetic energy
+    ½ m |v_o|² + v_o·(ω × h) + ½ ωᵀ I_o ω about each body origin o, world h = R h_b) and g(q) = ∂V/∂q from the
+    reference's forward kinematics only (complex-step derivatives of poses and potential energy): independent
+    of every recursion."""
     n, h = len(qv), 1e-30
     poses = ref.body_poses(qv)
     M, g = np.zeros((n, n)), np.zeros(n)
@@ -294,10 +296,12 @@ def _by_energy(ref, qv):
         g[k] = ref.potential_energy(qc).imag / h
     for i, b in enumerate(ref.bodies):
         R, p = poses[i]
-        Jc = np.column_stack([((Rs @ b.com + ps).imag / h) for Rs, ps in (st[i] for st in steps)])
+        Jo = np.column_stack([(ps.imag / h) for Rs, ps in (st[i] for st in steps)])
         Jw = np.column_stack([np.array([W[2, 1], W[0, 2], W[1, 0]]) for W in
                               ((st[i][0].imag / h) @ R.T for st in steps)])
-        M += b.mass * Jc.T @ Jc + Jw.T @ (R @ b.inertia_com @ R.T) @ Jw
+        hw = R @ b.first_moment
+        H = np.array([[0, -hw[2], hw[1]], [hw[2], 0, -hw[0]], [-hw[1], hw[0], 0]])
+        M += b.mass * Jo.T @ Jo + Jw.T @ (R @ b.inertia_origin @ R.T) @ Jw + Jw.T @ H @ Jo - Jo.T @ H @ Jw
     return M, g
 
 

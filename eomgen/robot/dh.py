@@ -3,8 +3,9 @@
 Standard (distal) DH rows are ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``; modified (Craig/Khalil) rows are
 ``Rx(alpha) Tx(a) Rz(theta) Tz(d)`` with the row's a/alpha being a_{i-1}/alpha_{i-1}. The joint variable
 adds to theta (a joint rotating about z: revolute) or d (translating along z: prismatic), as the
-``VARIABLE`` table says. Inertial data are given in DH frame i and moved into the body frame of the
-general model.
+``VARIABLE`` table says. Inertial data are given in DH frame i, in the COM form (``com``, ``inertia`` about
+the COM) or the linear form (``first_moment`` = m c, ``inertia_origin`` about the frame origin; checked by
+its pseudo-inertia), and moved into the body frame of the general model.
 """
 
 from __future__ import annotations
