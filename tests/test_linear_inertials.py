@@ -11,6 +11,7 @@ legal parameter set (m = 0, h = 0, I_o = 0) that the COM form cannot even expres
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,6 +26,7 @@ from eomgen.pipeline import derive, generate, numpy_module
 from eomgen.robot.convert import model_to_dh, model_to_urdf
 from eomgen.robot.model import Inertial, Transform, rot_x, rot_z, translation
 
+ROOT = Path(__file__).resolve().parents[1]
 ENTRIES = {"XX": (0, 0), "XY": (0, 1), "XZ": (0, 2), "YY": (1, 1), "YZ": (1, 2), "ZZ": (2, 2)}
 KEYS = dict(zip(ENTRIES, ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")))
 GEOMETRY = [dict(a=0, alpha="pi/2", d=0.35), dict(a=0.4, alpha=0, d=0), dict(a=0.3, alpha=0, d=0.05)]
@@ -358,6 +360,15 @@ def test_convert_to_dh_keeps_or_sets_the_form(tmp_path, models, inertial, keys):
     rows = yaml.safe_load(text)["links"]
     assert all(keys in row for row in rows)
     _same_dynamics(models["linear"], load_robot(write(tmp_path, yaml.safe_load(text), "back.yaml")))
+
+
+@pytest.mark.parametrize("source", sorted(p.name for p in (ROOT / "robots").iterdir() if p.suffix in (".yaml", ".urdf")))
+def test_every_shipped_robot_converts_to_the_linear_form_and_back(tmp_path, source):
+    """Point masses and thin links (singular pseudo-inertias) pass the pseudo-inertia check after conversion."""
+    original = load_robot(ROOT / "robots" / source)
+    text = model_to_dh(original, inertial="linear")
+    assert "first_moment" in text and "com:" not in text
+    _same_dynamics(original.numeric(), load_robot(write(tmp_path, yaml.safe_load(text), "back.yaml")))
 
 
 def test_convert_com_source_stays_com(models):

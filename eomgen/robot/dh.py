@@ -432,13 +432,19 @@ def _same(x, y, defaults) -> bool:
     return True
 
 
+def _at_defaults(defaults, ctx, label, field, *exprs):
+    """The values of ``exprs`` (a mass, vectors, matrices) at the parameter defaults as floats / arrays."""
+    try:
+        return [float(sp.sympify(e).xreplace(defaults)) if not isinstance(e, sp.MatrixBase)
+                else np.array(e.xreplace(defaults).evalf(), dtype=float) for e in exprs]
+    except (TypeError, ValueError):
+        raise ctx.error("the value does not evaluate to a real number with the parameter defaults", link=label,
+                        field=field) from None
+
+
 def _check_physical(mass, inertia, defaults, ctx, label):
     """Mass >= 0, inertia positive semi-definite and obeying the triangle inequality (at the defaults)."""
-    try:
-        m = float(sp.sympify(mass).xreplace(defaults))
-        I = np.array(inertia.xreplace(defaults).evalf(), dtype=float)
-    except (TypeError, ValueError):
-        raise ctx.error("the value does not evaluate to a real number with the parameter defaults", link=label, field="mass/inertia") from None
+    m, I = _at_defaults(defaults, ctx, label, "mass/inertia", mass, inertia)
     if not np.isfinite(m) or m < 0:
         raise ctx.error(f"expected a non-negative mass, got {m}", link=label, field="mass")
     problem = inertia_problem(I)
@@ -448,13 +454,6 @@ def _check_physical(mass, inertia, defaults, ctx, label):
 
 def _check_pseudo_inertia(mass, h, Io, defaults, ctx, label):
     """Linear-form data at the defaults: the pseudo-inertia positive semi-definite (mass >= 0 is its range)."""
-    try:
-        m = float(sp.sympify(mass).xreplace(defaults))
-        hv = np.array(h.xreplace(defaults).evalf(), dtype=float)
-        I = np.array(Io.xreplace(defaults).evalf(), dtype=float)
-    except (TypeError, ValueError):
-        raise ctx.error("the value does not evaluate to a real number with the parameter defaults", link=label,
-                        field="first_moment/inertia_origin") from None
-    problem = pseudo_inertia_problem(m, hv, I)
+    problem = pseudo_inertia_problem(*_at_defaults(defaults, ctx, label, "first_moment/inertia_origin", mass, h, Io))
     if problem:
         raise ctx.error(problem[1], link=label, field=problem[0])
