@@ -78,14 +78,12 @@ def link_parameters(model: RobotModel, i: int) -> list:
     """The ten standard parameters of link i (0-based) as expressions in the robot's parameters."""
     b = model.bodies[i]
     m = sp.sympify(b.inertial.mass)
-    c = list(b.inertial.com)
-    Ic = b.inertial.inertia.tolist()
-    cc = sum(x * x for x in c)
-    Io = [[Ic[r][k] + m * ((cc if r == k else 0) - c[r] * c[k]) for k in range(3)] for r in range(3)]
+    h = list(b.inertial.first_moment)
+    Io = b.inertial.inertia_origin.tolist()
     # body frame → link frame: x_link = Rᵀ (x_body − p) for the link frame's pose (R, p) in the body frame
     R = b.frame.R.T
     p = -(R * b.frame.p)
-    return [sp.expand(e) for e in pack(*shift(R.tolist(), list(p), m, [m * x for x in c], Io))]
+    return [sp.expand(e) for e in pack(*shift(R.tolist(), list(p), m, h, Io))]
 
 
 def standard_parameter_expressions(model: RobotModel) -> list:
