@@ -120,17 +120,13 @@ def _set_link_parameters(ref: ReferenceDynamics, model, pi):
         h = Rb @ h_link + m * pb
         Ib = Rb @ I_link @ Rb.T + m * (pb @ pb * np.eye(3) - np.outer(pb, pb)) \
             + 2 * (pb @ (Rb @ h_link)) * np.eye(3) - np.outer(Rb @ h_link, pb) - np.outer(pb, Rb @ h_link)
-        c = h / m
-        rb.mass, rb.com = m, c
-        rb.inertia_com = Ib - m * (c @ c * np.eye(3) - np.outer(c, c))
+        rb.mass, rb.first_moment, rb.inertia_origin = m, h, Ib
         rb.armature, rb.viscous, rb.coulomb = pi[10 * n + 3 * i:10 * n + 3 * i + 3]
 
 
 def _reference_regressor(model, q, qd, qdd):
     n = model.dof
-    base = np.zeros(13 * n)
-    for i in range(n):
-        base[10 * i] = 1.0 + i  # a mass, so that com = h / m exists
+    base = np.zeros(13 * n)  # the reference takes (m, h, I_o) as they are: any π is a valid input
     ref = ReferenceDynamics(model)
     _set_link_parameters(ref, model, base)
     tau0 = ref.rnea(q, qd, qdd)
