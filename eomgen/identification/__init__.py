@@ -1,0 +1,1 @@
+"""Dynamic identification: standard and base parameters, excitation trajectories, estimation, physical consistency."""
