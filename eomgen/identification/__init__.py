@@ -1,1 +1,2 @@
-"""Dynamic identification: standard and base parameters, excitation trajectories, estimation, physical consistency."""
+"""Dynamic identification: the standard inertial and drive parameters, the base (minimal) parameters, excitation
+trajectories and least-squares estimation from measured torques (``eomgen excite``, ``eomgen identify``)."""
