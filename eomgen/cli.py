@@ -1,4 +1,4 @@
-"""The ``eomgen`` command line: generate, check, info, convert, torques, simulate, regenerate, bench.
+"""The ``eomgen`` command line: generate, check, info, convert, torques, simulate, excite, identify, regenerate, bench.
 
 Every user-facing error is an :class:`EomgenError` and is printed as one line on stderr with a non-zero
 exit status; no traceback reaches the user.
@@ -158,12 +158,16 @@ def _add_trajectory_commands(robot_command) -> None:
     from .trajectory import TRAJECTORIES
 
     tq = robot_command("torques", "Joint torques (inverse dynamics) along a prescribed joint trajectory.")
-    tq.add_argument("--trajectory", choices=TRAJECTORIES, default=TRAJECTORIES[0],
-                    help="cycloidal rest-to-rest (Saha, Introduction to Robotics, eqs. 9.36/9.37; default)")
-    tq.add_argument("--q0", required=True, type=_vector_arg, help="initial joint values, comma-separated [rad | m]")
-    tq.add_argument("--qT", required=True, type=_vector_arg, help="final joint values, comma-separated [rad | m]")
+    tq.add_argument("--trajectory", default=TRAJECTORIES[0], metavar="cycloidal|FILE.csv",
+                    help="cycloidal rest-to-rest (Saha, Introduction to Robotics, eqs. 9.36/9.37; default), or a CSV "
+                    "file t,q1..qn,qd1..qdn,qdd1..qddn (e.g. from eomgen excite)")
+    tq.add_argument("--q0", type=_vector_arg, help="cycloidal: initial joint values, comma-separated [rad | m]")
+    tq.add_argument("--qT", type=_vector_arg, help="cycloidal: final joint values, comma-separated [rad | m]")
     tq.add_argument("--T", type=float, default=10.0, help="duration [s] (default 10)")
     tq.add_argument("--dt", type=float, default=0.01, help="sample step [s] (default 0.01)")
+    tq.add_argument("--noise", type=_vector_arg, help="add Gaussian noise of this standard deviation to the torques "
+                    "(one value or one per joint) [N m | N]")
+    tq.add_argument("--seed", type=int, default=0, help="seed of the --noise (default 0)")
     tq.add_argument("--csv", help="write t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun")
     tq.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
     tq.set_defaults(func=cmd_torques)
@@ -220,6 +224,15 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_trajectory_commands(robot_command)
 
+    from .identification.commands import add_excite_arguments, add_identify_arguments
+
+    ex = robot_command("excite", "Optimised periodic excitation trajectory (Fourier series) for identification.")
+    add_excite_arguments(ex, _vector_arg)
+    ex.set_defaults(func=cmd_excite)
+    idf = robot_command("identify", "Identify base (and physically consistent) parameters from a torque log.")
+    add_identify_arguments(idf)
+    idf.set_defaults(func=cmd_identify)
+
     rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robot file in robots/).",
                         description="Rewrite generated/ (C and NumPy code of every robot file in robots/); removes stale files.")
     rg.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
@@ -267,12 +280,22 @@ def _vector_arg(text):
 def cmd_torques(args) -> int:
     from .plotting import plot_joints
     from .simulate import write_csv
-    from .trajectory import torque_profile
+    from .trajectory import TRAJECTORIES, add_noise, torque_profile, torques_along_file
 
     progress = Progress(args.quiet)
     model = _load(args)
     progress(f"loaded {model.name}: {model.dof} DOF")
-    t, q, qd, qdd, tau = torque_profile(model, args.q0, args.qT, args.T, args.dt)
+    if args.trajectory in TRAJECTORIES:
+        if args.q0 is None or args.qT is None:
+            raise EomgenError(f"--trajectory {args.trajectory} needs --q0 and --qT")
+        t, q, qd, qdd, tau = torque_profile(model, args.q0, args.qT, args.T, args.dt)
+        what = f"{args.trajectory} trajectory (T = {args.T:g} s)"
+    else:
+        t, q, qd, qdd, tau = torques_along_file(model, args.trajectory)
+        what = f"trajectory {_one_line(Path(args.trajectory).name)}"
+    if args.noise is not None:
+        tau = add_noise(tau, args.noise, args.seed)
+        what += f", noise {','.join(f'{v:g}' for v in args.noise)}"
     progress(f"inverse dynamics at {len(t)} samples")
     n = model.dof
     names = ["t"] + [f"{k}{i + 1}" for k in ("q", "qd", "qdd", "tau") for i in range(n)]
@@ -281,9 +304,9 @@ def cmd_torques(args) -> int:
         progress(f"wrote {args.csv}")
     if args.plot:
         units = [b.joint.units for b in model.bodies]
-        plot_joints(args.plot, t, {"tau": tau}, units, f"{model.name}: joint torques/forces, cycloidal trajectory (T = {args.T:g} s)")
+        plot_joints(args.plot, t, {"tau": tau}, units, f"{model.name}: joint torques/forces, {what}")
         progress(f"wrote {args.plot}")
-    print(f"eomgen torques {model.name}: {len(t)} samples, t = 0..{args.T:g} s")
+    print(f"eomgen torques {model.name}: {len(t)} samples, t = {t[0]:g}..{t[-1]:g} s")
     for i in range(n):
         unit = model.bodies[i].joint.units.effort
         print(f"  tau{i + 1}: min {tau[:, i].min():12.6g}  max {tau[:, i].max():12.6g}  [{unit}]")
@@ -322,7 +345,19 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--gravity")
+def cmd_excite(args) -> int:
+    from .identification.commands import cmd_excite as run
+
+    return run(args, Progress(args.quiet))
+
+
+def cmd_identify(args) -> int:
+    from .identification.commands import cmd_identify as run
+
+    return run(args, Progress(args.quiet))
+
+
+VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--gravity", "--qmin", "--qmax", "--noise")
 """Flags whose value is a comma-separated vector, which may start with a minus sign."""
 
 

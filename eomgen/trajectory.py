@@ -75,7 +75,36 @@ def torque_profile(model, q0, qT, T: float = 10.0, dt: float = 0.01, module=None
         module = generated_module(model, ("inverse_dynamics",))
     t = time_grid(T, dt)
     q, qd, qdd = cycloidal(q0, qT, T, t)
+    return (t, q, qd, qdd, torques_along(model, q, qd, qdd, module))
+
+
+def torques_along(model, q, qd, qdd, module=None):
+    """τ (N, n) of the generated NumPy inverse dynamics (parameter defaults) at the states (q, q̇, q̈)."""
+    if module is None:
+        from .simulate import generated_module
+
+        module = generated_module(model, ("inverse_dynamics",))
     tau = module.inverse_dynamics(q, qd, qdd)
     if not np.all(np.isfinite(tau)):
         raise EomgenError("the joint torques are not finite along this trajectory (is the motion too fast for --T?)")
-    return t, q, qd, qdd, tau
+    return tau
+
+
+def torques_along_file(model, path, module=None):
+    """(t, q, q̇, q̈, τ) along the trajectory of a CSV file with columns t, q1..qn, qd1..qdn, qdd1..qddn."""
+    from .identification.data import joint_columns
+
+    t, cols = joint_columns(path, model.dof, ("q", "qd", "qdd"))
+    for kind, values in cols.items():
+        if np.any(np.abs(values) > STATE_LIMIT):
+            raise EomgenError(f"{path}: columns {kind}1..{kind}{model.dof}: expected magnitudes of at most {STATE_LIMIT:g}")
+    return (t, cols["q"], cols["qd"], cols["qdd"], torques_along(model, cols["q"], cols["qd"], cols["qdd"], module))
+
+
+def add_noise(tau, std, seed: int = 0):
+    """τ plus independent Gaussian noise of standard deviation ``std`` (one value, or one per joint; >= 0)."""
+    tau = np.asarray(tau, dtype=float)
+    std = np.asarray(std, dtype=float).reshape(-1)
+    if std.size not in (1, tau.shape[1]) or not np.all(np.isfinite(std)) or np.any(std < 0):
+        raise EomgenError(f"--noise: expected one standard deviation >= 0 or {tau.shape[1]} (one per joint), comma-separated")
+    return tau + np.random.default_rng(seed).standard_normal(tau.shape) * std

@@ -45,6 +45,8 @@ class Identification:
     weighted: Estimate
     condition_number: float
     samples: int
+    noise: np.ndarray
+    """Per joint: the noise level σ_j of the OLS residual (the WLS weights are 1/σ_j)."""
     reference: np.ndarray | None = None
     """β of the robot file, for comparison (optional)."""
 
@@ -94,7 +96,7 @@ def estimate(Y, tau, names=None, reference=None) -> Identification:
     Aw, yw = stacked(Y / sig[None, :, None]), (tau / sig).reshape(-1)
     beta_w, inv_w = _solve(Aw, yw)
     weighted = Estimate("weighted least squares", beta_w, inv_w, _rms_per_joint(Y, tau, beta_w))
-    return Identification(names, ordinary, weighted, cond, N, None if reference is None else np.asarray(reference, float))
+    return Identification(names, ordinary, weighted, cond, N, sig, None if reference is None else np.asarray(reference, float))
 
 
 def table(result: Identification) -> str:

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import EomgenError, one_line
+from .optional import require
 
 DEFAULT_LIMITS = {"rad": (-np.pi, np.pi, 2.0, 5.0), "m": (-0.25, 0.25, 0.5, 2.0)}
 """By a joint's position unit: (q_min, q_max, q̇_max, q̈_max) where neither the flags nor the robot file give one."""
@@ -238,7 +239,7 @@ def optimise(regressor, limits: Limits, period: float = 10.0, harmonics: int = 5
     """The excitation trajectory minimising cond of ``regressor(q, q̇, q̈)`` (→ (N, n, b)) over ``samples``
     times of one period, within ``limits`` (checked on a grid of ``samples`` during the optimisation and
     densely afterwards)."""
-    from scipy.optimize import minimize
+    minimize = require("scipy.optimize", "eomgen excite").minimize
 
     if not (np.isfinite(period) and PERIOD[0] <= period <= PERIOD[1]):
         raise EomgenError(f"--period: expected a period from {PERIOD[0]:g} to {PERIOD[1]:g} s, got {period}")

@@ -51,7 +51,7 @@ class Regressors:
             n=model.dof,
             names=tuple(base.names),
             standard_names=tuple(standard_parameter_names(model)),
-            matrix=np.asarray(base.matrix, dtype=float),
+            matrix=np.asarray(base.matrix(model.defaults()), dtype=float),
             standard_values=np.asarray(standard_parameter_values(model), dtype=float),
             base=module.base_regressor,
             standard=module.inverse_dynamics_regressor,
