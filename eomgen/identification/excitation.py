@@ -11,7 +11,7 @@ periods). The coefficients minimise the condition number of the base regressor s
 (sec. IV), here under linear constraints on a time grid: q_min ≤ q ≤ q_max, |q̇| ≤ q̇_max, |q̈| ≤ q̈_max, and
 q̇(0) = q̈(0) = 0 (the robot can start on the trajectory from rest at q(0)). The optimiser is SciPy's SLSQP;
 the gradient of log cond comes from the singular vectors of the extreme singular values
-(∂σ_k = u_kᵀ ∂Y v_k) and one-sided differences of the regressor in q, q̇ and q̈, 3n + 1 regressor
+(∂σ_k = u_kᵀ ∂Y v_k, from the eigenvectors of YᵀY) and one-sided differences of the regressor in q, q̇ and q̈, 3n + 1 regressor
 evaluations per gradient. Afterwards each joint's oscillation is scaled down, if needed, until a dense
 sampling of the trajectory lies inside every limit.
 
@@ -20,14 +20,13 @@ Limits come from the flags, else a URDF's ``<limit lower upper velocity>``, else
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import EomgenError, one_line
-from .optional import require
+from .optional import require, single_threaded
 
 DEFAULT_LIMITS = {"rad": (-np.pi, np.pi, 2.0, 5.0), "m": (-0.25, 0.25, 0.5, 2.0)}
 """By a joint's position unit: (q_min, q_max, q̇_max, q̈_max) where neither the flags nor the robot file give one."""
@@ -205,12 +204,16 @@ def log_condition(regressor, X, bases):
     q, qd, qdd = Bq @ X.T, Bqd @ X.T, Bqdd @ X.T
     Y = np.asarray(regressor(q, qd, qdd), float)
     A = Y.reshape(-1, Y.shape[-1])
-    U, s, Vt = np.linalg.svd(A, full_matrices=False)
-    if not s[-1] > 0:
+    # extreme singular triplets from the small b x b eigenproblem of AᵀA (cond² stays far from 1/eps here)
+    lam, V = np.linalg.eigh(A.T @ A)
+    if not lam[0] > 0:
         return 1e3, np.zeros(X.size)
-    f = np.log(s[0] / s[-1])
+    s_min, s_max = np.sqrt(lam[0]), np.sqrt(lam[-1])
+    v_min, v_max = V[:, 0], V[:, -1]
+    f = np.log(s_max / s_min)
     grad = np.zeros(X.shape)
-    ends = [(U[:, 0], Vt[0], 1 / s[0]), (U[:, -1], Vt[-1], -1 / s[-1])]  # d log(s0/s_min) = ds0/s0 - ds_min/s_min
+    # d log(s_max/s_min) = ds_max/s_max − ds_min/s_min with ds = uᵀ dA v, u = A v / s
+    ends = [(A @ v_max / s_max, v_max, 1 / s_max), (A @ v_min / s_min, v_min, -1 / s_min)]
     base = (q, qd, qdd)
     for j in range(n):
         for k, B in enumerate(bases):
@@ -276,23 +279,31 @@ def optimise(regressor, limits: Limits, period: float = 10.0, harmonics: int = 5
     ]
     x0 = start.coefficients.reshape(-1)
     f0, _ = objective(x0)
-    state = {"k": 0, "t0": time.perf_counter()}
+    state = {"k": 0, "best": (f0, x0)}
     if progress:
         progress(f"excite: {n} joints, {L} harmonics, period {period:g} s, {samples} samples; start cond {np.exp(f0):.6g}")
 
     def callback(xk):
         state["k"] += 1
+        f = objective(xk)[0]
+        if f < state["best"][0]:
+            state["best"] = (f, xk.copy())
         if progress and (state["k"] % 5 == 0 or state["k"] == 1):
-            progress(f"excite: iteration {state['k']}: cond {np.exp(objective(xk)[0]):.6g}")
+            progress(f"excite: iteration {state['k']}: cond {np.exp(f):.6g}")
 
-    res = minimize(objective, x0, jac=True, method="SLSQP", constraints=constraints, callback=callback,
-                   options={"maxiter": max(maxiter, 1), "ftol": 1e-9}) if maxiter > 0 else None
-    x = res.x if res is not None and np.all(np.isfinite(res.x)) else x0
-    traj = fit_to_limits(FourierTrajectory(period, x.reshape(n, m)), limits)
+    with single_threaded():
+        res = minimize(objective, x0, jac=True, method="SLSQP", constraints=constraints, callback=callback,
+                       options={"maxiter": max(maxiter, 1), "ftol": 1e-9}) if maxiter > 0 else None
+    # the SLSQP iterates wander (the extreme singular values cross): keep the best of the last, the best seen and
+    # the start, each fitted into the limits on the dense grid
+    candidates = [state["best"][1]] + ([res.x] if res is not None and np.all(np.isfinite(res.x)) else [])
     start_cond = float(np.exp(f0))
-    cond = float(np.exp(objective(traj.coefficients.reshape(-1))[0]))
-    if cond > start_cond:  # keep the better of the optimum and the (feasible) start
-        traj, cond = start, start_cond
+    traj, cond = start, start_cond
+    for x in candidates:
+        fitted = fit_to_limits(FourierTrajectory(period, x.reshape(n, m)), limits)
+        c = float(np.exp(objective(fitted.coefficients.reshape(-1))[0]))
+        if c < cond:
+            traj, cond = fitted, c
     if progress:
         progress(f"excite: {state['k']} iterations, cond {cond:.6g} (start {start_cond:.6g})"
                  + (f"; {one_line(res.message)}" if res is not None else ""))

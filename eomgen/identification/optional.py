@@ -1,7 +1,9 @@
-"""The optional packages of the ``identify`` extra (SciPy, cvxpy), imported with one clear error when missing."""
+"""The optional packages of the ``identify`` extra (SciPy, cvxpy, threadpoolctl), imported with one clear error
+when missing."""
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 
 from ..errors import EomgenError
@@ -17,3 +19,13 @@ def require(module: str, purpose: str):
         package = module.split(".")[0]
         raise EomgenError(f"{purpose} needs {package}, which is not installed; install it with: {INSTALL} "
                           f"(in the eomgen source folder) or pip install {package}") from None
+
+
+def single_threaded():
+    """A context in which BLAS/LAPACK use one thread (``threadpoolctl``; a no-op without it). The optimisers work
+    on small matrices, where a multi-threaded BLAS on a busy machine is up to a hundred times slower."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1)

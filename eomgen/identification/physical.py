@@ -21,10 +21,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import EomgenError
-from .optional import require
+from .optional import require, single_threaded
 from .parameters import INERTIA_INDEX
 
-PRIOR_WEIGHT = 1e-9
+PRIOR_WEIGHT = 1e-4
 """λ relative to the scale of the weighted regressor."""
 
 
@@ -84,7 +84,8 @@ def physical_parameters(Y, tau, prior, weights=None, prior_weight: float = PRIOR
     constraints.append(x[10 * n:] >= 0)
     problem = cp.Problem(cp.Minimize(objective), constraints)
     try:
-        problem.solve(solver=cp.CLARABEL if cp.CLARABEL in cp.installed_solvers() else None)
+        with single_threaded():
+            problem.solve(solver=cp.CLARABEL if cp.CLARABEL in cp.installed_solvers() else None)
     except cp.error.SolverError as exc:
         raise EomgenError(f"--physical: the semidefinite program failed ({exc})") from None
     if z.value is None or problem.status not in ("optimal", "optimal_inaccurate"):
