@@ -19,12 +19,13 @@ ORDER = 4
 """Butterworth filter order (doubled by the forward-backward pass)."""
 
 
-EDGE = 10
-"""Samples dropped at each end (where the filter and the differences are one-sided)."""
+EDGE_PERIODS = 3
+"""Cut-off periods 1/f_c dropped at each end (where the filter's start-up transient and the one-sided
+differences sit)."""
 
 
 def differentiate(t, q, tau, cutoff: float | None = None):
-    """(t, q, q̇, q̈, τ) filtered and differentiated, :data:`EDGE` samples dropped at each end; ``cutoff`` in Hz
+    """(t, q, q̇, q̈, τ) filtered and differentiated, :data:`EDGE_PERIODS` cut-off periods dropped at each end; ``cutoff`` in Hz
     (default: a tenth of the sampling rate)."""
     signal = require("scipy.signal", "--differentiate")
     t = np.asarray(t, dtype=float)
@@ -46,6 +47,9 @@ def differentiate(t, q, tau, cutoff: float | None = None):
     tauf = signal.filtfilt(b, a, np.asarray(tau, float), axis=0)
     qd = np.gradient(qf, h, axis=0, edge_order=2)
     qdd = np.gradient(qd, h, axis=0, edge_order=2)
-    k = EDGE if len(t) > 4 * EDGE else 0
+    k = int(np.ceil(EDGE_PERIODS / (cutoff * h)))
+    if len(t) <= 4 * k:
+        raise EomgenError(f"--differentiate: expected more than {4 * k} samples ({4 * EDGE_PERIODS} periods of the "
+                          f"{cutoff:g} Hz cut-off), got {len(t)}")
     keep = slice(k, len(t) - k)
     return t[keep], qf[keep], qd[keep], qdd[keep], tauf[keep]

@@ -69,6 +69,8 @@ def physical_parameters(Y, tau, prior, weights=None, prior_weight: float = PRIOR
     w = np.ones(n) if weights is None else np.asarray(weights, dtype=float)
     A = (Y * w[None, :, None]).reshape(-1, p)
     b = (np.asarray(tau, dtype=float) * w[None, :]).reshape(-1)
+    unit = max(float(np.linalg.norm(A, axis=0).max()), 1e-300)  # the problem's scale does not reach the solver
+    A, b = A / unit, b / unit
     # ‖A x − b‖² = ‖R x − Qᵀ b‖² + const: a p x p problem whatever the number of samples
     Q, R = np.linalg.qr(A)
     c = Q.T @ b

@@ -1,0 +1,234 @@
+"""Identification (``eomgen identify``): least squares for the base parameters, their standard deviations,
+physically consistent parameters and the identified robot file.
+
+Torques always come from the independent NumPy reference dynamics (tests/identification_oracle.py), never
+from the generated code whose regressor is being used, so a wrong regressor or base-parameter matrix shows
+up as a wrong estimate.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from identification_oracle import Oracle
+
+from eomgen import load_robot
+from eomgen.identification.estimation import estimate
+from eomgen.identification.regressors import Regressors
+
+pytest.importorskip("scipy")
+
+DRIVES = {  # joint drives added to khatib_rr, so Ia, Fv, Fc are identified too
+    1: "    actuator: {rotor_inertia: 0.0005, gear_ratio: 10}\n    friction: {viscous: 0.3, coulomb: 0.2}\n",
+    2: "    actuator: {rotor_inertia: 0.0002, gear_ratio: 8}\n    friction: {viscous: 0.1, coulomb: 0.15}\n",
+}
+
+
+def _with_drives(tmp_path):
+    """khatib_rr.yaml with actuators and friction on both joints (written to tmp_path)."""
+    lines = (ROOT / "robots" / "khatib_rr.yaml").read_text().splitlines(keepends=True)
+    out, link = [], 0
+    for line in lines:
+        if line.startswith("  - name:"):
+            link += 1
+        out.append(line)
+        if line.strip().startswith("inertia:"):
+            out.append(DRIVES[link])
+    path = tmp_path / "khatib_rr_drives.yaml"
+    path.write_text("".join(out))
+    return path
+
+
+@pytest.fixture(scope="module")
+def drives_robot(tmp_path_factory):
+    path = _with_drives(tmp_path_factory.mktemp("robot"))
+    model = load_robot(path)
+    return path, model, Regressors.of(model), Oracle(model, samples=20)
+
+
+def _states(rng, n, N):
+    q = rng.uniform(-np.pi, np.pi, (N, n))
+    qd = rng.uniform(-2, 2, (N, n))
+    qdd = rng.uniform(-5, 5, (N, n))
+    return q, qd, qdd
+
+
+def test_the_drives_robot_has_its_drives(drives_robot):
+    _, model, reg, oracle = drives_robot
+    names = reg.standard_names
+    pi = dict(zip(names, oracle.pi0))
+    assert pi["Ia1"] == pytest.approx(0.0005 * 100) and pi["Fv2"] == 0.1 and pi["Fc1"] == 0.2
+    assert any("Fc1" in nm for nm in reg.names) and any("Ia2" in nm for nm in reg.names)
+
+
+@pytest.mark.parametrize("robot", ["saha_planar2r", "drives"])
+def test_noiseless_data_recover_the_base_parameters(robot, drives_robot, rng):
+    if robot == "drives":
+        _, model, reg, oracle = drives_robot
+    else:
+        model = load_robot(ROOT / "robots" / f"{robot}.yaml")
+        reg, oracle = Regressors.of(model), Oracle(model, samples=20)
+    q, qd, qdd = _states(rng, model.dof, 30)
+    tau = oracle.torques(q, qd, qdd)  # reference dynamics, not the generated code
+    result = estimate(reg.base(q, qd, qdd), tau, reg.names)
+    truth = reg.matrix @ oracle.pi0 if robot == "drives" else reg.base_values
+    for est in (result.ordinary, result.weighted):
+        np.testing.assert_allclose(est.values, truth, rtol=0, atol=1e-8 * max(1.0, np.abs(truth).max()))
+        assert est.residual_rms.max() < 1e-10
+    # the oracle's own base parameters (Gautier's numerical QR) give the same torques: the count agrees
+    assert reg.count == oracle.count
+
+
+def test_standard_deviations_cover_the_truth_at_the_expected_rate(drives_robot):
+    """Over 60 noisy repetitions (fixed seeds) the weighted estimate lies within one estimated standard deviation
+    of the true β about 68.3 % of the time and within two about 95.4 % (normal errors); the normalised squared
+    errors average to b."""
+    _, model, reg, oracle = drives_robot
+    rng = np.random.default_rng(2024)
+    q, qd, qdd = _states(rng, model.dof, 150)
+    tau = oracle.torques(q, qd, qdd)
+    Y = reg.base(q, qd, qdd)
+    truth = reg.matrix @ oracle.pi0
+    sigma = np.array([0.05, 0.02])  # different noise per joint: what the weighting is for
+    z = []
+    for seed in range(60):
+        noisy = tau + np.random.default_rng(seed).standard_normal(tau.shape) * sigma
+        w = estimate(Y, noisy, reg.names).weighted
+        z.append((w.values - truth) / w.std)
+    z = np.abs(np.array(z)).ravel()
+    k = z.size
+    for level, p in ((1.0, 0.6827), (2.0, 0.9545)):
+        frac = np.mean(z < level)
+        assert abs(frac - p) < 4 * np.sqrt(p * (1 - p) / k), (level, frac)
+    assert abs(np.mean(z**2) - 1) < 0.15
+
+
+def test_physical_parameters_are_consistent_and_fit_the_data(drives_robot):
+    from eomgen.identification.physical import physical_parameters, pseudo_inertia
+
+    _, model, reg, oracle = drives_robot
+    rng = np.random.default_rng(7)
+    q, qd, qdd = _states(rng, model.dof, 120)
+    tau = oracle.torques(q, qd, qdd) + rng.standard_normal((120, 2)) * [0.02, 0.01]
+    result = estimate(reg.base(q, qd, qdd), tau, reg.names)
+    Y = reg.standard(q, qd, qdd)
+    prior = reg.standard_values * 1.2  # a deliberately wrong robot file
+    pi = physical_parameters(Y, tau, prior, weights=1 / result.noise)
+    for i in range(model.dof):
+        J = pseudo_inertia(pi[10 * i:10 * i + 10])
+        assert np.linalg.eigvalsh(J).min() >= -1e-12 * np.abs(J).max()
+    assert np.all(pi[10 * model.dof:] >= 0)
+    rms = np.sqrt(np.mean((tau - Y @ pi) ** 2, axis=0))
+    assert np.all(rms <= 1.02 * result.weighted.residual_rms + 1e-9)
+    # the β of the physical parameters agree with the unconstrained estimate within its uncertainty
+    assert np.all(np.abs(reg.matrix @ pi - result.weighted.values) <= 4 * result.weighted.std + 1e-9)
+
+
+def test_pseudo_inertia_is_the_second_moment_of_point_masses():
+    """J = Σ_k m_k [x_k; 1][x_k; 1]ᵀ for point masses (Wensing et al. 2018, eq. 4), from their π."""
+    from eomgen.identification.physical import from_pseudo_inertia, pseudo_inertia
+
+    rng = np.random.default_rng(3)
+    pts, ms = rng.normal(size=(4, 3)), rng.uniform(0.5, 2, 4)
+    m = ms.sum()
+    h = (ms[:, None] * pts).sum(axis=0)
+    I = sum(mk * (x @ x * np.eye(3) - np.outer(x, x)) for mk, x in zip(ms, pts))
+    pi = np.array([m, *h, I[0, 0], I[0, 1], I[1, 1], I[0, 2], I[1, 2], I[2, 2]])
+    J = sum(mk * np.outer(np.r_[x, 1], np.r_[x, 1]) for mk, x in zip(ms, pts))
+    np.testing.assert_allclose(pseudo_inertia(pi), J, atol=1e-12)
+    np.testing.assert_allclose(from_pseudo_inertia(J), pi, atol=1e-12)
+
+
+def test_differentiation_recovers_velocity_and_acceleration():
+    from eomgen.identification.differentiation import differentiate
+
+    t = np.arange(0, 10, 0.01)
+    w = 2 * np.pi * np.array([0.3, 0.7])
+    q = np.sin(w * t[:, None]) + 0.5
+    tk, qf, qd, qdd, tauf = differentiate(t, q, np.cos(w * t[:, None]))
+    ts = tk[:, None]
+    np.testing.assert_allclose(qd, w * np.cos(w * ts), atol=2e-3 * w.max())
+    np.testing.assert_allclose(qdd, -w**2 * np.sin(w * ts), atol=2e-3 * w.max() ** 2)
+    np.testing.assert_allclose(tauf, np.cos(w * ts), atol=1e-3)
+
+
+def _cli(*argv):
+    from eomgen.cli import main
+
+    return main([str(a) for a in argv])
+
+
+def _excite_and_log(tmp_path, robot, noise=None, extra=()):
+    traj, log = tmp_path / "traj.csv", tmp_path / "log.csv"
+    assert _cli("excite", robot, "--harmonics", 3, "--maxiter", 5, "--csv", traj, "--quiet", *extra) == 0
+    args = ["torques", robot, "--trajectory", traj, "--csv", log, "--quiet"]
+    if noise is not None:
+        args += ["--noise", noise, "--seed", 3]
+    assert _cli(*args) == 0
+    return traj, log
+
+
+def test_cli_closes_the_loop_log_to_identified_robot_file(tmp_path, capsys, drives_robot):
+    """excite → torques (noiseless) → identify --physical --out: the identified robot file reproduces the logged
+    torques (through the reference dynamics of the reloaded file), and the JSON holds the true β."""
+    from eomgen.checks.reference import ReferenceDynamics
+    from eomgen.identification.data import joint_columns
+
+    path, model, reg, oracle = drives_robot
+    _, log = _excite_and_log(tmp_path, path)
+    out, js = tmp_path / "identified.yaml", tmp_path / "identified.json"
+    assert _cli("identify", path, "--data", log, "--physical", "--out", out, "--json", js, "--quiet") == 0
+    text = capsys.readouterr().out
+    assert "condition number" in text and "residual torque RMS" in text
+    data = json.loads(js.read_text())
+    assert list(data["base_parameters"]) == list(reg.names)
+    values = np.array([data["base_parameters"][nm]["value"] for nm in reg.names])
+    np.testing.assert_allclose(values, reg.matrix @ oracle.pi0, atol=1e-8)
+    assert len(data["residual_rms"]) == 2 and data["condition_number"] > 1
+    t, cols = joint_columns(log, 2, ("q", "qd", "qdd", "tau"))
+    ref = ReferenceDynamics(load_robot(out))
+    tau = np.array([ref.rnea(*s) for s in zip(cols["q"], cols["qd"], cols["qdd"])])
+    scale = np.abs(cols["tau"]).max()
+    assert np.abs(tau - cols["tau"]).max() < 1e-4 * scale
+    assert "actuator" in out.read_text() and "friction" in out.read_text()
+
+
+def test_cli_differentiate_and_urdf_output(tmp_path, capsys):
+    """A log with only t, q, τ (--differentiate) of a URDF robot; --out writes a URDF that reads back with the
+    identified inertias (its torques match the log's)."""
+    from eomgen.checks.reference import ReferenceDynamics
+    from eomgen.identification.data import joint_columns
+
+    urdf = tmp_path / "planar2r.urdf"
+    assert _cli("convert", ROOT / "robots" / "saha_planar2r.yaml", "--to", "urdf", "--out", urdf, "--quiet") == 0
+    _, log = _excite_and_log(tmp_path, urdf, extra=("--dt", 0.005))
+    t, cols = joint_columns(log, 2, ("q", "tau"))
+    short = tmp_path / "short.csv"
+    short.write_text("t,q1,q2,tau1,tau2\n" + "".join(
+        ",".join(repr(float(v)) for v in row) + "\n" for row in zip(t, *cols["q"].T, *cols["tau"].T)))
+    out = tmp_path / "identified.urdf"
+    assert _cli("identify", urdf, "--data", short, "--differentiate", "--physical", "--out", out, "--quiet") == 0
+    _, full = joint_columns(log, 2, ("q", "qd", "qdd", "tau"))
+    ref = ReferenceDynamics(load_robot(out))
+    tau = np.array([ref.rnea(*s) for s in zip(full["q"], full["qd"], full["qdd"])])
+    assert np.sqrt(np.mean((tau - full["tau"]) ** 2)) < 1e-2 * np.abs(full["tau"]).max()
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["--data", "missing.csv"], "cannot read"),
+    (["--data", "{bad}", "--out", "x.yaml"], "add --physical"),
+    (["--data", "{bad}"], "missing column"),
+    (["--data", "{bad}", "--cutoff", "3"], "--differentiate"),
+])
+def test_identify_bad_input_is_one_line_error(tmp_path, capsys, argv, needle):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,q1,q2,tau1,tau2\n0,0,0,0,0\n0.1,0,0,0,0\n")
+    argv = [a.replace("{bad}", str(bad)) if a.startswith("{") else str(tmp_path / a) if a.endswith((".csv", ".yaml")) else a
+            for a in argv]
+    assert _cli("identify", ROOT / "robots" / "saha_planar2r.yaml", *argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and len(err.splitlines()) == 1 and "Traceback" not in err
