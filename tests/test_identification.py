@@ -75,7 +75,7 @@ def test_noiseless_data_recover_the_base_parameters(robot, drives_robot, rng):
     q, qd, qdd = _states(rng, model.dof, 30)
     tau = oracle.torques(q, qd, qdd)  # reference dynamics, not the generated code
     result = estimate(reg.base(q, qd, qdd), tau, reg.names)
-    truth = reg.matrix @ oracle.pi0 if robot == "drives" else reg.base_values
+    truth = reg.matrix @ oracle.pi0  # the reference's own π, not the generated standard_parameters()
     for est in (result.ordinary, result.weighted):
         np.testing.assert_allclose(est.values, truth, rtol=0, atol=1e-8 * max(1.0, np.abs(truth).max()))
         assert est.residual_rms.max() < 1e-10
@@ -232,3 +232,43 @@ def test_identify_bad_input_is_one_line_error(tmp_path, capsys, argv, needle):
     assert _cli("identify", ROOT / "robots" / "saha_planar2r.yaml", *argv) == 2
     err = capsys.readouterr().err.strip()
     assert needle in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_torques_along_a_trajectory_file_with_noise(tmp_path, capsys):
+    """``eomgen torques --trajectory FILE.csv``: the reference dynamics' torques at the file's states, plus noise
+    of the requested standard deviation (fixed seed: reproducible)."""
+    from eomgen.checks.reference import ReferenceDynamics
+    from eomgen.identification.data import joint_columns
+
+    robot = ROOT / "robots" / "saha_planar2r.yaml"
+    rng = np.random.default_rng(5)
+    q, qd, qdd = _states(rng, 2, 400)
+    traj = tmp_path / "traj.csv"
+    traj.write_text("t,q1,q2,qd1,qd2,qdd1,qdd2\n" + "".join(
+        ",".join(repr(float(v)) for v in (0.01 * k, *q[k], *qd[k], *qdd[k])) + "\n" for k in range(400)))
+    logs = []
+    for name, extra in (("clean.csv", []), ("noisy.csv", ["--noise", "0.1,0.02", "--seed", 4]), ("again.csv", ["--noise", "0.1,0.02", "--seed", 4])):
+        assert _cli("torques", robot, "--trajectory", traj, "--csv", tmp_path / name, "--quiet", *extra) == 0
+        logs.append(joint_columns(tmp_path / name, 2, ("q", "tau"))[1]["tau"])
+    ref = ReferenceDynamics(load_robot(robot))
+    np.testing.assert_allclose(logs[0], [ref.rnea(*s) for s in zip(q, qd, qdd)], atol=1e-9)
+    noise = logs[1] - logs[0]
+    assert np.std(noise[:, 0]) == pytest.approx(0.1, rel=0.15) and np.std(noise[:, 1]) == pytest.approx(0.02, rel=0.15)
+    np.testing.assert_array_equal(logs[1], logs[2])
+    assert _cli("torques", robot, "--trajectory", "cycloidal", "--quiet") == 2
+    assert "--q0 and --qT" in capsys.readouterr().err
+
+
+def test_a_missing_optional_package_is_one_line_naming_the_extra(tmp_path, capsys, monkeypatch):
+    """Without cvxpy (the ``identify`` extra) --physical stops with one line naming the install command (the
+    least-squares part before it still runs)."""
+    import sys
+
+    bad = tmp_path / "log.csv"
+    rows = np.random.default_rng(0).uniform(-1, 1, (30, 8))
+    bad.write_text("t,q1,q2,qd1,qd2,qdd1,qdd2,tau1,tau2\n" + "".join(
+        f"{k}," + ",".join(repr(float(v)) for v in row) + "\n" for k, row in enumerate(rows)))
+    monkeypatch.setitem(sys.modules, "cvxpy", None)  # import cvxpy now raises ImportError
+    assert _cli("identify", ROOT / "robots" / "saha_planar2r.yaml", "--data", bad, "--physical", "--quiet") == 2
+    err = capsys.readouterr().err.strip()
+    assert 'pip install -e ".[identify]"' in err and "cvxpy" in err and len(err.splitlines()) == 1
