@@ -127,6 +127,9 @@ def test_cli_excite_writes_the_trajectory_within_the_flag_limits(tmp_path, capsy
     K = Regressors.of(load_robot(robot)).matrix
     Y = oracle.standard(cols["q"][:-1], cols["qd"][:-1], cols["qdd"][:-1]).reshape(-1, K.shape[1]) @ np.linalg.pinv(K)
     assert cond == pytest.approx(np.linalg.cond(Y), rel=1e-4)
+    again = tmp_path / "again.csv"
+    assert main(argv[:-2] + [str(again), "--quiet"]) == 0
+    assert again.read_bytes() == csv.read_bytes()  # deterministic for the same seed
 
 
 @pytest.mark.parametrize("flags, needle", [
@@ -134,6 +137,7 @@ def test_cli_excite_writes_the_trajectory_within_the_flag_limits(tmp_path, capsy
     (["--harmonics", "0"], "--harmonics"),
     (["--qdmax", "1,2,3"], "--qdmax"),
     (["--period", "-1"], "--period"),
+    (["--samples", "2"], "--samples"),
 ])
 def test_excite_bad_flags_are_one_line_errors(capsys, flags, needle):
     from eomgen.cli import main

@@ -252,6 +252,8 @@ def optimise(regressor, limits: Limits, period: float = 10.0, harmonics: int = 5
         raise EomgenError(f"--maxiter: expected a non-negative number of iterations, got {maxiter}")
     n, L = len(limits.qmin), harmonics
     samples = samples or max(20 * L, 40)
+    if samples < 4:
+        raise EomgenError(f"--samples: expected at least 4 times per period, got {samples}")
     t = np.arange(samples) * period / samples
     Bq, Bqd, Bqdd = basis(period, L, t)
     start = random_trajectory(limits, period, L, np.random.default_rng(seed))
@@ -279,6 +281,8 @@ def optimise(regressor, limits: Limits, period: float = 10.0, harmonics: int = 5
     ]
     x0 = start.coefficients.reshape(-1)
     f0, _ = objective(x0)
+    if not f0 < 1e3:
+        raise EomgenError(f"the base regressor is rank-deficient on {samples} samples of {n} joints; raise --samples")
     state = {"k": 0, "best": (f0, x0)}
     if progress:
         progress(f"excite: {n} joints, {L} harmonics, period {period:g} s, {samples} samples; start cond {np.exp(f0):.6g}")
