@@ -52,10 +52,10 @@ def _model(args):
     return load_robot(args.robot, base=args.base, tip=args.tip, gravity=args.gravity)
 
 
-def _regressors(model):
+def _regressors(model, standard=True):
     from .regressors import Regressors
 
-    return Regressors.of(model)
+    return Regressors.of(model, standard)
 
 
 def cmd_excite(args, progress) -> int:
@@ -68,7 +68,7 @@ def cmd_excite(args, progress) -> int:
     limits = joint_limits(model, args.robot, args.qmin, args.qmax, args.qdmax, args.qddmax)
     t = time_grid(args.period, args.dt) if args.csv or args.plot else None  # check --dt before the long part
     progress(f"loaded {model.name}: {n} DOF; deriving the base regressor")
-    reg = _regressors(model)
+    reg = _regressors(model, standard=False)
     progress(f"{reg.count} base parameters")
     result = optimise(reg.base, limits, args.period, args.harmonics, args.samples, args.maxiter, args.seed, progress)
     traj = result.trajectory
@@ -121,7 +121,7 @@ def cmd_identify(args, progress) -> int:
         progress(f"filtered and differentiated: {len(t)} samples kept")
     else:
         q, qd, qdd, tau = (cols[k] for k in kinds)
-    reg = _regressors(model)
+    reg = _regressors(model, standard=args.physical)
     progress(f"{reg.count} base parameters")
     result = estimate(reg.base(q, qd, qdd), tau, reg.names, reference=reg.base_values)
     print(f"eomgen identify {model.name}: {len(t)} samples, {reg.count} base parameters")

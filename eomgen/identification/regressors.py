@@ -27,7 +27,7 @@ class Regressors:
     standard_values: np.ndarray
     """π of the robot file."""
     base: Callable
-    standard: Callable
+    standard: Callable | None
 
     @property
     def count(self) -> int:
@@ -39,13 +39,15 @@ class Regressors:
         return self.matrix @ self.standard_values
 
     @classmethod
-    def of(cls, model) -> "Regressors":
-        """The regressors of ``model`` from its generated NumPy code (parameters at their defaults)."""
+    def of(cls, model, standard: bool = True) -> "Regressors":
+        """The regressors of ``model`` from its generated NumPy code (parameters at their defaults); without
+        ``standard`` only the base regressor is generated (``standard`` is then None)."""
         from ..pipeline import numpy_module
         from .base import base_parameters_of
         from .parameters import standard_parameter_names, standard_parameter_values
 
-        module = numpy_module(model, numeric=True, names=["inverse_dynamics_regressor", "base_regressor"])
+        names = ["inverse_dynamics_regressor", "base_regressor"] if standard else ["base_regressor"]
+        module = numpy_module(model, numeric=True, names=names)
         base = base_parameters_of(model)
         return cls(
             n=model.dof,
@@ -54,7 +56,7 @@ class Regressors:
             matrix=np.asarray(base.matrix(model.defaults()), dtype=float),
             standard_values=np.asarray(standard_parameter_values(model), dtype=float),
             base=module.base_regressor,
-            standard=module.inverse_dynamics_regressor,
+            standard=module.inverse_dynamics_regressor if standard else None,
         )
 
 
