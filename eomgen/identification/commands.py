@@ -133,7 +133,8 @@ def cmd_identify(args, progress) -> int:
         from .physical import physical_parameters, pseudo_inertia
 
         Y = reg.standard(q, qd, qdd)
-        pi = physical_parameters(Y, tau, reg.standard_values, weights=1 / result.noise)
+        urdf = Path(args.robot).suffix.lower() == ".urdf"  # URDF has no rotor inertia: Ia = 0
+        pi = physical_parameters(Y, tau, reg.standard_values, weights=1 / result.noise, armature=not urdf)
         rms = np.sqrt(np.mean((tau - Y @ pi) ** 2, axis=0))
         print("")
         print("physically consistent standard parameters (semidefinite program):")

@@ -60,9 +60,10 @@ def _symbolic_pseudo_inertia(cp, x):
     ])
 
 
-def physical_parameters(Y, tau, prior, weights=None, prior_weight: float = PRIOR_WEIGHT) -> np.ndarray:
+def physical_parameters(Y, tau, prior, weights=None, prior_weight: float = PRIOR_WEIGHT, armature: bool = True) -> np.ndarray:
     """π (13 n) with every link's pseudo-inertia PSD and Ia, Fv, Fc ≥ 0 that best explains ``tau`` (N, n)
-    through the standard regressor ``Y`` (N, n, 13 n); ``weights`` per joint (1/σ_j), ``prior`` = π₀."""
+    through the standard regressor ``Y`` (N, n, 13 n); ``weights`` per joint (1/σ_j), ``prior`` = π₀; without
+    ``armature`` every Ia is 0 (a description that cannot hold rotor inertias: URDF)."""
     cp = require("cvxpy", "--physical")
     Y = np.asarray(Y, dtype=float)
     N, n, p = Y.shape
@@ -84,6 +85,8 @@ def physical_parameters(Y, tau, prior, weights=None, prior_weight: float = PRIOR
     objective = (cp.sum_squares((R / D) @ z - c) + lam**2 * cp.sum_squares(z - D * prior)) / scale**2
     constraints = [_symbolic_pseudo_inertia(cp, x[10 * i:10 * i + 10]) >> 0 for i in range(n)]
     constraints.append(x[10 * n:] >= 0)
+    if not armature:
+        constraints.append(x[10 * n::3] == 0)
     problem = cp.Problem(cp.Minimize(objective), constraints)
     try:
         with single_threaded():
@@ -98,4 +101,6 @@ def physical_parameters(Y, tau, prior, weights=None, prior_weight: float = PRIOR
         lam_, V = np.linalg.eigh(0.5 * (J + J.T))
         out[10 * i:10 * i + 10] = from_pseudo_inertia((V * np.clip(lam_, 0.0, None)) @ V.T)
     out[10 * n:] = np.clip(out[10 * n:], 0.0, None)
+    if not armature:
+        out[10 * n::3] = 0.0
     return out

@@ -10,7 +10,8 @@ them into mass, centre of mass and inertia about the centre of mass. Then:
   (kinematics, parameters, tool, gravity) as in the input. Comments are not kept.
 - **URDF**: the input's XML with each moving body's ``<inertial>`` (COM origin, link-frame axes) on its child
   link and removed from the links merged into it by fixed joints; friction as the joint's ``<dynamics damping=
-  friction=>`` (URDF has no rotor inertia: a non-zero Ia is reported in the header comment only).
+  friction=>`` (URDF has no rotor inertia: ``identify`` fixes Ia = 0 for URDF robots; a non-zero Ia is
+  reported in the header comment only).
 
 Reading the written file gives back the identified π (up to the 17-digit decimal round trip).
 """
