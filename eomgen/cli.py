@@ -1,4 +1,5 @@
-"""The ``eomgen`` command line: generate, check, info, convert, torques, simulate, excite, identify, regenerate, bench.
+"""The ``eomgen`` command line: generate, check, info, convert, equations, torques, simulate, excite, identify, regenerate,
+bench.
 
 Every user-facing error is an :class:`EomgenError` and is printed as one line on stderr with a non-zero
 exit status; no traceback reaches the user.
@@ -13,7 +14,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import EomgenError
-from .quantities import QUANTITIES
+from .quantities import DEFAULT_QUANTITIES, IDENTIFICATION, QUANTITIES
 
 
 class Progress:
@@ -100,8 +101,11 @@ def cmd_info(args) -> int:
 def cmd_convert(args) -> int:
     from .robot.convert import WRITERS
 
-    model = _load(args)
-    text = WRITERS[args.to](model)
+    return _write_or_print(args, WRITERS[args.to](_load(args)))
+
+
+def _write_or_print(args, text: str) -> int:
+    """``text`` into ``--out`` (through the writer: never over a file eomgen did not write) or on stdout."""
     if args.out:
         from .writer import write_file
 
@@ -111,6 +115,14 @@ def cmd_convert(args) -> int:
     else:
         sys.stdout.write(text)
     return 0
+
+
+def cmd_equations(args) -> int:
+    from .equations import render
+
+    quantities = [n.strip() for n in args.quantities.split(",") if n.strip()] if args.quantities else None
+    return _write_or_print(args, render(_load(args), args.format, quantities, shorthand=args.shorthand,
+                                        method=args.method, form=args.form, numeric=args.numeric))
 
 
 def _one_line(message) -> str:
@@ -141,7 +153,8 @@ def _add_generate(g) -> None:
     g.add_argument("--out", required=True, help="output directory (created if missing)")
     g.add_argument("--numeric", action="store_true", help="bake the parameter defaults into the code")
     g.add_argument("--quantities", metavar="NAME,...", type=_quantities_arg,
-                   help="only these functions (default: all): " + ",".join(QUANTITIES))
+                   help="these functions (default: the group 'default', " + ",".join(DEFAULT_QUANTITIES) + "; group "
+                        "'identification': " + ",".join(IDENTIFICATION) + "; 'all')")
     for flag, (f, owners) in _target_flags().items():
         kwargs = {"dest": _dest(flag), "default": None, "help": f"{f.help} ({' / '.join(owners)} target; default {f.default})"}
         if f.kind is bool:
@@ -222,6 +235,22 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--no-sizes", action="store_true", help="skip the Cortex-M4F text sizes of the C target")
     i.set_defaults(func=cmd_info)
 
+    from .equations import CLI_FORMATS, PARTS, PART_NAMES
+    from .symbolic.derive import METHODS
+
+    e = robot_command("equations", "Print the derived equations of motion as a person reads them (LaTeX, Markdown, text).")
+    e.add_argument("--format", choices=CLI_FORMATS, default="text", help="output format (default text)")
+    e.add_argument("--quantities", metavar="NAME,...", help="what to show (default: all): " + ",".join(PARTS)
+                   + " (M, Christoffel symbols b, C(q,qd), Khatib's B/C split, g, tau, DeNOC factors N) or "
+                   + ",".join(PART_NAMES))
+    e.add_argument("--method", choices=METHODS, default="newton_euler", help="derivation (default newton_euler)")
+    e.add_argument("--form", choices=("closed", "recursive"), help="closed forms (default up to 4 DOF) or the "
+                   "recursive straight-line program with named intermediate quantities")
+    e.add_argument("--shorthand", action="store_true", help="c12 for cos(q1 + q2), s2 for sin(q2)")
+    e.add_argument("--numeric", action="store_true", help="bake the parameter defaults in")
+    e.add_argument("--out", help="output file (default: standard output)")
+    e.set_defaults(func=cmd_equations)
+
     _add_trajectory_commands(robot_command)
 
     from .identification.commands import add_excite_arguments, add_identify_arguments
@@ -258,11 +287,20 @@ def cmd_regenerate(args) -> int:
     return 0
 
 
+QUANTITY_GROUPS = {"default": DEFAULT_QUANTITIES, "identification": IDENTIFICATION, "all": tuple(QUANTITIES)}
+"""Names ``--quantities`` accepts for a group of functions."""
+
+
 def _quantities_arg(text):
-    names = [n.strip() for n in text.split(",") if n.strip()]
+    names = []
+    for n in (n.strip() for n in text.split(",")):
+        for name in QUANTITY_GROUPS.get(n, (n,) if n else ()):
+            if name not in names:
+                names.append(name)
     unknown = [n for n in names if n not in QUANTITIES]
     if unknown or not names:
-        raise argparse.ArgumentTypeError(f"expected names from {','.join(QUANTITIES)}, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected names from {','.join(QUANTITIES)} or the groups "
+                                         f"{','.join(QUANTITY_GROUPS)}, got {text!r}")
     return names
 
 

@@ -5,7 +5,9 @@
 ``closed_form(name)`` its simplified closed form. Methods: ``newton_euler`` (recursive: RNEA for τ, composite
 first moments for g, CRBA for M, the body-coordinate Echeandia–Wensing recursion for the Christoffel C,
 LDLᵀ or the articulated-body algorithm for forward dynamics) and ``lagrange`` (explicit, the independent
-cross-check). Some quantities have algorithm variants (``variants(name)``); ``program(name, variant)``
+cross-check) and ``denoc`` (Saha's decoupled natural orthogonal complements, :mod:`.denoc`: the mass
+matrix as N_dᵀ M̃ N_d, inverse dynamics, gravity and the forward dynamics' bias by the recursive DeNOC
+inverse dynamics; the Christoffel C and the kinematics are shared with Newton–Euler). Some quantities have algorithm variants (``variants(name)``); ``program(name, variant)``
 builds one, the first listed is the default. Lowering to the intermediate form is the next stage
 (:mod:`eomgen.ir.lower`); :mod:`eomgen.pipeline` strings the stages together.
 """
@@ -21,6 +23,7 @@ from ..quantities import quantity
 from ..robot.model import RobotModel
 from . import linalg as la
 from .aba import aba
+from . import denoc
 from .coriolis import coriolis_matrix
 from .gravity import gravity_torques
 from .kinematics import Kinematics
@@ -32,7 +35,7 @@ from .program import Program
 from .regressor import body_regressor, drive_columns, standard_regressor
 from .simplify import closed_form
 
-METHODS = ("newton_euler", "lagrange")
+METHODS = ("newton_euler", "lagrange", "denoc")
 
 
 class Equations:
@@ -53,6 +56,7 @@ class Equations:
         self.pi = tuple(sp.Symbol(f"pi_{k}", real=True) for k in range(13 * n))
         self._programs: dict[str, tuple[list, sp.Matrix]] = {}
         self._closed: dict[str, sp.Matrix] = {}
+        self._labels: dict[str, list] = {}
         self._lagrange_cache = None
         self.progress = progress or (lambda stage: None)
 
@@ -86,7 +90,7 @@ class Equations:
 
     def variants(self, name: str) -> tuple[str, ...]:
         """Algorithm variants of quantity ``name`` for this method (empty: only one algorithm)."""
-        if self.method == "lagrange":
+        if self.method in ("lagrange", "denoc"):
             return ("ldlt",) if name == "forward_dynamics" else ()
         return VARIANTS.get(name, ())
 
@@ -103,7 +107,13 @@ class Equations:
             P = Program(share_products=self.options.share_products)
             out = getattr(self, f"_{self.method}")(P, name, variant)
             self._programs[key] = (P.assignments, sp.Matrix(out))
+            self._labels[key] = P.labels
         return self._programs[key]
+
+    def labels(self, name: str) -> list:
+        """The named intermediate quantities (``Program.labels``) of quantity ``name``'s default program."""
+        self.program(name)
+        return self._labels[name]
 
     def closed_form(self, name: str, simplify: bool = True) -> sp.Matrix:
         """The quantity with every temporary substituted back, simplified (meant for small robots)."""
@@ -218,6 +228,44 @@ class Equations:
         algorithm = rnea_khalil if variant == "rnea_khalil" else rnea
         tau = algorithm(P, self.model, kin, self.qd, self.qdd, True, inertials, axisymmetric=self.options.axisymmetric)
         return [[P.let(t + tau_drive[i])] for i, t in enumerate(tau)]
+
+    # ------------------------------------------------------------------ DeNOC path (Saha ch. 9)
+    def _denoc(self, P: Program, name: str, variant: str | None):
+        """A quantity with a ``_denoc_<name>`` method is DeNOC's own (M, g, τ, forward dynamics, all_dynamics);
+        every other one (the kinematics, the Christoffel C) is shared with Newton–Euler."""
+        kin = Kinematics(P, self.model, self.q)
+        own = getattr(self, f"_denoc_{name}", None)
+        if own is None:
+            return getattr(self, f"_ne_{name}")(P, kin, variant)
+        return own(P, kin, denoc.links(P, self.model, kin))
+
+    def _denoc_torques(self, P, kin, L, qd, qdd, gravity=True):
+        """Saha's recursive inverse dynamics plus rotor inertia and joint friction (as for Newton–Euler)."""
+        arm, fric = self._armature(), self._friction()
+        tau = denoc.inverse_dynamics(P, self.model, kin, qd, qdd, gravity, L)
+        return [P.let(t + arm[i] * qdd[i] + fric[i]) for i, t in enumerate(tau)]
+
+    def _denoc_mass_matrix(self, P, kin, L):
+        return self._add_armature(P, denoc.gim(P, self.model, kin, L))
+
+    def _denoc_gravity(self, P, kin, L):
+        zeros = [sp.S.Zero] * self.model.dof
+        return [[t] for t in denoc.inverse_dynamics(P, self.model, kin, zeros, zeros, True, L)]
+
+    def _denoc_inverse_dynamics(self, P, kin, L):
+        return [[t] for t in self._denoc_torques(P, kin, L, self.qd, self.qdd)]
+
+    def _denoc_all_dynamics(self, P, kin, L):
+        M = self._denoc_mass_matrix(P, kin, L)
+        C = self._coriolis(P, kin)
+        g = self._denoc_gravity(P, kin, L)
+        return [list(row) for row in M] + [list(row) for row in C] + [[row[0] for row in g]]
+
+    def _denoc_forward_dynamics(self, P, kin, L):
+        zeros = [sp.S.Zero] * self.model.dof
+        h = self._denoc_torques(P, kin, L, self.qd, zeros)
+        M = self._denoc_mass_matrix(P, kin, L)
+        return [[x] for x in ldlt_solve(P, M, la.sub(self.tau, h))]
 
     # ------------------------------------------------------------------ actuators and friction (JointDrive)
     def _armature(self):

@@ -60,6 +60,7 @@ def motion_step(P: Program, model: RobotModel, kin: Kinematics, frames, i, w, wd
         wdi = la.add(wdi, la.scale(qdd[i], Sw), la.cross(wi, la.scale(qd[i], Sw)))
         wi = P.vec(la.add(wi, la.scale(qd[i], Sw)))
     w[i], wd[i], a[i] = wi, P.vec(wdi), P.vec(ai)
+    P.label("omega", i, w[i]), P.label("omegad", i, wd[i]), P.label("vd", i, a[i])
 
 
 def motion_pass(P: Program, model: RobotModel, kin: Kinematics, frames, qd, qdd, gravity=True):
@@ -102,6 +103,7 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
     tau = [None] * n
     for i in reversed(range(n)):
         b = model.bodies[i]
+        P.label("f", i, f[i]), P.label("n", i, t[i])
         tau[i] = P.let(sv.pair(kin.subspace(i), (t[i], f[i])))
         if b.parent >= 0:
             R, p = frames[i]
