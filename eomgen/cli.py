@@ -1,5 +1,5 @@
-"""The ``eomgen`` command line: generate, check, info, convert, equations, torques, simulate, excite, identify, regenerate,
-bench.
+"""The ``eomgen`` command line: generate, check, info, equations, draw, report, convert, torques, simulate,
+excite, identify, regenerate, bench.
 
 Every user-facing error is an :class:`EomgenError` and is printed as one line on stderr with a non-zero
 exit status; no traceback reaches the user.
@@ -98,6 +98,25 @@ def cmd_info(args) -> int:
     return 0
 
 
+def cmd_draw(args) -> int:
+    from .drawing import draw
+
+    model = _load(args)
+    out = args.out or f"{model.name}.svg"
+    draw(model, out, args.q, frames=args.frames)
+    if not args.quiet:
+        print(f"wrote {out}", file=sys.stderr)
+    return 0
+
+
+def cmd_report(args) -> int:
+    from .report import write_report
+
+    write_report(args.robot, args.out, base=args.base, tip=args.tip, gravity=args.gravity, samples=args.samples,
+                 sizes=not args.no_sizes, progress=Progress(args.quiet))
+    return 0
+
+
 def cmd_convert(args) -> int:
     from .robot.convert import WRITERS
 
@@ -183,6 +202,7 @@ def _add_trajectory_commands(robot_command) -> None:
     tq.add_argument("--seed", type=int, default=0, help="seed of the --noise (default 0)")
     tq.add_argument("--csv", help="write t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun")
     tq.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
+    tq.add_argument("--animate", metavar="OUT.gif|mp4", help="write the motion as an animation (needs matplotlib; mp4: ffmpeg)")
     tq.set_defaults(func=cmd_torques)
 
     sm = robot_command("simulate", "Integrate the forward dynamics from an initial state.")
@@ -197,11 +217,13 @@ def _add_trajectory_commands(robot_command) -> None:
     sm.add_argument("--atol", type=float, default=1e-10, help="rk45 absolute tolerance (default 1e-10)")
     sm.add_argument("--csv", help="write t,q1..qn,qd1..qdn")
     sm.add_argument("--plot", help="write a PNG, one panel per joint (needs matplotlib)")
+    sm.add_argument("--animate", metavar="OUT.gif|mp4", help="write the motion as an animation (needs matplotlib; mp4: ffmpeg)")
     sm.set_defaults(func=cmd_simulate)
 
 
 def build_parser() -> argparse.ArgumentParser:
     from .pipeline import CHECK_PEERS
+    from .regenerate import FIGURES
     from .robot.convert import FORMATS
 
     parser = _Parser(prog="eomgen", description="Symbolic equations of motion and code for robot manipulators.")
@@ -251,6 +273,18 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--out", help="output file (default: standard output)")
     e.set_defaults(func=cmd_equations)
 
+    d = robot_command("draw", "Draw the robot at q: joint axes, links, link frames, tool frame, base and gravity.")
+    d.add_argument("--q", type=_vector_arg, metavar="Q1,...", help="joint values, comma-separated [rad | m] (default: all zero)")
+    d.add_argument("--frames", action="store_true", help="draw and label the DH / URDF link frames")
+    d.add_argument("--out", help="output file, .svg or .png (default <robot name>.svg)")
+    d.set_defaults(func=cmd_draw)
+
+    rp = robot_command("report", "Write one self-contained HTML page: drawing, description, equations, costs, checks.")
+    rp.add_argument("--out", required=True, help="output HTML file")
+    rp.add_argument("--samples", type=int, default=5, help="random states of the check table (default 5)")
+    rp.add_argument("--no-sizes", action="store_true", help="skip the Cortex-M4F text sizes of the C target")
+    rp.set_defaults(func=cmd_report)
+
     _add_trajectory_commands(robot_command)
 
     from .identification.commands import add_excite_arguments, add_identify_arguments
@@ -262,10 +296,12 @@ def build_parser() -> argparse.ArgumentParser:
     add_identify_arguments(idf)
     idf.set_defaults(func=cmd_identify)
 
-    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robot file in robots/).",
-                        description="Rewrite generated/ (C and NumPy code of every robot file in robots/); removes stale files.")
+    rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robot file in robots/) and the drawings.",
+                        description="Rewrite generated/ (C and NumPy code of every robot file in robots/) and the robots' "
+                                    "drawings (--figures); removes stale files.")
     rg.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
     rg.add_argument("--robots", default="robots", help="directory of robot files (default robots)")
+    rg.add_argument("--figures", default=FIGURES, help=f"directory of the robots' drawings (default {FIGURES})")
     rg.set_defaults(func=cmd_regenerate)
 
     from .bench.run import add_arguments as bench_arguments, cmd_bench
@@ -280,9 +316,9 @@ def build_parser() -> argparse.ArgumentParser:
 def cmd_regenerate(args) -> int:
     from .regenerate import regenerate
 
-    changed = regenerate(args.out, args.robots)
+    changed = regenerate(args.out, args.robots, figures=args.figures)
     for rel in changed:
-        print(f"updated {Path(args.out) / rel}")
+        print(f"updated {rel}")
     print(f"{len(changed)} file(s) changed")
     return 0
 
@@ -344,6 +380,11 @@ def cmd_torques(args) -> int:
         units = [b.joint.units for b in model.bodies]
         plot_joints(args.plot, t, {"tau": tau}, units, f"{model.name}: joint torques/forces, {what}")
         progress(f"wrote {args.plot}")
+    if args.animate:
+        from .drawing import animate
+
+        animate(model, t, q, args.animate)
+        progress(f"wrote {args.animate}")
     print(f"eomgen torques {model.name}: {len(t)} samples, t = {t[0]:g}..{t[-1]:g} s")
     for i in range(n):
         unit = model.bodies[i].joint.units.effort
@@ -371,6 +412,11 @@ def cmd_simulate(args) -> int:
         units = [b.joint.units for b in model.bodies]
         plot_joints(args.plot, sim.t, {"q": sim.q}, units, f"{model.name}: simulation ({args.integrator}, torque {args.torque})")
         progress(f"wrote {args.plot}")
+    if args.animate:
+        from .drawing import animate
+
+        animate(model, sim.t, sim.q, args.animate)
+        progress(f"wrote {args.animate}")
     print(f"eomgen simulate {model.name}: {args.integrator}, {len(sim.t)} samples, t = 0..{args.T:g} s")
     print("  final q  " + ", ".join(f"{v:.6g}" for v in sim.q[-1]))
     if sim.energy is not None:
@@ -395,7 +441,7 @@ def cmd_identify(args) -> int:
     return run(args, Progress(args.quiet))
 
 
-VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--gravity", "--qmin", "--qmax", "--noise")
+VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--q", "--gravity", "--qmin", "--qmax", "--noise")
 """Flags whose value is a comma-separated vector, which may start with a minus sign."""
 
 
