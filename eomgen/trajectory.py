@@ -92,9 +92,10 @@ def torques_along(model, q, qd, qdd, module=None):
 
 def torques_along_file(model, path, module=None):
     """(t, q, q̇, q̈, τ) along the trajectory of a CSV file with columns t, q1..qn, qd1..qdn, qdd1..qddn."""
-    from .identification.data import joint_columns
+    from .csvio import read_csv
 
-    t, cols = joint_columns(path, model.dof, ("q", "qd", "qdd"))
+    series = read_csv(path, model.dof, required=("q", "qd", "qdd"), what="trajectory CSV file")
+    t, cols = series.t, {"q": series.q, "qd": series.qd, "qdd": series.qdd}
     for kind, values in cols.items():
         if np.any(np.abs(values) > STATE_LIMIT):
             raise EomgenError(f"{path}: columns {kind}1..{kind}{model.dof}: expected magnitudes of at most {STATE_LIMIT:g}")

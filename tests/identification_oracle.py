@@ -26,31 +26,35 @@ def _frame(ref, i):
     return F[:3, :3], F[:3, 3]
 
 
+def _shift(R, p, m, h, Io):
+    """(h, I_o) of a body given in a frame F, expressed in a frame G with x_G = R x_F + p (parallel axes)."""
+    Rh = R @ h
+    IG = R @ Io @ R.T + m * (p @ p * np.eye(3) - np.outer(p, p)) + 2 * (p @ Rh) * np.eye(3) - np.outer(Rh, p) - np.outer(p, Rh)
+    return Rh + m * p, IG
+
+
 def standard_values(ref: ReferenceDynamics) -> np.ndarray:
     """π of the reference's bodies (link-frame first moments and inertias about the link-frame origin)."""
     n = ref.n
     pi = np.zeros(13 * n)
     for i, b in enumerate(ref.bodies):
         R, p = _frame(ref, i)
-        c = R.T @ (b.com - p)
-        Ic = R.T @ b.inertia_com @ R
-        Io = Ic + b.mass * (c @ c * np.eye(3) - np.outer(c, c))
-        pi[PER_LINK * i: PER_LINK * (i + 1)] = [b.mass, *(b.mass * c), Io[0, 0], Io[0, 1], Io[1, 1], Io[0, 2], Io[1, 2], Io[2, 2]]
+        h, Io = _shift(R.T, -R.T @ p, b.mass, b.first_moment, b.inertia_origin)  # body frame -> link frame
+        pi[PER_LINK * i: PER_LINK * (i + 1)] = [b.mass, *h, Io[0, 0], Io[0, 1], Io[1, 1], Io[0, 2], Io[1, 2], Io[2, 2]]
         pi[PER_LINK * n + 3 * i: PER_LINK * n + 3 * i + 3] = [b.armature, b.viscous, b.coulomb]
     return pi
 
 
 def with_parameters(ref: ReferenceDynamics, pi) -> ReferenceDynamics:
-    """A copy of ``ref`` whose inertials and drives are π (masses must be positive)."""
+    """A copy of ``ref`` whose inertials and drives are π."""
     out = copy.deepcopy(ref)
     n = ref.n
     for i, b in enumerate(out.bodies):
         m, hx, hy, hz, ixx, ixy, iyy, ixz, iyz, izz = pi[PER_LINK * i: PER_LINK * (i + 1)]
-        c = np.array([hx, hy, hz]) / m
         Io = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        Ic = Io - m * (c @ c * np.eye(3) - np.outer(c, c))
         R, p = _frame(ref, i)
-        b.mass, b.com, b.inertia_com = m, R @ c + p, R @ Ic @ R.T
+        b.mass = m
+        b.first_moment, b.inertia_origin = _shift(R, p, m, np.array([hx, hy, hz]), Io)  # link frame -> body frame
         b.armature, b.viscous, b.coulomb = pi[PER_LINK * n + 3 * i: PER_LINK * n + 3 * i + 3]
         b.smoothing = 0.0
     return out

@@ -66,7 +66,8 @@ def test_scene_equals_reference_kinematics(name, rng):
             assert min(np.linalg.norm(p - T[:3, 3]) for p in path) < 1e-12
         np.testing.assert_allclose(scene.gravity, ref.gravity)
         for T, c, b in zip(poses, scene.coms, ref.bodies):
-            np.testing.assert_allclose(c, T[:3, :3] @ b.com + T[:3, 3], atol=1e-12)
+            com = b.first_moment / b.mass if b.mass > 0 else np.zeros(3)  # the reference holds h = m c
+            np.testing.assert_allclose(c, T[:3, :3] @ com + T[:3, 3], atol=1e-12)
 
 
 def test_rendered_lines_are_the_reference_frames():

@@ -78,7 +78,7 @@ def _assert_all_targets_safe(path: Path, sentinel_dir: Path):
         if target == "casadi":
             text = next(t for n, t in files.items() if n.endswith(".py"))
             mod = load_module(text, "hostile_casadi")
-            assert set(mod.functions()) == set(eomgen.QUANTITIES)
+            assert set(mod.functions()) == set(eomgen.quantities.DEFAULT_QUANTITIES)
     assert not list(sentinel_dir.glob("PWNED*"))
 
 

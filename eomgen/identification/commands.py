@@ -59,7 +59,7 @@ def _regressors(model, standard=True):
 
 
 def cmd_excite(args, progress) -> int:
-    from ..simulate import write_csv
+    from ..csvio import Series, write_csv
     from ..trajectory import time_grid
     from .excitation import joint_limits, optimise
 
@@ -76,8 +76,7 @@ def cmd_excite(args, progress) -> int:
     if t is not None:
         q, qd, qdd = traj.evaluate(t)
         if args.csv:
-            names = ["t"] + [f"{k}{i + 1}" for k in ("q", "qd", "qdd") for i in range(n)]
-            write_csv(args.csv, names, [t, q, qd, qdd])
+            write_csv(args.csv, Series(t, q=q, qd=qd, qdd=qdd))
             progress(f"wrote {args.csv}")
         if args.plot:
             from ..plotting import plot_trajectory
