@@ -16,7 +16,7 @@ from ..quantities import INPUTS, quantity
 from ..symbolic.derive import Equations
 from ..symbolic.options import DeriveOptions
 from ..symbolic.program import cse as cse_backend
-from ..symbolic.program import is_trivial
+from ..symbolic.program import is_trivial, signed_keys
 from .routine import Argument, Output, Routine
 
 def eliminate_dead(assignments, outputs):
@@ -122,30 +122,36 @@ def merge_duplicates(assignments, outputs):
     temporaries can make two right-hand sides identical after the CSE passes have run."""
     known, mapping, new = {}, {}, []
     for sym, rhs in assignments:
-        rhs = rhs.xreplace(mapping)
-        if rhs in known:
-            mapping[sym] = known[rhs]
+        if mapping:
+            rhs = rhs.xreplace(mapping)
+        key, negated = signed_keys(rhs)
+        if key in known:
+            mapping[sym] = known[key]
             continue
-        if -rhs in known:
-            mapping[sym] = -known[-rhs]
+        if negated in known:
+            mapping[sym] = -known[negated]
             continue
-        known[rhs] = sym
+        known[key] = sym
         new.append((sym, rhs))
     return new, [sp.sympify(e).xreplace(mapping) for e in outputs]
 
 
-def rename(assignments, outputs, prefix="t"):
-    """Rename temporaries to t0, t1, ... in order; trivial ones (numbers, a number times a symbol) are inlined."""
+def rename(assignments, outputs, prefix="t", fresh=True):
+    """Rename temporaries to t0, t1, ... in order; trivial ones (numbers, a number times a symbol) are inlined.
+    ``fresh=False`` only inlines (the others keep their names: no expression is rebuilt that need not be)."""
     mapping = {}
     new = []
     for sym, rhs in assignments:
-        rhs = rhs.xreplace(mapping)
+        if mapping:
+            rhs = rhs.xreplace(mapping)
         if is_trivial(rhs):
             mapping[sym] = rhs
             continue
-        t = sp.Symbol(f"{prefix}{len(new)}", real=True)
-        new.append((t, rhs))
-        mapping[sym] = t
+        if fresh:
+            t = sp.Symbol(f"{prefix}{len(new)}", real=True)
+            mapping[sym] = t
+            sym = t
+        new.append((sym, rhs))
     return new, [sp.sympify(e).xreplace(mapping) for e in outputs]
 
 
@@ -177,7 +183,7 @@ def lower(equations: Equations, name: str, variant: str | None = None, options: 
     if options.factor:
         assignments, flat = factor_coefficients(assignments, flat)
     # Inlining trivial temporaries can cancel terms (a - a -> 0) and leave others unused: prune, then name.
-    assignments, flat = rename(assignments, flat, prefix="_r")
+    assignments, flat = rename(assignments, flat, fresh=False)
     assignments, flat = merge_duplicates(assignments, flat)
     assignments = eliminate_dead(assignments, flat)
     assignments, flat = rename(assignments, flat)

@@ -24,14 +24,20 @@ def is_trivial(e: sp.Expr) -> bool:
     return False
 
 
-def _keys(e):
-    """(key of e, key of −e) for the hash-consing table; structural, no sympy arithmetic."""
+def signed_keys(e):
+    """(key of e, key of −e): structural, equal exactly when the expressions are; no sympy arithmetic (negating a
+    large sum in sympy costs as much as building it)."""
     if e.is_Add:
         items = [t.as_coeff_Mul() for t in e.args]
         return ("+", frozenset(items)), ("+", frozenset((-c, r) for c, r in items))
-    if e.is_Mul:
-        c, r = e.as_coeff_Mul()
-        return ("*", c, r), ("*", -c, r)
+    c, r = e.as_coeff_Mul()
+    return ("*", c, r), ("*", -c, r)
+
+
+def _keys(e):
+    """(key of e, key of −e) for the hash-consing table (an atom or function is not matched with its negation)."""
+    if e.is_Add or e.is_Mul:
+        return signed_keys(e)
     return ("=", e), ("*", sp.S.NegativeOne, e)
 
 
@@ -150,10 +156,35 @@ def cse(exprs, symbols, backend: str = "auto"):
         return sp.cse(exprs, symbols=symbols, optimizations=None, order="none")
     converted = [se.sympify(e) for e in exprs]
     se_repl, se_reduced = se.cse(converted)
-    back = {sp.Symbol(n): sym for n, sym in names.items()}
+    back = {se.Symbol(n): sym for n, sym in names.items()}
     for s_sym, _ in se_repl:
-        back[sp.Symbol(str(s_sym))] = next(symbols)
-    repl = [(back[sp.Symbol(str(s_sym))], sp.sympify(e).xreplace(back)) for s_sym, e in se_repl]
-    reduced = [orig if new == old else sp.sympify(new).xreplace(back)
-               for orig, old, new in zip(exprs, converted, se_reduced)]
+        back[s_sym] = next(symbols)
+    to_sympy = _SymEngineToSympy(back)
+    repl = [(back[s_sym], to_sympy(e)) for s_sym, e in se_repl]
+    reduced = [orig if new == old else to_sympy(new) for orig, old, new in zip(exprs, converted, se_reduced)]
     return repl, reduced
+
+
+class _SymEngineToSympy:
+    """SymEngine → sympy in one pass: symbols through ``symbols`` (SymEngine symbol → the sympy symbol with its
+    assumptions), shared subtrees converted once; what it does not know goes through ``sympify``."""
+
+    _BUILD = {"Add": sp.Add, "Mul": sp.Mul, "Pow": sp.Pow, "sin": sp.sin, "cos": sp.cos, "tan": sp.tan,
+              "Abs": sp.Abs, "sign": sp.sign, "exp": sp.exp, "log": sp.log, "atan2": sp.atan2, "tanh": sp.tanh}
+
+    def __init__(self, symbols):
+        self.memo = dict(symbols)
+
+    def __call__(self, e):
+        hit = self.memo.get(e)
+        if hit is None:
+            args = e.args
+            build = self._BUILD.get(type(e).__name__) if args else None
+            if build is None:
+                hit = sp.sympify(e)
+                if hit.free_symbols:
+                    hit = hit.xreplace({sp.Symbol(str(k)): v for k, v in self.memo.items() if k.is_Symbol})
+            else:
+                hit = build(*[self(a) for a in args])
+            self.memo[e] = hit
+        return hit
