@@ -14,6 +14,12 @@ The public API (``docs/api.md``)::
 
 __version__ = "0.1.0"
 
+import os as _os  # noqa: E402
+
+# sympy's expression caches hold 1000 entries unless told otherwise; one 7-DOF derivation makes tens of thousands
+# of expressions and runs about a quarter faster with room for them (read once, when sympy is first imported).
+_os.environ.setdefault("SYMPY_CACHE_SIZE", "100000")
+
 from .errors import EomgenError, RobotFileError  # noqa: E402
 from .robot import RobotModel, load_robot  # noqa: E402
 from .symbolic.options import DeriveOptions  # noqa: E402

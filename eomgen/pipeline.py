@@ -23,6 +23,7 @@ from pathlib import Path
 
 from .ir.lower import lower
 from .ir.module import Module, module_of
+from .ir.parallel import lower_all
 from .ir.routine import Routine
 from .quantities import QUANTITIES
 from .robot import RobotModel, load_robot
@@ -117,6 +118,7 @@ class Derivation:
         names = list(names or QUANTITIES)
         if "forward_dynamics" in names:
             self._check_invertible()
+        lower_all(self, names)
         return module_of(self.model, self.routines(names), self.numeric)
 
     @functools.cached_property

@@ -11,6 +11,10 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# pytest-xdist already keeps every core busy: derive and lower in the test process itself (no worker pool per
+# test; tests/test_speed.py checks the parallel path gives the same routines).
+os.environ.setdefault("EOMGEN_JOBS", "1")
 ROBOT_FILES = sorted((ROOT / "robots").glob("*.yaml"))
 
 # How to install the external tools some tests need (Debian; .ci/run installs the cross compiler and QEMU).

@@ -16,7 +16,15 @@ import sympy as sp
 from sympy.printing.precedence import PRECEDENCE
 
 
-class ExplicitArithmetic:
+class NoUnevaluated:
+    """Skips sympy's per-``doprint`` rewrite of ``re(...)`` around ``UnevaluatedExpr`` (a rebuild of the whole
+    expression each time) when the expression has no ``re`` at all, as the intermediate form never does."""
+
+    def _handle_UnevaluatedExpr(self, expr):
+        return super()._handle_UnevaluatedExpr(expr) if expr.has(sp.re) else expr
+
+
+class ExplicitArithmetic(NoUnevaluated):
     MUL = "*"
     DIV = "/"
 
