@@ -8,6 +8,7 @@ The public API (``docs/api.md``)::
     d.routine("mass_matrix"); d.closed_form("gravity")
     files = eomgen.generate(robot, target="c", out="out/", real="float")
     mod = eomgen.numpy_module(robot)
+    fast = eomgen.compiled_module(robot)
     fns = eomgen.casadi_functions(robot)
     report = eomgen.check(robot, samples=20)
 """
@@ -26,6 +27,7 @@ from .symbolic.options import DeriveOptions  # noqa: E402
 from .quantities import QUANTITIES  # noqa: E402
 from .pipeline import Derivation, casadi_functions, check, derive, generate, numpy_module  # noqa: E402
 from .targets import targets as available_targets  # noqa: E402
+from .compiled import compiled_module  # noqa: E402
 
 __all__ = [
     "__version__",
@@ -39,6 +41,7 @@ __all__ = [
     "derive",
     "generate",
     "numpy_module",
+    "compiled_module",
     "casadi_functions",
     "check",
     "available_targets",

@@ -130,14 +130,11 @@ def _function(lib, prefix: str, routine):
     single.restype = batch.restype = None
     batch.argtypes = [ctypes.c_long] + [ctypes.c_void_p, ctypes.c_long] * len(routine.inputs) + [ctypes.c_void_p]
     specs = [(a.name, a.size) for a in routine.inputs]
-    out = routine.outputs[0]
-    buffers = [(ctypes.c_double * size)() for _, size in specs]
-    views = [np.frombuffer(b, dtype=np.float64) for b in buffers]
     shapes = [(size,) for _, size in specs]
+    out = routine.outputs[0]
     out_buffer = (ctypes.c_double * out.size)()
     out_view = np.frombuffer(out_buffer, dtype=np.float64).reshape(out.shape)
-    call = functools.partial(single, *buffers, out_buffer)
-    ndarray, count = np.ndarray, len(specs)
+    ndarray, f8, count = np.ndarray, np.dtype(np.float64), len(specs)
 
     def many(args):
         if len(args) != count:
@@ -160,18 +157,25 @@ def _function(lib, prefix: str, routine):
         batch(n, *pointers, result.ctypes.data)
         return result
 
-    def function(*args):
-        if len(args) == count:
-            for a, view, shape in zip(args, views, shapes):
-                if a.__class__ is not ndarray or a.shape != shape:
-                    return many(args)
-                view[:] = a
-            call()
-            return out_view.copy()
-        return many(args)
-
-    function.__name__ = function.__qualname__ = routine.name
-    function.__doc__ = f"{routine.doc} (compiled C; arguments {', '.join(n for n, _ in specs)})"
+    # The single-state test and call are written out for this routine's arguments (names from the quantity
+    # registry, never from a robot file): a state of float64 vectors goes to the C function as the bytes of each
+    # input (read only; the cheapest way to hand NumPy data to ctypes) and comes back through the bound buffer.
+    args = [name for name, _ in specs]
+    for name in [routine.name, *args]:
+        if not name.isidentifier():  # pragma: no cover - the registry's input names
+            raise AssertionError(name)
+    test = " and ".join([f"{a}.__class__ is nd" for a in args] + [f"{a}.shape == S{k}" for k, a in enumerate(args)]
+                        + [f"{a}.dtype is f8" for a in args])
+    source = (f"def {routine.name}({', '.join(args)}):\n"
+              f"    if {test}:\n"
+              f"        single({', '.join(a + '.tobytes()' for a in args)}, out_buffer)\n"
+              f"        return out_view.copy()\n"
+              f"    return many(({', '.join(args)},))\n")
+    scope = {"nd": ndarray, "f8": f8, "single": single, "out_buffer": out_buffer, "out_view": out_view,
+             "many": many, **{f"S{k}": shape for k, shape in enumerate(shapes)}}
+    exec(compile(source, f"<eomgen compiled {routine.name}>", "exec"), scope)
+    function = scope[routine.name]
+    function.__doc__ = f"{routine.doc} (compiled C; arguments {', '.join(args)})"
     return function
 
 

@@ -1,0 +1,128 @@
+"""eomgen.compiled_module: the C target compiled and loaded with ctypes, called like the NumPy module.
+
+Every function is compared with the independent NumPy reference (eomgen/checks/reference.py) and with the
+generated NumPy module, single states and batches (broadcast against single states), to 1e-12 of the
+quantity's scale; the library cache is reused (nothing recompiled: the file's mtime and the ``built`` flag);
+a missing compiler and bad shapes are clear errors.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, require_tool
+from eomgen import EomgenError, compiled_module, load_robot, numpy_module
+from eomgen.checks.reference import ReferenceDynamics
+from eomgen.checks.suite import reference_values
+from eomgen.quantities import QUANTITIES
+
+TOL = 1e-12
+# symbolic parameters (p last), a prismatic joint, and a 6-DOF URDF
+ROBOTS = ("symbolic_planar3r.yaml", "khatib_rp.yaml", "ur5.urdf")
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    require_tool("cc", "apt-get install gcc", "build compiled_module's shared libraries")
+    return tmp_path_factory.mktemp("eomgen-cache")
+
+
+@pytest.fixture(scope="module")
+def built(cache):
+    mp = pytest.MonkeyPatch()
+    mp.setenv("EOMGEN_CACHE_DIR", str(cache))
+    out = {}
+    for name in ROBOTS:
+        model = load_robot(ROOT / "robots" / name)
+        out[name] = (model, compiled_module(model), numpy_module(model))
+    mp.undo()
+    return out
+
+
+def _inputs(name, q, qd, qdd, tau):
+    values = {"q": q, "qd": qd, "qdd": qdd, "tau": tau}
+    return [values[k] for k in QUANTITIES[name].inputs]
+
+
+def _assert_close(got, want, what):
+    got, want = np.asarray(got), np.asarray(want)
+    assert got.shape == want.shape, f"{what}: shape {got.shape}, expected {want.shape}"
+    scale = max(1.0, float(np.max(np.abs(want), initial=0.0)))
+    err = float(np.max(np.abs(got - want), initial=0.0))
+    assert err <= TOL * scale, f"{what}: error {err:.3e} > {TOL * scale:.3e}"
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_single_states_match_reference_and_numpy(robot, built):
+    model, mod, npmod = built[robot]
+    ref = ReferenceDynamics(model)
+    p = (np.array([float(x.default) for x in model.parameters]),) if model.parameters else ()
+    rng = np.random.default_rng(7)
+    for s in range(3):
+        state = [rng.uniform(-1, 1, model.dof) for _ in range(4)]
+        expected = reference_values(ref, *state)
+        for name in QUANTITIES:
+            args = (*_inputs(name, *state), *p)
+            got = getattr(mod, name)(*args)
+            _assert_close(got, expected[name], f"{robot} {name} vs reference (sample {s})")
+            _assert_close(got, getattr(npmod, name)(*args), f"{robot} {name} vs NumPy module (sample {s})")
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_batches_match_numpy_module(robot, built):
+    """Batches of any leading shape, broadcast against single states, and lists: as the NumPy module does."""
+    model, mod, npmod = built[robot]
+    n = model.dof
+    rng = np.random.default_rng(8)
+    batch = [rng.uniform(-1, 1, (2, 5, n)) for _ in range(4)]
+    single = [rng.uniform(-1, 1, n) for _ in range(4)]
+    p = (np.array([float(x.default) for x in model.parameters]),) if model.parameters else ()
+    for name in QUANTITIES:
+        for state in (batch, [batch[0], *single[1:]], [single[0], *batch[1:]]):
+            args = (*_inputs(name, *state), *p)
+            _assert_close(getattr(mod, name)(*args), getattr(npmod, name)(*args), f"{robot} {name} batch")
+        # the batch is the loop over its states: each entry equals the single-state call (and the reference)
+        got = getattr(mod, name)(*_inputs(name, *batch), *p)
+        ref = ReferenceDynamics(model)
+        want = reference_values(ref, *(x[1, 3] for x in batch))[name]
+        _assert_close(got[1, 3], want, f"{robot} {name} batch entry vs reference")
+    lists = [x.tolist() for x in single]
+    _assert_close(mod.mass_matrix(*lists[:1], *p), npmod.mass_matrix(*single[:1], *p), f"{robot} list input")
+    one = mod.gravity(single[0][None, :], *p)
+    assert one.shape == (1, n)
+    assert mod.gravity(np.empty((0, n)), *p).shape == (0, n)
+
+
+def test_shape_errors_and_keywords(built):
+    model, mod, npmod = built["ur5.urdf"]
+    with pytest.raises(ValueError, match=r"qd must have shape \(\.\.\., 6\), got \(5,\)"):
+        mod.inverse_dynamics(np.zeros(6), np.zeros(5), np.zeros(6))
+    with pytest.raises(ValueError):  # batches that do not broadcast
+        mod.inverse_dynamics(np.zeros((3, 6)), np.zeros((2, 6)), np.zeros(6))
+    q = np.linspace(-1, 1, 6)
+    _assert_close(mod.inverse_dynamics(q=q, qd=q, qdd=q), npmod.inverse_dynamics(q, q, q), "keywords")
+    _assert_close(mod.gravity(q.astype(np.float32)), npmod.gravity(q.astype(np.float32)), "float32 input")
+    _assert_close(mod.gravity(np.arange(6)), npmod.gravity(np.arange(6)), "integer input")
+
+
+def test_cache_is_reused(built, cache, monkeypatch):
+    """A second compiled_module of the same robot loads the cached library: not rebuilt, file untouched."""
+    monkeypatch.setenv("EOMGEN_CACHE_DIR", str(cache))
+    model, first, _ = built["khatib_rp.yaml"]
+    assert first.built and first.library.parent == cache / "compiled"
+    before = {p.name: p.stat().st_mtime_ns for p in (cache / "compiled").iterdir()}
+    again = compiled_module(model)
+    assert not again.built and again.library == first.library
+    assert {p.name: p.stat().st_mtime_ns for p in (cache / "compiled").iterdir()} == before  # no temp dirs left
+    # another subset of functions is other code: another library
+    other = compiled_module(model, names=["gravity"])
+    assert other.built and other.library != first.library and other.names == ("gravity",)
+
+
+def test_no_compiler_is_a_clear_error(monkeypatch, tmp_path):
+    monkeypatch.setenv("EOMGEN_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("CC", "no-such-cc-eomgen")
+    with pytest.raises(EomgenError, match="needs a C compiler and found none .*no-such-cc-eomgen"):
+        compiled_module(ROOT / "robots" / "saha_one_link.yaml")
+    assert not any(tmp_path.iterdir())
