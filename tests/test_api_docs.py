@@ -10,8 +10,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_api_examples_run(tmp_path):
+def test_api_examples_run(tmp_path, monkeypatch):
     (tmp_path / "robots").symlink_to(ROOT / "robots")
+    monkeypatch.setenv("EOMGEN_CACHE_DIR", str(tmp_path / "cache"))  # compiled_module's libraries
     cwd = os.getcwd()
     os.chdir(tmp_path)
     try:
@@ -27,6 +28,6 @@ def test_api_examples_run(tmp_path):
 def test_public_names_are_exported():
     import eomgen
 
-    for name in ("load_robot", "derive", "DeriveOptions", "Derivation", "generate", "numpy_module", "casadi_functions",
+    for name in ("load_robot", "derive", "DeriveOptions", "Derivation", "generate", "numpy_module", "compiled_module", "casadi_functions",
                  "check", "available_targets", "QUANTITIES", "RobotModel", "EomgenError", "RobotFileError"):
         assert name in eomgen.__all__ and hasattr(eomgen, name), name

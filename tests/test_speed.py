@@ -1,0 +1,33 @@
+"""Parallel lowering (eomgen/ir/parallel.py) changes nothing: the routines lowered in worker processes and sent
+back as node tables are the serial ones, and the code printed from them is byte-identical."""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from conftest import ROOT
+from eomgen import generate, load_robot
+from eomgen.ir import parallel
+from eomgen.pipeline import clear_cache
+
+
+def test_parallel_generation_is_byte_identical(monkeypatch):
+    model = load_robot(ROOT / "robots" / "symbolic_planar3r.yaml")
+    out = {}
+    for jobs in ("1", "2"):
+        monkeypatch.setenv("EOMGEN_JOBS", jobs)
+        clear_cache()
+        out[jobs] = generate(model, "c")
+    clear_cache()
+    assert out["1"] == out["2"]
+
+
+def test_node_tables_rebuild_identical_expressions():
+    x, y = sp.symbols("x y", real=True)
+    exprs = [3 * x * sp.sin(y) - sp.Rational(1, 7) * y ** 2, sp.sqrt(x) / (1 + y), sp.Float("0.1", 17) * x - 2,
+             sp.cos(2 * x) ** -1]
+    back = parallel.loads(parallel.dumps({"e": exprs, "n": 3}))
+    assert back["n"] == 3
+    for a, b in zip(exprs, back["e"]):
+        assert a == b and hash(a) == hash(b) and sp.srepr(a) == sp.srepr(b)
+        assert b.xreplace({x: 0.5, y: 0.25}) == a.xreplace({x: 0.5, y: 0.25})
