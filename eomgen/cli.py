@@ -224,6 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Rewrite generated/ (C and NumPy code of every robot file in robots/); removes stale files.")
     rg.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
     rg.add_argument("--robots", default="robots", help="directory of robot files (default robots)")
+    rg.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     rg.set_defaults(func=cmd_regenerate)
 
     from .bench.run import add_arguments as bench_arguments, cmd_bench
@@ -238,7 +239,7 @@ def build_parser() -> argparse.ArgumentParser:
 def cmd_regenerate(args) -> int:
     from .regenerate import regenerate
 
-    changed = regenerate(args.out, args.robots)
+    changed = regenerate(args.out, args.robots, progress=Progress(args.quiet))
     for rel in changed:
         print(f"updated {Path(args.out) / rel}")
     print(f"{len(changed)} file(s) changed")

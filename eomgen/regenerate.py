@@ -22,16 +22,23 @@ def robot_files(robots) -> list[Path]:
 
 
 def expected_files(robots="robots", progress=None) -> dict[str, str]:
-    """``{"c/<name>.h": text, "c/<name>.c": ..., "numpy/<name>.py": ...}`` for every robot file."""
+    """``{"c/<name>.h": text, "c/<name>.c": ..., "numpy/<name>.py": ...}`` for every robot file; the robots are
+    generated in parallel over the cores (:func:`eomgen.ir.parallel.ordered_map`), each one's progress line on
+    ``progress``; the result does not depend on the order they finish in."""
+    from .ir.parallel import ordered_map
     from .pipeline import generate
 
-    out = {}
-    for path in robot_files(robots):
+    paths = robot_files(robots)
+
+    def one(k_path):
+        k, path = k_path
         if progress:
-            progress(f"generate {path.name}")
-        for folder, target in TARGETS:
-            for name, text in generate(path, target).items():
-                out[f"{folder}/{name}"] = text
+            progress(f"generate {path.name} ({k + 1} of {len(paths)})")
+        return {f"{folder}/{name}": text for folder, target in TARGETS for name, text in generate(path, target).items()}
+
+    out = {}
+    for files in ordered_map(one, list(enumerate(paths)), cost=lambda kp: (kp[1].suffix == ".urdf", kp[1].stat().st_size)):
+        out.update(files)
     return out
 
 

@@ -21,7 +21,7 @@ from eomgen.targets import targets
 
 ROOT = pathlib.Path(__file__).parents[1]
 ROBOT = ROOT / "robots" / "saha_planar2r.yaml"
-SECTIONS = ("generation", "c", "pinocchio", "numpy", "casadi")
+SECTIONS = ("generation", "c", "pinocchio", "numpy", "python_calls", "casadi")
 
 
 def _cached_cpp(cache: pathlib.Path) -> bool:
@@ -35,8 +35,13 @@ def bench(tmp_path_factory):
     cache = Config().cache
     cfg = Config(robots=[str(ROBOT)], out=out, calls=2000, inner=2, outer=3, batch=200, py_calls=50,
                  casadi_batch=20, scaling=(2, 3), symbolic=(), levers=(), memory=True, cpp=_cached_cpp(cache), cache=cache,
-                 quiet=True)
-    results = run(cfg)
+                 quiet=True, e2e_repeats=1)
+    mp = pytest.MonkeyPatch()
+    mp.setenv("EOMGEN_CACHE_DIR", str(tmp_path_factory.mktemp("compiled")))  # compiled_module's library
+    try:
+        results = run(cfg)
+    finally:
+        mp.undo()
     return out, results
 
 
@@ -99,6 +104,10 @@ def test_ratios_are_finite_and_come_from_the_measurements(bench):
         if r["quantity"].startswith("C "):
             q = r["quantity"][2:]
             ours, peer = robot["c"]["per_call_ns"][q], robot["pinocchio"]["per_call_ns"][q]
+        elif r["quantity"].startswith("compiled_module "):
+            q = r["quantity"].split()[1].rstrip(",")
+            f = robot["python_calls"]["functions"][q]["single" if r["quantity"].endswith("single state") else "batch"]
+            ours, peer = f["compiled"], f["pinocchio"]
         else:
             ours, peer = robot["numpy"]["ours_states_per_s"], robot["numpy"]["pinocchio_loop_states_per_s"]
         k = min(len(ours), len(peer))
@@ -107,6 +116,22 @@ def test_ratios_are_finite_and_come_from_the_measurements(bench):
         assert r["ratio"] == pytest.approx(float(np.median(per_repeat)), rel=1e-12)
         assert r["min"] == pytest.approx(float(per_repeat.min()), rel=1e-12)
         assert r["max"] == pytest.approx(float(per_repeat.max()), rel=1e-12)
+
+
+def test_compiled_calls_and_end_to_end_are_reported(bench):
+    """compiled_module is timed against Pinocchio's bindings on the same robot (its results agree), single state
+    and batched, and every target's whole `eomgen generate` command is timed."""
+    out, results = bench
+    calls = results["robots"][0]["python_calls"]
+    assert calls["status"] == "ok" and calls["agreement_with_pinocchio"] < 1e-10
+    assert {"inverse_dynamics", "mass_matrix", "forward_dynamics"} <= set(calls["functions"])
+    quantities = {r["quantity"] for r in results["robots"][0]["ratios"]}
+    assert {"compiled_module inverse_dynamics, single state", "compiled_module inverse_dynamics, batch of 1000"} <= quantities
+    rows = results["end_to_end"]["rows"]
+    assert [(r["file"], r["target"]) for r in rows] == [(ROBOT.name, t) for t in ("c", "numpy", "casadi", "octave")]
+    assert all(len(r["seconds"]) == 1 and r["seconds"][0] > 0 for r in rows)
+    md = (out / "bench.md").read_text()
+    assert "## End to end: wall time of `eomgen generate" in md and "## Calls per second from Python" in md
 
 
 def test_pinocchio_is_the_same_robot(bench):

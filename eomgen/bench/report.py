@@ -87,6 +87,13 @@ def robot_ratios(entry: dict) -> list[dict]:
     if npy.get("status") == "ok":
         rows.append(_row(name, "NumPy inverse_dynamics batch throughput", "Pinocchio rnea, Python loop",
                          ratio_stats(npy["ours_states_per_s"], npy["pinocchio_loop_states_per_s"]), 5.0, ">=", "states/s"))
+    calls = entry.get("python_calls", {})
+    if calls.get("status") == "ok":
+        for q, f in calls["functions"].items():
+            for mode, what in (("single", "single state"), ("batch", f"batch of {calls['batch']}")):
+                rows.append(_row(name, f"compiled_module {q}, {what}", f"Pinocchio Python {f['pinocchio_function']}"
+                                 + (" loop" if mode == "batch" else ""),
+                                 ratio_stats(f[mode]["compiled"], f[mode]["pinocchio"]), 1.0, ">=", "calls/s"))
     cas = entry.get("casadi", {})
     if cas.get("status") == "ok":
         for key in cas["ours"]:
@@ -116,6 +123,13 @@ def loglog_slope(xs, ys) -> float | None:
 
 def summary(results: dict) -> dict:
     out = {"goals": []}
+    e2e = results.get("end_to_end", {})
+    for row in e2e.get("rows", []) if e2e.get("status") == "ok" else []:
+        if row["goal"] is not None:
+            value = float(np.median(row["seconds"]))
+            out["goals"].append({"what": f"end to end: eomgen generate {row['file']} --target {row['target']} (wall, "
+                                 f"median of {len(row['seconds'])})", "value": value, "unit": "s", "goal": row["goal"],
+                                 "met": value <= row["goal"]})
     for s in results.get("symbolic", []):
         if s.get("status") != "ok":
             continue
@@ -216,6 +230,43 @@ def _generation(results: dict) -> list[str]:
     return out
 
 
+def _end_to_end(results: dict) -> list[str]:
+    e2e = results.get("end_to_end")
+    if not e2e:
+        return []
+    out = ["", "## End to end: wall time of `eomgen generate <robot> --target <t> --out <dir>` (s)", ""]
+    if e2e.get("status") != "ok":
+        return out + [e2e.get("status", "")]
+    out += ["One fresh process per run (interpreter start, imports, parse, derive, lower every variant, CSE, emit, "
+            "write); median (min–max) of the runs.", "", "| robot file | target | seconds | runs | goal | met |",
+            "|---|---|---|---|---|---|"]
+    for row in e2e["rows"]:
+        sec = row["seconds"]
+        goal = row["goal"]
+        met = "–" if goal is None else ("yes" if float(np.median(sec)) <= goal else "NO")
+        out.append(f"| {row['file']} | {row['target']} | {_fmt(float(np.median(sec)))} ({_fmt(min(sec))}–{_fmt(max(sec))}) "
+                   f"| {len(sec)} | {'–' if goal is None else '<= ' + _fmt(goal)} | {met} |")
+    return out
+
+
+def _python_calls(results: dict) -> list[str]:
+    rows = [(r["name"], r["python_calls"]) for r in results.get("robots", [])
+            if r.get("python_calls", {}).get("status") == "ok"]
+    if not rows:
+        return []
+    out = ["", "## Calls per second from Python (median over repeats)", "",
+           "`eomgen.compiled_module` (generated C through ctypes), Pinocchio's Python bindings and the generated NumPy "
+           "module; single state: one call per state; batch: one call (ours, NumPy) or a Python loop (Pinocchio).", "",
+           "| robot | function | Pinocchio | single: compiled | single: Pinocchio | single: NumPy | "
+           "batch: compiled | batch: Pinocchio loop | batch: NumPy |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, calls in rows:
+        for q, f in calls["functions"].items():
+            cells = [_fmt(float(np.median(f[mode][who]))) for mode in ("single", "batch")
+                     for who in ("compiled", "pinocchio", "numpy")]
+            out.append(f"| {name} | {q} | {f['pinocchio_function']} | " + " | ".join(cells) + " |")
+    return out
+
+
 def _trig_modes(results: dict) -> list[str]:
     rows = []
     for r in results.get("robots", []):
@@ -299,7 +350,7 @@ def _scaling(results: dict) -> list[str]:
     return out
 
 
-SECTIONS = (_header, _section_status, _generation, _trig_modes, _shared_pass, _other_goals, _levers, _scaling)
+SECTIONS = (_header, _section_status, _end_to_end, _python_calls, _generation, _trig_modes, _shared_pass, _other_goals, _levers, _scaling)
 """The report's sections, in order; each returns its markdown lines."""
 
 

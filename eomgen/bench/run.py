@@ -3,8 +3,10 @@
 Sections per robot, each reported as ``{"status": "ok", ...}`` or ``{"status": "not available: <why>"}``:
 ``generation`` (stage times, peak memory, op counts), ``c`` (generated C in the C harness),
 ``pinocchio`` (C++ harness, else Python timing, labelled), ``casadi`` (n_instructions and evaluation /
-Jacobian time against adam, URDF robots), ``numpy`` (batched throughput against Pinocchio in a loop).
-Then ``symbolic`` (generation with all inertial parameters symbolic) and ``scaling`` (random chains).
+Jacobian time against adam, URDF robots), ``numpy`` (batched throughput against Pinocchio in a loop),
+``python_calls`` (calls per second from Python: ``compiled_module`` against Pinocchio's bindings and the NumPy
+module). Then ``end_to_end`` (wall time of whole ``eomgen generate`` commands per target), ``symbolic``
+(generation with all inertial parameters symbolic) and ``scaling`` (random chains).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from ..pipeline import derive
 from ..robot import load_robot
 from ..targets import targets
 from ..targets.base import load_module
-from . import generation, native, peers, report
+from . import end_to_end, generation, native, peers, python_calls, report
 from .native import Unavailable
 
 DEFAULT_ROBOTS = ("robots/ur5.urdf", "robots/panda_arm.urdf", "robots/saha_puma.yaml")
@@ -48,6 +50,7 @@ class Config:
     symbolic: tuple = SYMBOLIC_ROBOTS
     levers: tuple = LEVER_ROBOTS
     memory: bool = True
+    e2e_repeats: int = 3
     cpp: bool = True
     cache: Path = Path.home() / ".cache" / "eomgen-bench"
     seed: int = 0
@@ -122,9 +125,8 @@ def run_robot(path, cfg: Config, log) -> dict:
         pm = peers.pinocchio_model(model)
         entry["pinocchio_agreement"] = peers.agreement(model, pm, states)
         if cfg.cpp:
-            log("pinocchio: building the C++ harness (cached)")
             try:
-                pin_exe = native.build_pinocchio_harness(cfg.cache)
+                pin_exe = _pinocchio_harness(cfg, log)
                 pin_model_file = work / "pinocchio_model.txt"
                 native.write_pinocchio_model(pm, pin_model_file)
             except Unavailable as exc:
@@ -163,10 +165,41 @@ def run_robot(path, cfg: Config, log) -> dict:
 
     log(f"{model.name}: NumPy batched throughput")
     entry["numpy"] = _status(_numpy_section, module, pm, cfg)
+    log(f"{model.name}: calls per second from Python (compiled_module, Pinocchio bindings, NumPy module)")
+    entry["python_calls"] = _status(_python_calls_section, numeric, module, pm, cfg, log)
     log(f"{model.name}: CasADi graphs")
     entry["casadi"] = _status(_casadi_section, path, model, cfg)
     entry["ratios"] = report.robot_ratios(entry)
     return entry
+
+
+def _pinocchio_harness(cfg: Config, log) -> Path:
+    """The Pinocchio C++ harness, compiled first if it is not in the cache; the log says which, and how long."""
+    cached = native.cached_pinocchio_harness(cfg.cache)
+    if cached is not None:
+        log(f"pinocchio: C++ harness (cached: {cached})")
+        return cached
+    log("pinocchio: compiling the C++ harness once (g++ -O3 eomgen/bench/harness/pinocchio_harness.cpp against the pin "
+        f"wheel's libpinocchio_default; minutes and ~3 GB of memory on 2 cores; cached in {cfg.cache})")
+    t0 = time.perf_counter()
+    exe = native.build_pinocchio_harness(cfg.cache)
+    log(f"pinocchio: C++ harness compiled in {time.perf_counter() - t0:.0f} s")
+    return exe
+
+
+def _python_calls_section(numeric, module, pm, cfg, log):
+    from ..compiled import compiled_module
+
+    if pm is None:
+        raise Unavailable("pinocchio not importable")
+    t0 = time.perf_counter()
+    compiled = compiled_module(numeric, numeric=True, progress=log)
+    build_s = time.perf_counter() - t0
+    (name, text), = [(k, v) for k, v in targets()["numpy"].files(module).items() if k.endswith(".py")]
+    generated = load_module(text, Path(name).stem)
+    out = python_calls.calls_per_second(compiled, generated, pm, module.dof, cfg.py_calls, 1000, cfg.outer, cfg.seed)
+    out.update(library=str(compiled.library), built=compiled.built, compiled_module_s=build_s)
+    return out
 
 
 def _numpy_section(module, pm, cfg):
@@ -226,6 +259,9 @@ def run(cfg: Config) -> dict:
     results = {"machine": report.machine(), "config": report.config_dict(cfg), "robots": []}
     for path in cfg.robots:
         results["robots"].append(run_robot(path, cfg, log))
+    if cfg.e2e_repeats:
+        results["end_to_end"] = _status(end_to_end.end_to_end, [_resolve(p) for p in cfg.robots], cfg.e2e_repeats,
+                                        with_xarm7=list(cfg.robots) == list(DEFAULT_ROBOTS), progress=log)
     results["symbolic"] = [_status(_symbolic_section, p, cfg, log) for p in cfg.symbolic]
     results["levers"] = [_status(_levers_section, p, log) for p in cfg.levers]
     if cfg.scaling:
@@ -265,6 +301,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--levers", nargs="*", default=None,
                    help=f"robots for the one-lever-at-a-time measurements (default: {' '.join(LEVER_ROBOTS)})")
     p.add_argument("--no-memory", action="store_true", help="skip the tracemalloc peak-memory runs")
+    p.add_argument("--e2e-repeats", type=int, default=3,
+                   help="runs of each goal's `eomgen generate` command in the end-to-end timing (0: skip it; default 3)")
     p.add_argument("--no-cpp", action="store_true", help="do not build the Pinocchio C++ harness (Python timing)")
     p.add_argument("--cache", default=str(Path.home() / ".cache" / "eomgen-bench"), help="build cache of the C++ harness")
     p.add_argument("--seed", type=int, default=0)
@@ -285,7 +323,7 @@ def config_from_args(args) -> Config:
         robots=list(args.robots) or list(DEFAULT_ROBOTS), out=Path(args.out), calls=args.calls, inner=args.inner,
         outer=args.repeats, batch=args.batch, py_calls=args.py_calls, casadi_batch=args.casadi_batch,
         scaling=parse_range(args.scaling), symbolic=tuple(SYMBOLIC_ROBOTS if args.symbolic is None else args.symbolic),
-        levers=tuple(LEVER_ROBOTS if args.levers is None else args.levers), memory=not args.no_memory, cpp=not args.no_cpp, cache=Path(args.cache), seed=args.seed, quiet=args.quiet,
+        levers=tuple(LEVER_ROBOTS if args.levers is None else args.levers), memory=not args.no_memory, e2e_repeats=args.e2e_repeats, cpp=not args.no_cpp, cache=Path(args.cache), seed=args.seed, quiet=args.quiet,
     )
 
 

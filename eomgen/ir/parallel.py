@@ -1,9 +1,10 @@
-"""Lowering several routines at once, one worker process per core.
+"""Work on the routines of a module spread over worker processes, one per core.
 
-Deriving and lowering a quantity is pure sympy work on one core; the quantities of a module are independent,
-so :func:`lower_all` derives and lowers them in forked worker processes (the costliest quantities are handed
-out first) and the parent keeps the routines. The result is the same as lowering them
-one after another: each worker runs the same deterministic passes.
+Deriving, lowering and printing a quantity are pure sympy work on one core, and the quantities of a module
+are independent: :func:`ordered_map` runs one function over several items in forked worker processes (the
+costliest items are handed out first) and returns the results in order, as the plain loop would.
+:func:`lower_all` derives and lowers the routines of a module that way (the emitters print theirs with
+``ordered_map`` too). Every worker runs the same deterministic code, so the output is the serial one.
 
 Sympy expressions are sent back as a table of nodes (class, argument indices) rebuilt with the constructors'
 no-evaluation paths, so the parent gets structurally identical expressions without re-running sympy's
@@ -27,10 +28,10 @@ COSTLIEST_FIRST = ("forward_dynamics", "all_dynamics", "coriolis_matrix", "inver
 """The order quantities are handed to workers (roughly their derivation and lowering cost, highest first)."""
 
 MIN_DOF = 3
-"""Smaller robots lower faster than a worker process starts."""
+"""Smaller robots are derived, lowered and printed faster than worker processes start."""
 
 _IN_WORKER = False
-_WORK = None  # the Derivation a forked worker lowers from
+_TASK = None  # the function a forked worker applies (inherited through fork, never pickled)
 
 
 def jobs() -> int:
@@ -46,25 +47,39 @@ def jobs() -> int:
         return os.cpu_count() or 1
 
 
-def lower_all(derivation, names) -> None:
-    """Lower every routine of ``names`` the derivation does not have yet (in parallel where it pays)."""
-    todo = [n for n in sorted(names, key=_rank) if (n, None) not in derivation._routines]
-    workers = min(jobs(), len(todo))
-    if workers < 2 or derivation.model.dof < MIN_DOF or "fork" not in multiprocessing.get_all_start_methods():
-        return
-    global _WORK
-    _WORK = derivation
+def ordered_map(fn, items, cost=None, worth: bool = True) -> list:
+    """``[fn(x) for x in items]``, computed in worker processes when ``worth`` it and there are cores to spare;
+    ``cost(x)`` orders the hand-out (highest first). ``fn``'s results must pickle."""
+    items = list(items)
+    workers = min(jobs(), len(items))
+    if not worth or workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return [fn(x) for x in items]
+    order = sorted(range(len(items)), key=lambda k: cost(items[k]), reverse=True) if cost else list(range(len(items)))
+    global _TASK
+    _TASK = lambda k: fn(items[k])  # noqa: E731
     try:
         with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
                                  initializer=_mark_worker) as pool:
-            for name, data in zip(todo, pool.map(_lower_one, todo)):
-                derivation._routines[(name, None)] = loads(data)
+            results = dict(zip(order, pool.map(_run, order)))
     finally:
-        _WORK = None
+        _TASK = None
+    return [results[k] for k in range(len(items))]
 
 
-def _rank(name: str) -> int:
-    return COSTLIEST_FIRST.index(name) if name in COSTLIEST_FIRST else -1
+def routine_size(routine) -> int:
+    """The cost estimate of printing a routine: its number of assignments."""
+    return len(routine.assignments)
+
+
+def lower_all(derivation, names) -> None:
+    """Lower every routine of ``names`` the derivation does not have yet, in worker processes where it pays
+    (otherwise :meth:`~eomgen.pipeline.Derivation.routine` lowers them one by one when asked)."""
+    todo = [n for n in names if (n, None) not in derivation._routines]
+    if len(todo) < 2 or jobs() < 2 or derivation.model.dof < MIN_DOF:
+        return
+    rank = {n: len(COSTLIEST_FIRST) - COSTLIEST_FIRST.index(n) if n in COSTLIEST_FIRST else 0 for n in todo}
+    for name, blob in zip(todo, ordered_map(lambda n: dumps(derivation.routine(n)), todo, cost=rank.get)):
+        derivation._routines[(name, None)] = loads(blob)
 
 
 def _mark_worker():
@@ -72,8 +87,8 @@ def _mark_worker():
     _IN_WORKER = True
 
 
-def _lower_one(name: str) -> bytes:
-    return dumps(_WORK.routine(name))
+def _run(k):
+    return _TASK(k)
 
 
 # ---------------------------------------------------------------- sympy expressions as a node table

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from ...ir.module import Module
+from ...ir.parallel import MIN_DOF, ordered_map, routine_size
 from ...ir.routine import Routine
 from ...quantities import shape_text
 from ..base import Target, TargetOptions, common_context, option
@@ -120,7 +121,8 @@ def context(module: Module, options: COptions) -> dict:
     prefix = macro_prefix(module)
     names = {p.symbol: f"p_{p.name}" for p in module.parameters}
     printer = CPrinter(options.real, names)
-    functions = [routine_context(r, module, printer, prefix, options.trig) for r in module.routines]
+    functions = ordered_map(lambda r: routine_context(r, module, printer, prefix, options.trig), module.routines,
+                            cost=routine_size, worth=module.dof >= MIN_DOF)
     ctx = common_context(module)
     ctx.update(
         real=options.real,

@@ -8,6 +8,7 @@ as the kernel of :mod:`.kernel` (one ufunc call per operation into a reused work
 from __future__ import annotations
 
 from ...ir.module import Module
+from ...ir.parallel import MIN_DOF, ordered_map, routine_size
 from ...ir.routine import Routine
 from ..base import INPUT_NAMES, PYTHON_KEYWORDS, PYTHON_MODULES, PYTHON_RESERVED, Target, TargetOptions, common_context
 from .kernel import Kernel, element
@@ -59,5 +60,6 @@ class NumPyTarget(Target):
     def files(self, module: Module, options: TargetOptions = TargetOptions()) -> dict[str, str]:
         printer = NumPyPrinter({"fully_qualified_modules": False})
         ctx = common_context(module)
-        ctx["functions"] = [routine_context(r, printer) for r in module.routines]
+        ctx["functions"] = ordered_map(lambda r: routine_context(r, printer), module.routines, cost=routine_size,
+                                   worth=module.dof >= MIN_DOF)
         return {f"{module.name}.py": self.render("module.py.j2", **ctx)}

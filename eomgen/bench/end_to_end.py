@@ -1,0 +1,65 @@
+"""End-to-end generation time: the wall time of the whole ``eomgen generate`` command, as a user pays it.
+
+Each run is a fresh ``python -m eomgen generate <robot> --target <t> --out <tmp> --quiet`` process (interpreter
+start, imports, parsing, derivation, every variant lowered, CSE, emission, writing), timed from outside. The
+goals are the issue's, per (robot file, target); the xArm7 comes from the ``example-robot-data`` wheel when
+installed.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+GOALS = {("saha_puma.yaml", "numpy"): 2.0, ("ur5.urdf", "c"): 2.0, ("ur5.urdf", "casadi"): 3.0,
+         ("xarm7.urdf", "c"): 4.0}
+"""Seconds, wall clock, on a quiet 2-core machine."""
+
+TARGETS = ("c", "numpy", "casadi", "octave")
+XARM7 = Path("share/example-robot-data/robots/xarm_description/urdf/xarm7.urdf")
+
+
+def xarm7() -> Path | None:
+    """example-robot-data's xArm7 URDF (the ``example-robot-data`` wheel's cmeel prefix), if installed."""
+    from .native import Unavailable, cmeel_prefix
+
+    try:
+        path = cmeel_prefix() / XARM7
+    except Unavailable:
+        return None
+    return path if path.is_file() else None
+
+
+def time_generate(robot: Path, target: str) -> float:
+    """Seconds of one ``eomgen generate`` process (its exit status must be 0)."""
+    with tempfile.TemporaryDirectory(prefix="eomgen-e2e-") as out:
+        cmd = [sys.executable, "-m", "eomgen", "generate", str(robot), "--target", target, "--out", out, "--quiet"]
+        t0 = time.perf_counter()
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        seconds = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd[2:5])} --target {target} failed: {proc.stderr.strip()[-300:]}")
+    return seconds
+
+
+def end_to_end(robots, repeats: int = 3, targets=TARGETS, with_xarm7: bool = True, progress=None) -> dict:
+    """``{"rows": [{file, target, seconds: [per run], goal}]}``: every target of every robot once, the goal
+    pairs ``repeats`` times (median reported), and (``with_xarm7``, when installed) the xArm7's goal."""
+    paths = list(robots)
+    extra = xarm7() if with_xarm7 else None
+    if extra is not None and all(Path(p).name != extra.name for p in paths):
+        paths.append(extra)
+    rows = []
+    for path in map(Path, paths):
+        for target in targets:
+            goal = GOALS.get((path.name, target))
+            if extra is not None and path == extra and goal is None:
+                continue  # the xArm7 is here for its goal only
+            if progress:
+                progress(f"end-to-end: eomgen generate {path.name} --target {target}")
+            runs = [time_generate(path, target) for _ in range(repeats if goal else 1)]
+            rows.append({"file": path.name, "target": target, "seconds": runs, "goal": goal})
+    return {"rows": rows, "repeats": repeats}
