@@ -24,8 +24,9 @@ class Progress:
         self.t0 = time.perf_counter()
 
     def __call__(self, stage: str):
-        if not self.quiet:
-            print(f"[{time.perf_counter() - self.t0:7.2f} s] {stage}", file=sys.stderr, flush=True)
+        if not self.quiet:  # one write per line: worker processes share stderr
+            sys.stderr.write(f"[{time.perf_counter() - self.t0:7.2f} s] {stage}\n")
+            sys.stderr.flush()
 
 
 def _load(args):

@@ -31,3 +31,29 @@ def test_node_tables_rebuild_identical_expressions():
     for a, b in zip(exprs, back["e"]):
         assert a == b and hash(a) == hash(b) and sp.srepr(a) == sp.srepr(b)
         assert b.xreplace({x: 0.5, y: 0.25}) == a.xreplace({x: 0.5, y: 0.25})
+
+
+def test_regenerate_reports_each_robot_and_writes_what_generate_writes(tmp_path):
+    """`eomgen regenerate` (robots in parallel worker processes): one progress line per robot on stderr, none
+    with --quiet, and the files are exactly what `generate` returns for each robot."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    robots = tmp_path / "robots"
+    robots.mkdir()
+    for name in ("khatib_rr.yaml", "saha_one_link.yaml"):
+        shutil.copy(ROOT / "robots" / name, robots / name)
+    env = {**os.environ, "EOMGEN_JOBS": "2", "PYTHONPATH": os.pathsep.join(sys.path)}
+    cmd = [sys.executable, "-m", "eomgen", "regenerate", str(tmp_path / "out"), "--robots", str(robots)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    assert proc.returncode == 0, proc.stderr
+    lines = sorted(line.split("] ", 1)[1] for line in proc.stderr.splitlines())
+    assert lines == ["generate khatib_rr.yaml (1 of 2)", "generate saha_one_link.yaml (2 of 2)"]
+    for path in sorted(robots.iterdir()):
+        for folder, target in (("c", "c"), ("numpy", "numpy")):
+            for name, text in generate(path, target).items():
+                assert (tmp_path / "out" / folder / name).read_text() == text
+    quiet = subprocess.run(cmd + ["--quiet"], capture_output=True, text=True, env=env)
+    assert quiet.returncode == 0 and quiet.stderr == ""
