@@ -8,6 +8,8 @@ installed.
 
 from __future__ import annotations
 
+import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -33,20 +35,25 @@ def xarm7() -> Path | None:
     return path if path.is_file() else None
 
 
-def time_generate(robot: Path, target: str) -> float:
-    """Seconds of one ``eomgen generate`` process (its exit status must be 0)."""
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def time_generate(robot: Path, target: str) -> tuple[float, float]:
+    """(wall seconds, CPU seconds of the process and its workers) of one ``eomgen generate`` (exit status 0)."""
     with tempfile.TemporaryDirectory(prefix="eomgen-e2e-") as out:
         cmd = [sys.executable, "-m", "eomgen", "generate", str(robot), "--target", target, "--out", out, "--quiet"]
-        t0 = time.perf_counter()
+        cpu, t0 = _children_cpu(), time.perf_counter()
         proc = subprocess.run(cmd, capture_output=True, text=True)
-        seconds = time.perf_counter() - t0
+        seconds, cpu = time.perf_counter() - t0, _children_cpu() - cpu
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd[2:5])} --target {target} failed: {proc.stderr.strip()[-300:]}")
-    return seconds
+    return seconds, cpu
 
 
 def end_to_end(robots, repeats: int = 3, targets=TARGETS, with_xarm7: bool = True, progress=None) -> dict:
-    """``{"rows": [{file, target, seconds: [per run], goal}]}``: every target of every robot once, the goal
+    """``{"rows": [{file, target, seconds: [wall, per run], cpu_seconds: [...], goal}]}``: every target of every robot once, the goal
     pairs ``repeats`` times (median reported), and (``with_xarm7``, when installed) the xArm7's goal."""
     paths = list(robots)
     extra = xarm7() if with_xarm7 else None
@@ -61,5 +68,6 @@ def end_to_end(robots, repeats: int = 3, targets=TARGETS, with_xarm7: bool = Tru
             if progress:
                 progress(f"end-to-end: eomgen generate {path.name} --target {target}")
             runs = [time_generate(path, target) for _ in range(repeats if goal else 1)]
-            rows.append({"file": path.name, "target": target, "seconds": runs, "goal": goal})
-    return {"rows": rows, "repeats": repeats}
+            rows.append({"file": path.name, "target": target, "seconds": [w for w, _ in runs],
+                         "cpu_seconds": [c for _, c in runs], "goal": goal})
+    return {"rows": rows, "repeats": repeats, "load_average_1min": os.getloadavg()[0]}

@@ -238,14 +238,16 @@ def _end_to_end(results: dict) -> list[str]:
     if e2e.get("status") != "ok":
         return out + [e2e.get("status", "")]
     out += ["One fresh process per run (interpreter start, imports, parse, derive, lower every variant, CSE, emit, "
-            "write); median (min–max) of the runs.", "", "| robot file | target | seconds | runs | goal | met |",
-            "|---|---|---|---|---|---|"]
+            "write); wall time median (min–max) of the runs, and the CPU time of the process and its worker processes "
+            f"(load average when the section ended: {_fmt(e2e.get('load_average_1min'))}).", "",
+            "| robot file | target | wall s | CPU s | runs | goal (wall) | met |", "|---|---|---|---|---|---|---|"]
     for row in e2e["rows"]:
         sec = row["seconds"]
         goal = row["goal"]
         met = "–" if goal is None else ("yes" if float(np.median(sec)) <= goal else "NO")
         out.append(f"| {row['file']} | {row['target']} | {_fmt(float(np.median(sec)))} ({_fmt(min(sec))}–{_fmt(max(sec))}) "
-                   f"| {len(sec)} | {'–' if goal is None else '<= ' + _fmt(goal)} | {met} |")
+                   f"| {_fmt(float(np.median(row['cpu_seconds'])))} | {len(sec)} | "
+                   f"{'–' if goal is None else '<= ' + _fmt(goal)} | {met} |")
     return out
 
 
