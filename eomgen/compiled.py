@@ -2,9 +2,10 @@
 
 :func:`compiled_module` returns an object with the NumPy module's functions (same names, arguments and array
 conventions: single states ``(n,)``, batches of any leading shape, broadcasting, the parameter vector ``p``
-last while the robot has symbolic parameters) that call the C target's code. A single state is copied into
-buffers bound to the C function once, so a call costs one ctypes call and a few small copies; a batch goes to a
-small generated C loop (``<name>_batch.c``) in the same library, one call for the whole batch.
+last while the robot has symbolic parameters) that call the C target's code. A single float64 state costs one
+ctypes call: its inputs are passed as bytes copies and the result comes back through an output buffer bound
+once per function; a batch (or any other input) goes to a small generated C loop (``<name>_batch.c``) in the
+same library, one call for the whole batch.
 
 The library lives in a cache directory (``EOMGEN_CACHE_DIR``, else ``$XDG_CACHE_HOME/eomgen``, else
 ``~/.cache/eomgen``), under ``compiled/``, named by the SHA-256 of the generated sources, the compiler and its
@@ -104,7 +105,7 @@ class CompiledModule:
     module. ``DOF``, ``PARAMETERS`` (and ``DEFAULT_PARAMETERS`` when there are any), ``library`` (the shared
     library), ``built`` (whether this call compiled it) and ``names`` (the functions).
 
-    A function's single-state buffers are shared by its calls: call one module from one thread at a time."""
+    A function's single-state output buffer is shared by its calls: call one module from one thread at a time."""
 
     def __init__(self, module, library: Path, built: bool):
         self.DOF = module.dof
