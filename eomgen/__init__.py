@@ -18,7 +18,7 @@ __version__ = "0.1.0"
 import os as _os  # noqa: E402
 
 # sympy's expression caches hold 1000 entries unless told otherwise; one 7-DOF derivation makes tens of thousands
-# of expressions and runs about a quarter faster with room for them (read once, when sympy is first imported).
+# of expressions and takes about a fifth less CPU time with room for them (read once, when sympy is first imported).
 _os.environ.setdefault("SYMPY_CACHE_SIZE", "100000")
 
 from .errors import EomgenError, RobotFileError  # noqa: E402
