@@ -25,8 +25,9 @@ class Progress:
         self.t0 = time.perf_counter()
 
     def __call__(self, stage: str):
-        if not self.quiet:
-            print(f"[{time.perf_counter() - self.t0:7.2f} s] {stage}", file=sys.stderr, flush=True)
+        if not self.quiet:  # one write per line: worker processes share stderr
+            sys.stderr.write(f"[{time.perf_counter() - self.t0:7.2f} s] {stage}\n")
+            sys.stderr.flush()
 
 
 def _load(args):
@@ -311,6 +312,7 @@ def build_parser() -> argparse.ArgumentParser:
     rg.add_argument("--robots", nargs="+", metavar="DIR_OR_FILE",
                     help="robot files or directories of them (default: the robots shipped in the package eomgen.robots)")
     rg.add_argument("--figures", metavar="DIR", help=f"also write the robots' drawings there (the repository keeps them in {FIGURES})")
+    rg.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     rg.set_defaults(func=cmd_regenerate)
 
     rb = sub.add_parser("robots", help="List the shipped robot files and example-robot-data's URDFs, with paths.",
@@ -330,7 +332,7 @@ def build_parser() -> argparse.ArgumentParser:
 def cmd_regenerate(args) -> int:
     from .regenerate import regenerate
 
-    changed = regenerate(args.out, args.robots, figures=args.figures)
+    changed = regenerate(args.out, args.robots, progress=Progress(args.quiet), figures=args.figures)
     for rel in changed:
         print(f"updated {rel}")
     print(f"{len(changed)} file(s) changed")
