@@ -122,7 +122,7 @@ def test_generated_code_matches_reference_with_drives(rrp, variant):
     """Every quantity of the generated NumPy code vs the reference (which adds armature and friction itself)."""
     from eomgen.checks.suite import call, random_states, reference_values
     from eomgen.checks.reference import ReferenceDynamics
-    from eomgen.quantities import QUANTITIES
+    from eomgen.quantities import DEFAULT_QUANTITIES as QUANTITIES
 
     mod = _numpy(rrp, variant)
     ref = ReferenceDynamics(rrp)

@@ -15,7 +15,7 @@ from conftest import ROOT, require_tool
 from eomgen import EomgenError, compiled_module, load_robot, numpy_module
 from eomgen.checks.reference import ReferenceDynamics
 from eomgen.checks.suite import reference_values
-from eomgen.quantities import QUANTITIES
+from eomgen.quantities import DEFAULT_QUANTITIES, QUANTITIES
 
 TOL = 1e-12
 # symbolic parameters (p last), a prismatic joint, and a 6-DOF URDF
@@ -62,7 +62,7 @@ def test_single_states_match_reference_and_numpy(robot, built):
     for s in range(3):
         state = [rng.uniform(-1, 1, model.dof) for _ in range(4)]
         expected = reference_values(ref, *state)
-        for name in QUANTITIES:
+        for name in DEFAULT_QUANTITIES:
             args = (*_inputs(name, *state), *p)
             got = getattr(mod, name)(*args)
             _assert_close(got, expected[name], f"{robot} {name} vs reference (sample {s})")
@@ -78,7 +78,7 @@ def test_batches_match_numpy_module(robot, built):
     batch = [rng.uniform(-1, 1, (2, 5, n)) for _ in range(4)]
     single = [rng.uniform(-1, 1, n) for _ in range(4)]
     p = (np.array([float(x.default) for x in model.parameters]),) if model.parameters else ()
-    for name in QUANTITIES:
+    for name in DEFAULT_QUANTITIES:
         for state in (batch, [batch[0], *single[1:]], [single[0], *batch[1:]]):
             args = (*_inputs(name, *state), *p)
             _assert_close(getattr(mod, name)(*args), getattr(npmod, name)(*args), f"{robot} {name} batch")

@@ -14,7 +14,7 @@ from eomgen.checks.suite import call, random_states, reference_values, rel_error
 from eomgen import numpy_module
 from eomgen.checks.reference import ReferenceDynamics
 from eomgen.robot.random_robot import random_dh_robot
-from eomgen.quantities import QUANTITIES
+from eomgen.quantities import DEFAULT_QUANTITIES as QUANTITIES
 
 robots = st.tuples(
     st.integers(0, 10_000),  # seed

@@ -9,7 +9,7 @@ from conftest import ROBOT_FILES, generated_numpy, shipped_model
 from eomgen.checks.suite import call, random_states, reference_values, rel_error
 from eomgen.checks.reference import ReferenceDynamics
 from eomgen import generate
-from eomgen.quantities import QUANTITIES
+from eomgen.quantities import DEFAULT_QUANTITIES as QUANTITIES
 
 NAMES = [p.stem for p in ROBOT_FILES]
 
