@@ -35,7 +35,7 @@ def bench(tmp_path_factory):
     cache = Config().cache
     cfg = Config(robots=[str(ROBOT)], out=out, calls=2000, inner=2, outer=3, batch=200, py_calls=50,
                  casadi_batch=20, scaling=(2, 3), symbolic=(), levers=(), memory=True, cpp=_cached_cpp(cache), cache=cache,
-                 quiet=True, e2e_repeats=1)
+                 quiet=True, e2e_repeats=1, identification=False)
     mp = pytest.MonkeyPatch()
     mp.setenv("EOMGEN_CACHE_DIR", str(tmp_path_factory.mktemp("compiled")))  # compiled_module's library
     try:

@@ -19,7 +19,9 @@ import numpy as np
 
 # quantity -> (goal on ours/peer, direction)
 C_GOALS = {"inverse_dynamics": 1 / 10, "mass_matrix": 1 / 5, "coriolis_matrix": 1 / 6, "gravity": 1 / 8,
-           "forward_dynamics": 1 / 5}
+           "forward_dynamics": 1 / 5, "inverse_dynamics_regressor": 1 / 5}
+BASE_REGRESSOR_GOAL = 1 / 2
+"""The generated base regressor against the generated full regressor, both C (identification issue)."""
 SYMBOLIC_GOALS = {"saha_puma": 2.5, "panda": 3.0}
 SCALING_GOAL_S = 60.0
 
@@ -87,8 +89,13 @@ def robot_ratios(entry: dict) -> list[dict]:
     if c.get("status") == "ok" and pin.get("status") == "ok":
         label = "Pinocchio C++" if pin["harness"].startswith("C++") else "Pinocchio Python (fallback)"
         for q, goal in C_GOALS.items():
-            rows.append(_row(name, f"C {q}", f"{label} {pin['algorithms'][q]}", ratio_stats(c["per_call_ns"].get(q),
-                             pin["per_call_ns"].get(q)), goal, "<=", "ns/call"))
+            if q in pin["algorithms"]:
+                rows.append(_row(name, f"C {q}", f"{label} {pin['algorithms'][q]}", ratio_stats(c["per_call_ns"].get(q),
+                                 pin["per_call_ns"].get(q)), goal, "<=", "ns/call"))
+    if c.get("status") == "ok" and "base_regressor" in c["per_call_ns"]:
+        rows.append(_row(name, "C base_regressor", "C inverse_dynamics_regressor (ours)",
+                         ratio_stats(c["per_call_ns"]["base_regressor"], c["per_call_ns"].get("inverse_dynamics_regressor")),
+                         BASE_REGRESSOR_GOAL, "<=", "ns/call"))
     npy = entry.get("numpy", {})
     if npy.get("status") == "ok":
         rows.append(_row(name, "NumPy inverse_dynamics batch throughput", "Pinocchio rnea, Python loop",
@@ -155,6 +162,10 @@ def summary(results: dict) -> dict:
             ops = g["ops"]["inverse_dynamics"]
             out["goals"].append({"what": "inverse dynamics ops, saha_puma numeric: mul + add", "value": ops["mul"] + ops["add"],
                                  "unit": "ops", "goal": 680, "met": ops["mul"] + ops["add"] < 680})
+    ident = results.get("identification_ops", {})
+    for row in ident.get("rows", []) if ident.get("status") == "ok" else []:
+        out["goals"].append({"what": f"{row['what']}: ratio", "value": row["ratio"], "unit": "ratio", "goal": row["goal"],
+                             "met": row["met"]})
     sc = results.get("scaling", {})
     if sc.get("status") == "ok" and sc["rows"]:
         rows = sc["rows"]

@@ -24,10 +24,11 @@ from pathlib import Path
 import numpy as np
 
 from ..pipeline import derive
+from ..quantities import DEFAULT_QUANTITIES
 from ..robot import load_robot
 from ..targets import targets
 from ..targets.base import load_module
-from . import end_to_end, generation, native, peers, python_calls, report
+from . import end_to_end, generation, identification, native, peers, python_calls, report
 from .native import Unavailable
 
 DEFAULT_ROBOTS = ("robots/ur5.urdf", "robots/panda_arm.urdf", "robots/saha_puma.yaml")
@@ -55,6 +56,8 @@ class Config:
     cache: Path = Path.home() / ".cache" / "eomgen-bench"
     seed: int = 0
     quiet: bool = False
+    identification: bool = True
+    """Operation counts of the identification functions beside SymPyBotics' (:mod:`.identification`)."""
 
 
 def _status(fn, *args, **kwargs) -> dict:
@@ -99,6 +102,11 @@ def section_c(model, routines, files, states, work: Path, cfg: Config, pin_exe, 
             "compiler": "gcc -O3", "calls": cfg.calls, "inner_repeats": cfg.inner, "outer_repeats": cfg.outer}
 
 
+TIMED_IDENTIFICATION = ("inverse_dynamics_regressor", "base_regressor")
+"""Identification functions the C harness times too (the regressor against Pinocchio's, the base regressor
+against the full one)."""
+
+
 def run_robot(path, cfg: Config, log) -> dict:
     path = _resolve(path)
     entry = {"file": f"robots/{path.name}" if path.parent.name == "robots" else path.name}
@@ -114,7 +122,7 @@ def run_robot(path, cfg: Config, log) -> dict:
     log(f"{model.name}: generation profile")
     entry["generation"] = _status(generation.generation_profile, lambda: load_robot(path), numeric=True, memory=cfg.memory)
     numeric = model.numeric()
-    module = derive(numeric, numeric=True).module()
+    module = derive(numeric, numeric=True).module(list(DEFAULT_QUANTITIES) + list(TIMED_IDENTIFICATION))
     routines = module.routines
     states = native.random_states(model.dof, cfg.seed)
     work = Path(tempfile.mkdtemp(prefix=f"eomgen-bench-{model.name}-"))
@@ -263,6 +271,8 @@ def run(cfg: Config) -> dict:
         results["end_to_end"] = _status(end_to_end.end_to_end, [_resolve(p) for p in cfg.robots], cfg.e2e_repeats,
                                         with_xarm7=list(cfg.robots) == list(DEFAULT_ROBOTS), progress=log)
     results["symbolic"] = [_status(_symbolic_section, p, cfg, log) for p in cfg.symbolic]
+    if cfg.identification:
+        results["identification_ops"] = _status(identification.identification_ops, _resolve("saha_puma.yaml"), log)
     results["levers"] = [_status(_levers_section, p, log) for p in cfg.levers]
     if cfg.scaling:
         results["scaling"] = _status(lambda: {"rows": generation.scaling(cfg.scaling, memory=cfg.memory, progress=log)})
@@ -304,6 +314,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--e2e-repeats", type=int, default=3,
                    help="runs of each goal's `eomgen generate` command in the end-to-end timing (0: skip it; default 3)")
     p.add_argument("--no-cpp", action="store_true", help="do not build the Pinocchio C++ harness (Python timing)")
+    p.add_argument("--no-identification", action="store_true",
+                   help="skip the identification operation counts (PUMA geometries beside SymPyBotics' figures)")
     p.add_argument("--cache", default=str(Path.home() / ".cache" / "eomgen-bench"), help="build cache of the C++ harness")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
@@ -324,6 +336,7 @@ def config_from_args(args) -> Config:
         outer=args.repeats, batch=args.batch, py_calls=args.py_calls, casadi_batch=args.casadi_batch,
         scaling=parse_range(args.scaling), symbolic=tuple(SYMBOLIC_ROBOTS if args.symbolic is None else args.symbolic),
         levers=tuple(LEVER_ROBOTS if args.levers is None else args.levers), memory=not args.no_memory, e2e_repeats=args.e2e_repeats, cpp=not args.no_cpp, cache=Path(args.cache), seed=args.seed, quiet=args.quiet,
+        identification=not args.no_identification,
     )
 
 

@@ -10,12 +10,14 @@
  *   STATES_FILE: as for harness.c.
  * Prints one JSON object {"function": [ns per call of each repeat], ...} with eomgen's function names:
  * inverse_dynamics = rnea, mass_matrix = crba, coriolis_matrix = computeCoriolisMatrix,
- * gravity = computeGeneralizedGravity, forward_dynamics = aba.
+ * gravity = computeGeneralizedGravity, forward_dynamics = aba, inverse_dynamics_regressor =
+ * computeJointTorqueRegressor.
  */
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/regressor.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -101,10 +103,12 @@ int main(int argc, char **argv) {
     auto cor_f = [&](long k) { long s = k & mask; return computeCoriolisMatrix(model, data, q[s], qd[s])(0, 0); };
     auto grav_f = [&](long k) { long s = k & mask; return computeGeneralizedGravity(model, data, q[s])[0]; };
     auto aba_f = [&](long k) { long s = k & mask; return aba(model, data, q[s], qd[s], tau[s])[0]; };
+    auto reg_f = [&](long k) { long s = k & mask; return computeJointTorqueRegressor(model, data, q[s], qd[s], qdd[s])(0, 0); };
 
     std::printf("{");
-    const char *names[] = {"inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics"};
-    for (int e = 0; e < 5; ++e) {
+    const char *names[] = {"inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics",
+                           "inverse_dynamics_regressor"};
+    for (int e = 0; e < 6; ++e) {
         std::printf("%s\"%s\": [", e ? ", " : "", names[e]);
         for (int r = -1; r < repeats; ++r) {
             long n = r < 0 ? calls / 10 + 1 : calls;  // r = -1: warm-up
@@ -115,6 +119,7 @@ int main(int argc, char **argv) {
             case 2: ns = time_calls(cor_f, n); break;
             case 3: ns = time_calls(grav_f, n); break;
             case 4: ns = time_calls(aba_f, n); break;
+            case 5: ns = time_calls(reg_f, n); break;
             }
             if (r >= 0) std::printf("%s%.4f", r ? ", " : "", ns);
         }
