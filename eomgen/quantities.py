@@ -6,8 +6,8 @@ The derivation (:mod:`eomgen.symbolic.derive`) derives each registered name; low
 takes shapes, output names and docs from here; the emitters print what the intermediate form carries and
 never name a quantity themselves. Adding a quantity is one entry here plus its derivation.
 
-:class:`Input` describes the arguments the quantities take (``q``, ``qd``, ``qdd``, ``tau`` and the parameter
-vector ``p``), with their docs and layout text.
+:class:`Input` describes the arguments the quantities take (``q``, ``qd``, ``qdd``, ``tau``, a controller's
+reference velocity ``v`` and acceleration ``a``, and the parameter vector ``p``), with their docs and layout text.
 """
 
 from __future__ import annotations
@@ -65,6 +65,10 @@ INPUTS = {
         Input("qd", "joint velocities [rad/s | m/s]", "qd[i] joint i+1 velocity [rad/s | m/s]"),
         Input("qdd", "joint accelerations [rad/s^2 | m/s^2]", "qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]"),
         Input("tau", "joint torques/forces [N m | N]", "tau[i] joint i+1 torque/force [N m | N]"),
+        Input("v", "reference joint velocities of a controller [rad/s | m/s]",
+              "v[i] joint i+1 reference velocity [rad/s | m/s]"),
+        Input("a", "reference joint accelerations of a controller [rad/s^2 | m/s^2]",
+              "a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]"),
         Input("p", "robot parameters, in the order of PARAMETERS",
               "p[k] robot parameter k, order and defaults as listed at the top of this header", per_joint=False),
     )
@@ -107,6 +111,10 @@ QUANTITIES = {
                  "Gravity torques g(q), n."),
         Quantity("inverse_dynamics", ("q", "qd", "qdd"), "tau", (N,), "tau[i] joint i+1 torque/force", "[N m | N]",
                  "Joint torques tau = M qdd + C qd + g, n."),
+        Quantity("passivity_torque", ("q", "qd", "v", "a"), "tau", (N,), "tau[i] joint i+1 torque/force",
+                 "[N m | N]",
+                 "Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: "
+                 "armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics."),
         Quantity("forward_dynamics", ("q", "qd", "tau"), "qdd", (N,), "qdd[i] joint i+1 acceleration",
                  "[rad/s^2 | m/s^2]", "Joint accelerations qdd = M^-1 (tau - C qd - g), n."),
         Quantity("ee_pose", ("q",), "T", (Dim(0, 4), Dim(0, 4)),

@@ -258,6 +258,11 @@ class ReferenceDynamics:
         term3 = np.einsum("jki,k->ij", dM, qd)  # ∂M_jk/∂q_i q̇_k
         return 0.5 * (term1 + term2 - term3)
 
+    def passivity_torque(self, q, qd, v, a):
+        """M(q) a + C(q, q̇) v + g(q) + τ_f(q̇) from the matrices (C: Christoffel, by complex-step ∂M/∂q)."""
+        return (self.mass_matrix(q) @ np.asarray(a, float) + self.coriolis_matrix(q, qd) @ np.asarray(v, float)
+                + self.gravity_torque(q) + self.friction_torque(qd))
+
     def forward_dynamics(self, q, qd, tau):
         M = self.mass_matrix(q)
         h = self.rnea(q, qd, np.zeros(self.n))

@@ -75,13 +75,21 @@ def random_states(n, samples, seed):
     return q, qd, qdd, tau
 
 
+def controller_inputs(qd, qdd, tau):
+    """The reference velocity and acceleration (v, a) the checks feed ``passivity_torque``: v = the random
+    sample drawn for τ (independent of q̇, so C v is exercised on its own), a = q̈."""
+    return tau, qdd
+
+
 def reference_values(ref: ReferenceDynamics, q, qd, qdd, tau):
     """Every quantity at one state, from the numeric reference."""
+    v, a = controller_inputs(qd, qdd, tau)
     return {
         "mass_matrix": ref.mass_matrix(q),
         "coriolis_matrix": ref.coriolis_matrix(q, qd),
         "gravity": ref.gravity_torque(q),
         "inverse_dynamics": ref.rnea(q, qd, qdd),
+        "passivity_torque": ref.passivity_torque(q, qd, v, a),
         "forward_dynamics": ref.forward_dynamics(q, qd, tau),
         "ee_pose": ref.ee_pose(q),
         "ee_jacobian": ref.ee_jacobian(q),
@@ -91,7 +99,8 @@ def reference_values(ref: ReferenceDynamics, q, qd, qdd, tau):
 
 def call(module, name, q, qd, qdd, tau, p=()):
     """Call a generated function by quantity name with the inputs its signature names."""
-    args = {"q": q, "qd": qd, "qdd": qdd, "tau": tau}
+    v, a = controller_inputs(qd, qdd, tau)
+    args = {"q": q, "qd": qd, "qdd": qdd, "tau": tau, "v": v, "a": a}
     extra = (p,) if len(p) else ()
     return getattr(module, name)(*(args[k] for k in QUANTITIES[name].inputs), *extra)
 

@@ -4,7 +4,7 @@
 :mod:`eomgen.quantities`: ``program(name)`` gives the assignments and the output matrix (cached),
 ``closed_form(name)`` its simplified closed form. Methods: ``newton_euler`` (recursive: RNEA for τ, composite
 first moments for g, CRBA for M, the body-coordinate Echeandia–Wensing recursion for the Christoffel C,
-LDLᵀ or the articulated-body algorithm for forward dynamics) and ``lagrange`` (explicit, the independent
+a modified Newton–Euler pass for the passivity torque M a + C v + g (:mod:`.passivity`), LDLᵀ or the articulated-body algorithm for forward dynamics) and ``lagrange`` (explicit, the independent
 cross-check). Some quantities have algorithm variants (``variants(name)``); ``program(name, variant)``
 builds one, the first listed is the default. Lowering to the intermediate form is the next stage
 (:mod:`eomgen.ir.lower`); :mod:`eomgen.pipeline` strings the stages together.
@@ -25,6 +25,7 @@ from .lagrange import lagrange_kinematics, lagrange_terms
 from .ldlt import ldlt_solve
 from .newton_euler import crba, origin_inertials, rnea, rnea_khalil
 from .options import VARIANTS, DeriveOptions
+from .passivity import passivity_rnea
 from .program import Program
 from .simplify import closed_form
 
@@ -45,6 +46,9 @@ class Equations:
         self.qd = tuple(sp.Symbol(f"qd{i + 1}", real=True) for i in range(n))
         self.qdd = tuple(sp.Symbol(f"qdd{i + 1}", real=True) for i in range(n))
         self.tau = tuple(sp.Symbol(f"tau{i + 1}", real=True) for i in range(n))
+        # the controller's reference velocity and acceleration (inputs v, a of passivity_torque)
+        self.v = tuple(sp.Symbol(f"qdr{i + 1}", real=True) for i in range(n))
+        self.a = tuple(sp.Symbol(f"qddr{i + 1}", real=True) for i in range(n))
         self.params = {p.name: p.symbol for p in model.parameters}
         self._programs: dict[str, tuple[list, sp.Matrix]] = {}
         self._closed: dict[str, sp.Matrix] = {}
@@ -53,7 +57,7 @@ class Equations:
 
     @property
     def inputs(self):
-        return {"q": self.q, "qd": self.qd, "qdd": self.qdd, "tau": self.tau}
+        return {"q": self.q, "qd": self.qd, "qdd": self.qdd, "tau": self.tau, "v": self.v, "a": self.a}
 
     def variants(self, name: str) -> tuple[str, ...]:
         """Algorithm variants of quantity ``name`` for this method (empty: only one algorithm)."""
@@ -138,6 +142,11 @@ class Equations:
                         axisymmetric=self.options.axisymmetric)
         return [[P.let(t + arm[i] * self.qdd[i] + fric[i])] for i, t in enumerate(tau)]
 
+    def _ne_passivity_torque(self, P, kin, variant):
+        arm, fric = self._armature(), self._friction()
+        tau = passivity_rnea(P, self.model, kin, self.qd, self.v, self.a, self._inertials(P))
+        return [[P.let(t + arm[i] * self.a[i] + fric[i])] for i, t in enumerate(tau)]
+
     def _ne_forward_dynamics(self, P, kin, variant):
         model, inertials = self.model, self._inertials(P)
         arm, fric = self._armature(), self._friction()
@@ -193,6 +202,9 @@ class Equations:
 
     def _lagrange_inverse_dynamics(self, P, M, C, g, fric):
         return M * sp.Matrix(self.qdd) + C * sp.Matrix(self.qd) + g + fric
+
+    def _lagrange_passivity_torque(self, P, M, C, g, fric):
+        return M * sp.Matrix(self.a) + C * sp.Matrix(self.v) + g + fric
 
     def _lagrange_forward_dynamics(self, P, M, C, g, fric):
         h = C * sp.Matrix(self.qd) + g + fric

@@ -147,6 +147,8 @@ PYTHON_MODULES = frozenset(sys.stdlib_module_names) | {"numpy", "casadi", "sympy
 PYTHON_KEYWORDS = frozenset(keyword.kwlist)
 """Names a generated ``<robot>.py`` cannot be imported by."""
 INPUT_NAMES = frozenset({"q", "qd", "qdd", "tau", "p"})
+"""Argument names a parameter must not take (``v`` and ``a``, the controller inputs, are not among them: the
+Python targets unpack the parameters after the inputs' components, so a parameter may be called so)."""
 
 
 def check_identifier(name: str, what: str, source: str) -> None:
