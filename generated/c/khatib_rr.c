@@ -189,6 +189,62 @@ void khatib_rr_inverse_dynamics(const double q[KHATIB_RR_DOF], const double qd[K
     tau[1] = t19;
 }
 
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 54 mul, 30 add, 0 div, 4 trig, 0 sqrt. */
+void khatib_rr_passivity_torque(const double q[KHATIB_RR_DOF], const double qd[KHATIB_RR_DOF], const double v[KHATIB_RR_DOF], const double a[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double tau[KHATIB_RR_DOF])
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double qdr1 = v[0];
+    const double qdr2 = v[1];
+    const double qddr1 = a[0];
+    const double qddr2 = a[1];
+    const double p_m1 = p[0];
+    const double p_m2 = p[1];
+    const double p_l1 = p[2];
+    const double p_l2 = p[3];
+    const double p_Izz1 = p[6];
+    const double p_Izz2 = p[9];
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    khatib_rr_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
+    const double t4 = p_l1*p_m1;
+    const double t5 = p_Izz1 + (p_l1*p_l1)*p_m1;
+    const double t6 = p_l2*p_m2;
+    const double t7 = p_Izz2 + (p_l2*p_l2)*p_m2;
+    const double t8 = qddr1*t5 + 9.81*t0*t4;
+    const double t9 = qd1 + qd2;
+    const double t10 = p_l1*qd1;
+    const double t11 = t10*t3;
+    const double t12 = t10*t2;
+    const double t13 = 0.5*qdr1 + 0.5*qdr2;
+    const double t14 = 0.5*p_l1*qdr1;
+    const double t15 = t14*t3;
+    const double t16 = t14*t2;
+    const double t17 = qddr1 + qddr2;
+    const double t18 = p_l1*qddr1 + 9.81*t0;
+    const double t19 = qdr2*t12 + 9.81*t1*t2 + t18*t3;
+    const double t20 = -qdr2*t11 - 9.81*t1*t3 + t18*t2;
+    const double t21 = p_m2*t11;
+    const double t22 = p_m2*t12 + t6*t9;
+    const double t23 = p_m2*t15;
+    const double t24 = p_m2*t16 + t13*t6;
+    const double t25 = t11*t13 - t15*t9 + t20;
+    const double t26 = t11*t24 - t12*t23 + t15*t22 - t16*t21 + t17*t7 + t25*t6;
+    const double t27 = p_m2*(-t12*t13 + t16*t9 + t19) - t13*t22 - t24*t9;
+    const double t28 = p_m2*t25 + t13*t21 + t17*t6 + t23*t9;
+    const double t29 = t2*t28 + t27*t3;
+    const double t30 = p_l1*t29 + t26;
+    const double t31 = t30 + t8;
+    tau[0] = t31;
+    tau[1] = t26;
+}
+
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 36 mul, 19 add, 2 div, 4 trig, 0 sqrt. */
 void khatib_rr_forward_dynamics(const double q[KHATIB_RR_DOF], const double qd[KHATIB_RR_DOF], const double tau[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double qdd[KHATIB_RR_DOF])
 {

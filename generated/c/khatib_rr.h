@@ -90,6 +90,19 @@ void khatib_rr_gravity(const double q[KHATIB_RR_DOF], const double p[KHATIB_RR_N
 void khatib_rr_inverse_dynamics(const double q[KHATIB_RR_DOF], const double qd[KHATIB_RR_DOF], const double qdd[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double tau[KHATIB_RR_DOF]);
 
 /*
+ * khatib_rr_passivity_torque: Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  v[i] joint i+1 reference velocity [rad/s | m/s]
+ *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out tau[i] joint i+1 torque/force [N m | N]
+ *   cost: 54 mul, 30 add, 0 div, 4 trig, 0 sqrt (32 temporaries)
+ *   eomgen 0.1.0, khatib_rr.yaml sha256 4d4385c6e0c3dac366b518de3e3cf017bfc8a4d996b7d96786bc0eafc0f8c226
+ */
+void khatib_rr_passivity_torque(const double q[KHATIB_RR_DOF], const double qd[KHATIB_RR_DOF], const double v[KHATIB_RR_DOF], const double a[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double tau[KHATIB_RR_DOF]);
+
+/*
  * khatib_rr_forward_dynamics: Joint accelerations qdd = M^-1 (tau - C qd - g), n.
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]

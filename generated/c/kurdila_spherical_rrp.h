@@ -80,6 +80,19 @@ void kurdila_spherical_rrp_gravity(const double q[KURDILA_SPHERICAL_RRP_DOF], co
 void kurdila_spherical_rrp_inverse_dynamics(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double qdd[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double tau[KURDILA_SPHERICAL_RRP_DOF]);
 
 /*
+ * kurdila_spherical_rrp_passivity_torque: Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  v[i] joint i+1 reference velocity [rad/s | m/s]
+ *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out tau[i] joint i+1 torque/force [N m | N]
+ *   cost: 110 mul, 67 add, 0 div, 2 trig, 0 sqrt (48 temporaries)
+ *   eomgen 0.1.0, kurdila_spherical_rrp.yaml sha256 6c6b5bf087017fa03add91779bf1be6e810d69b03b6ee82bc008882af7042cec
+ */
+void kurdila_spherical_rrp_passivity_torque(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double v[KURDILA_SPHERICAL_RRP_DOF], const double a[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double tau[KURDILA_SPHERICAL_RRP_DOF]);
+
+/*
  * kurdila_spherical_rrp_forward_dynamics: Joint accelerations qdd = M^-1 (tau - C qd - g), n.
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]

@@ -108,6 +108,25 @@ void saha_one_link_inverse_dynamics(const double q[SAHA_ONE_LINK_DOF], const dou
     tau[0] = t3;
 }
 
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 8 mul, 1 add, 0 div, 1 trig, 0 sqrt. */
+void saha_one_link_passivity_torque(const double q[SAHA_ONE_LINK_DOF], const double qd[SAHA_ONE_LINK_DOF], const double v[SAHA_ONE_LINK_DOF], const double a[SAHA_ONE_LINK_DOF], const double p[SAHA_ONE_LINK_NP], double tau[SAHA_ONE_LINK_DOF])
+{
+    (void)qd;
+    (void)v;
+    const double q1 = q[0];
+    const double qddr1 = a[0];
+    const double p_a = p[0];
+    const double p_m = p[1];
+    const double trig_x[1] = { q1 };
+    double trig_sin[1], trig_cos[1];
+    saha_one_link_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_sin[0];
+    const double t1 = 0.5*p_a*p_m;
+    const double t2 = 0.3333333333333333*(p_a*p_a)*p_m;
+    const double t3 = qddr1*t2 + 9.81*t0*t1;
+    tau[0] = t3;
+}
+
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 8 mul, 1 add, 1 div, 1 trig, 0 sqrt. */
 void saha_one_link_forward_dynamics(const double q[SAHA_ONE_LINK_DOF], const double qd[SAHA_ONE_LINK_DOF], const double tau[SAHA_ONE_LINK_DOF], const double p[SAHA_ONE_LINK_NP], double qdd[SAHA_ONE_LINK_DOF])
 {

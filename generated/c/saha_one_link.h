@@ -74,6 +74,19 @@ void saha_one_link_gravity(const double q[SAHA_ONE_LINK_DOF], const double p[SAH
 void saha_one_link_inverse_dynamics(const double q[SAHA_ONE_LINK_DOF], const double qd[SAHA_ONE_LINK_DOF], const double qdd[SAHA_ONE_LINK_DOF], const double p[SAHA_ONE_LINK_NP], double tau[SAHA_ONE_LINK_DOF]);
 
 /*
+ * saha_one_link_passivity_torque: Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  v[i] joint i+1 reference velocity [rad/s | m/s]
+ *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out tau[i] joint i+1 torque/force [N m | N]
+ *   cost: 8 mul, 1 add, 0 div, 1 trig, 0 sqrt (4 temporaries)
+ *   eomgen 0.1.0, saha_one_link.yaml sha256 0ce624eb243bc8877edf1b95994df991fcd39c66987c5600c85acaf08656c909
+ */
+void saha_one_link_passivity_torque(const double q[SAHA_ONE_LINK_DOF], const double qd[SAHA_ONE_LINK_DOF], const double v[SAHA_ONE_LINK_DOF], const double a[SAHA_ONE_LINK_DOF], const double p[SAHA_ONE_LINK_NP], double tau[SAHA_ONE_LINK_DOF]);
+
+/*
  * saha_one_link_forward_dynamics: Joint accelerations qdd = M^-1 (tau - C qd - g), n.
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]

@@ -82,6 +82,19 @@ void saha_planar3r_gravity(const double q[SAHA_PLANAR3R_DOF], const double p[SAH
 void saha_planar3r_inverse_dynamics(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double qdd[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double tau[SAHA_PLANAR3R_DOF]);
 
 /*
+ * saha_planar3r_passivity_torque: Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  v[i] joint i+1 reference velocity [rad/s | m/s]
+ *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
+ *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
+ *   out tau[i] joint i+1 torque/force [N m | N]
+ *   cost: 109 mul, 64 add, 0 div, 6 trig, 0 sqrt (62 temporaries)
+ *   eomgen 0.1.0, saha_planar3r.yaml sha256 c4b2e4bc8c549ba1e3f283e5a7a325064e8e236309df4ff620b7a07d3c29fe93
+ */
+void saha_planar3r_passivity_torque(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double v[SAHA_PLANAR3R_DOF], const double a[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double tau[SAHA_PLANAR3R_DOF]);
+
+/*
  * saha_planar3r_forward_dynamics: Joint accelerations qdd = M^-1 (tau - C qd - g), n.
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]

@@ -59,6 +59,18 @@ void saha_puma_gravity(const double q[SAHA_PUMA_DOF], double g[SAHA_PUMA_DOF]);
 void saha_puma_inverse_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double qdd[SAHA_PUMA_DOF], double tau[SAHA_PUMA_DOF]);
 
 /*
+ * saha_puma_passivity_torque: Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+ *   in  q[i] joint i+1 position [rad | m]
+ *   in  qd[i] joint i+1 velocity [rad/s | m/s]
+ *   in  v[i] joint i+1 reference velocity [rad/s | m/s]
+ *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
+ *   out tau[i] joint i+1 torque/force [N m | N]
+ *   cost: 395 mul, 252 add, 0 div, 10 trig, 0 sqrt (162 temporaries)
+ *   eomgen 0.1.0, saha_puma.yaml sha256 502ffc35aefdac8dd77b742c6438e83c3afe94eaec851dc0777755a3aab786e8
+ */
+void saha_puma_passivity_torque(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double v[SAHA_PUMA_DOF], const double a[SAHA_PUMA_DOF], double tau[SAHA_PUMA_DOF]);
+
+/*
  * saha_puma_forward_dynamics: Joint accelerations qdd = M^-1 (tau - C qd - g), n.
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]

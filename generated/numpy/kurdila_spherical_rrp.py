@@ -484,6 +484,278 @@ def _inverse_dynamics_batch(_shape, q, qd, qdd, p):
     return np.moveaxis(_o, 0, -1).copy()
 
 
+def passivity_torque(q, qd, v, a, p):
+    """Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+
+    q: (..., 3) joint positions [rad | m]
+    qd: (..., 3) joint velocities [rad/s | m/s]
+    v: (..., 3) reference joint velocities of a controller [rad/s | m/s]
+    a: (..., 3) reference joint accelerations of a controller [rad/s^2 | m/s^2]
+    p: (..., 5) robot parameters, in the order of PARAMETERS
+    returns tau: (..., 3)
+    cost: 110 mul, 67 add, 0 div, 2 trig, 0 sqrt
+    """
+    q = _arg(q, 3, "q")
+    qd = _arg(qd, 3, "qd")
+    v = _arg(v, 3, "v")
+    a = _arg(a, 3, "a")
+    p = _arg(p, 5, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], v.shape[:-1], a.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _passivity_torque_batch(_shape, q, qd, v, a, p)
+    q1, q2, q3 = q.reshape(3)
+    qd1, qd2, qd3 = qd.reshape(3)
+    qdr1, qdr2, qdr3 = v.reshape(3)
+    qddr1, qddr2, qddr3 = a.reshape(3)
+    m1, m2, m3, d_pq, y_qc2 = p.reshape(5)
+    t0 = np.cos(q2)
+    t1 = np.sin(q2)
+    t2 = d_pq - y_qc2
+    t3 = m2*t2
+    t4 = m2*t2**2
+    t5 = qd1*t1
+    t6 = qd1*t0
+    t7 = (1/2)*qdr1*t1
+    t8 = (1/2)*qdr1*t0
+    t9 = qdr2*t6
+    t10 = qddr1*t1 + t9
+    t11 = qdr2*t5
+    t12 = qddr1*t0 - t11
+    t13 = t4*t5
+    t14 = t4*t6
+    t15 = t4*t7
+    t16 = t4*t8
+    t17 = -qd2*t16 - 1/2*qdr2*t14 - 981/100*t0*t3 + t4*(qd2*t8 + t10 - 1/2*t9)
+    t18 = qd2*t15 + (1/2)*qdr2*t13 + (981/100)*t1*t3 + t4*(-qd2*t7 + (1/2)*t11 + t12)
+    t19 = -t13*t8 + t14*t7 - t15*t6 + t16*t5
+    t20 = d_pq*t6 + q3*qd2
+    t21 = -q3*t5
+    t22 = d_pq*t5 + qd3
+    t23 = d_pq*t8 + (1/2)*q3*qdr2
+    t24 = -q3*t7
+    t25 = d_pq*t7 + (1/2)*qdr3
+    t26 = d_pq*t12 + q3*qddr2 + qd2*qdr3 + (981/100)*t1
+    t27 = -q3*t10 - qdr3*t5
+    t28 = d_pq*t10 + qddr3 - 981/100*t0
+    t29 = m3*t20
+    t30 = m3*t21
+    t31 = m3*t22
+    t32 = m3*t23
+    t33 = m3*t24
+    t34 = m3*t25
+    t35 = t21*t34 - t22*t33 + t24*t31 - t25*t30
+    t36 = -t20*t34 + t22*t32 - t23*t31 + t25*t29
+    t37 = t20*t33 - t21*t32 + t23*t30 - t24*t29
+    t38 = m3*(-qd2*t25 + (1/2)*qdr2*t22 + t21*t8 - t24*t6 + t26) + qd2*t34 + (1/2)*qdr2*t31 + t30*t8 + t33*t6
+    t39 = m3*(-t20*t8 - t22*t7 + t23*t6 + t25*t5 + t27) - t29*t8 - t31*t7 - t32*t6 - t34*t5
+    t40 = m3*(qd2*t23 - 1/2*qdr2*t20 + t21*t7 - t24*t5 + t28) - qd2*t32 - 1/2*qdr2*t29 + t30*t7 + t33*t5
+    t41 = d_pq*t40 - q3*t39 + t35
+    t42 = d_pq*t38 - t37
+    t43 = q3*t38 + t36
+    t44 = t17 + t41
+    t45 = t18 + t42
+    t46 = t19 + t43
+    t47 = t0*t45 + t1*t44
+    _out = np.zeros((3,))
+    _out[0] = t47
+    _out[1] = t46
+    _out[2] = t40
+    return _out.reshape(_shape + _out.shape)
+
+
+def _passivity_torque_batch(_shape, q, qd, v, a, p):
+    _w = np.empty((36,) + _shape)
+    (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
+     w12, w13, w14, w15, w16, w17, w18, w19, w20, w21, w22, w23,
+     w24, w25, w26, w27, w28, w29, w30, w31, w32, w33, w34, w35,) = _w
+    _o = np.empty((3,) + _shape)
+    q1, q2, q3 = _load(q, _w[0:3])
+    qd1, qd2, qd3 = _load(qd, _w[3:6])
+    qdr1, qdr2, qdr3 = _load(v, _w[6:9])
+    qddr1, qddr2, qddr3 = _load(a, _w[9:12])
+    m1, m2, m3, d_pq, y_qc2 = _load(p, _w[12:17])
+    np.copyto(w17, q2)
+    _sincos(_w[17:18], _w[18:19])  # sin, cos of q2
+    np.subtract(d_pq, y_qc2, out=w16)  # t2
+    np.multiply(m2, w16, out=w1)  # t3
+    np.square(w16, out=w16)
+    np.multiply(m2, w16, out=w13)  # t4
+    np.multiply(qd1, w17, out=w16)  # t5
+    np.multiply(qd1, w18, out=w3)  # t6
+    np.multiply(qdr1, w17, out=w12)
+    np.multiply(w12, 1/2, out=w12)  # t7
+    np.multiply(qdr1, w18, out=w6)
+    np.multiply(w6, 1/2, out=w6)  # t8
+    np.multiply(qdr2, w3, out=w0)  # t9
+    np.multiply(qddr1, w17, out=w19)
+    np.add(w0, w19, out=w19)  # t10
+    np.multiply(qdr2, w16, out=w20)  # t11
+    np.multiply(qddr1, w18, out=w9)
+    np.subtract(w9, w20, out=w9)  # t12
+    np.multiply(w13, w16, out=w21)  # t13
+    np.multiply(w13, w3, out=w22)  # t14
+    np.multiply(w13, w12, out=w23)  # t15
+    np.multiply(w13, w6, out=w24)  # t16
+    np.multiply(w0, 1/2, out=w0)
+    np.multiply(qd2, w6, out=w25)
+    np.subtract(w19, w0, out=w0)
+    np.add(w0, w25, out=w0)
+    np.multiply(w13, w0, out=w0)
+    np.multiply(qd2, w24, out=w25)
+    np.multiply(w18, w1, out=w26)
+    np.multiply(w26, 981/100, out=w26)
+    np.multiply(qdr2, w22, out=w27)
+    np.multiply(w27, 1/2, out=w27)
+    np.subtract(w0, w25, out=w0)
+    np.subtract(w0, w26, out=w0)
+    np.subtract(w0, w27, out=w0)  # t17
+    np.multiply(qd2, w23, out=w27)
+    np.multiply(w20, 1/2, out=w20)
+    np.multiply(qd2, w12, out=w26)
+    np.add(w9, w20, out=w20)
+    np.subtract(w20, w26, out=w20)
+    np.multiply(w13, w20, out=w13)
+    np.multiply(qdr2, w21, out=w20)
+    np.multiply(w20, 1/2, out=w20)
+    np.multiply(w17, w1, out=w1)
+    np.multiply(w1, 981/100, out=w1)
+    np.add(w27, w13, out=w27)
+    np.add(w27, w20, out=w27)
+    np.add(w27, w1, out=w27)  # t18
+    np.multiply(w22, w12, out=w22)
+    np.multiply(w24, w16, out=w24)
+    np.multiply(w21, w6, out=w21)
+    np.multiply(w23, w3, out=w23)
+    np.add(w22, w24, out=w22)
+    np.subtract(w22, w21, out=w22)
+    np.subtract(w22, w23, out=w22)  # t19
+    np.multiply(d_pq, w3, out=w23)
+    np.multiply(q3, qd2, out=w21)
+    np.add(w23, w21, out=w23)  # t20
+    np.multiply(q3, w16, out=w21)  # t21
+    np.multiply(d_pq, w16, out=w24)
+    np.add(qd3, w24, out=w5)  # t22
+    np.multiply(d_pq, w6, out=w24)
+    np.multiply(q3, qdr2, out=w1)
+    np.multiply(w1, 1/2, out=w1)
+    np.add(w24, w1, out=w24)  # t23
+    np.multiply(q3, w12, out=w1)  # t24
+    np.multiply(qdr3, 1/2, out=w20)
+    np.multiply(d_pq, w12, out=w13)
+    np.add(w20, w13, out=w20)  # t25
+    np.multiply(w17, 981/100, out=w13)
+    np.multiply(d_pq, w9, out=w9)
+    np.multiply(q3, qddr2, out=w10)
+    np.multiply(qd2, qdr3, out=w26)
+    np.add(w13, w9, out=w13)
+    np.add(w13, w10, out=w13)
+    np.add(w13, w26, out=w13)  # t26
+    np.multiply(q3, w19, out=w26)
+    np.multiply(qdr3, w16, out=w8)
+    np.add(w26, w8, out=w26)  # t27
+    np.multiply(w18, 981/100, out=w8)
+    np.multiply(d_pq, w19, out=w19)
+    np.subtract(qddr3, w8, out=w11)
+    np.add(w11, w19, out=w11)  # t28
+    np.multiply(m3, w23, out=w19)  # t29
+    np.multiply(m3, w21, out=w8)  # t30
+    np.multiply(m3, w5, out=w10)  # t31
+    np.multiply(m3, w24, out=w9)  # t32
+    np.multiply(m3, w1, out=w25)  # t33
+    np.multiply(m3, w20, out=w28)  # t34
+    np.multiply(w21, w28, out=w29)
+    np.multiply(w1, w10, out=w30)
+    np.multiply(w5, w25, out=w31)
+    np.multiply(w20, w8, out=w32)
+    np.subtract(w31, w29, out=w31)
+    np.subtract(w31, w30, out=w31)
+    np.add(w31, w32, out=w31)  # t35
+    np.multiply(w5, w9, out=w32)
+    np.multiply(w20, w19, out=w30)
+    np.multiply(w23, w28, out=w29)
+    np.multiply(w24, w10, out=w33)
+    np.add(w32, w30, out=w32)
+    np.subtract(w32, w29, out=w32)
+    np.subtract(w32, w33, out=w32)  # t36
+    np.multiply(w23, w25, out=w33)
+    np.multiply(w24, w8, out=w29)
+    np.multiply(w21, w9, out=w30)
+    np.multiply(w1, w19, out=w34)
+    np.subtract(w30, w33, out=w30)
+    np.subtract(w30, w29, out=w30)
+    np.add(w30, w34, out=w30)  # t37
+    np.multiply(w21, w6, out=w34)
+    np.multiply(qdr2, w5, out=w29)
+    np.multiply(w29, 1/2, out=w29)
+    np.multiply(qd2, w20, out=w33)
+    np.multiply(w1, w3, out=w35)
+    np.subtract(w13, w34, out=w13)
+    np.add(w13, w29, out=w13)
+    np.subtract(w13, w33, out=w13)
+    np.add(w13, w35, out=w13)
+    np.multiply(m3, w13, out=w13)
+    np.multiply(qd2, w28, out=w35)
+    np.multiply(w8, w6, out=w33)
+    np.multiply(w25, w3, out=w29)
+    np.multiply(qdr2, w10, out=w34)
+    np.multiply(w34, 1/2, out=w34)
+    np.add(w13, w35, out=w13)
+    np.subtract(w13, w33, out=w13)
+    np.subtract(w13, w29, out=w13)
+    np.add(w13, w34, out=w13)  # t38
+    np.multiply(w24, w3, out=w34)
+    np.multiply(w20, w16, out=w20)
+    np.multiply(w23, w6, out=w29)
+    np.multiply(w5, w12, out=w5)
+    np.subtract(w34, w26, out=w34)
+    np.add(w34, w20, out=w34)
+    np.subtract(w34, w29, out=w34)
+    np.subtract(w34, w5, out=w34)
+    np.multiply(m3, w34, out=w34)
+    np.multiply(w19, w6, out=w6)
+    np.multiply(w10, w12, out=w10)
+    np.multiply(w9, w3, out=w3)
+    np.multiply(w28, w16, out=w28)
+    np.subtract(w34, w6, out=w34)
+    np.subtract(w34, w10, out=w34)
+    np.subtract(w34, w3, out=w34)
+    np.subtract(w34, w28, out=w34)  # t39
+    np.multiply(qd2, w24, out=w24)
+    np.multiply(w21, w12, out=w21)
+    np.multiply(w1, w16, out=w1)
+    np.multiply(qdr2, w23, out=w23)
+    np.multiply(w23, 1/2, out=w23)
+    np.add(w11, w24, out=w11)
+    np.subtract(w11, w21, out=w11)
+    np.add(w11, w1, out=w11)
+    np.subtract(w11, w23, out=w11)
+    np.multiply(m3, w11, out=w14)
+    np.multiply(w8, w12, out=w8)
+    np.multiply(w25, w16, out=w25)
+    np.multiply(qd2, w9, out=w4)
+    np.multiply(qdr2, w19, out=w7)
+    np.multiply(w7, 1/2, out=w7)
+    np.subtract(w14, w8, out=w14)
+    np.subtract(w14, w25, out=w14)
+    np.subtract(w14, w4, out=w14)
+    np.subtract(w14, w7, out=_o[2])  # t40
+    np.multiply(d_pq, _o[2], out=w7)
+    np.multiply(q3, w34, out=w34)
+    np.add(w31, w7, out=w31)
+    np.subtract(w31, w34, out=w31)  # t41
+    np.multiply(d_pq, w13, out=w15)
+    np.subtract(w15, w30, out=w15)  # t42
+    np.multiply(q3, w13, out=w2)
+    np.add(w32, w2, out=w32)  # t43
+    np.add(w0, w31, out=w0)  # t44
+    np.add(w27, w15, out=w27)  # t45
+    np.add(w22, w32, out=_o[1])  # t46
+    np.multiply(w18, w27, out=w18)
+    np.multiply(w17, w0, out=w17)
+    np.add(w18, w17, out=_o[0])  # t47
+    return np.moveaxis(_o, 0, -1).copy()
+
+
 def forward_dynamics(q, qd, tau, p):
     """Joint accelerations qdd = M^-1 (tau - C qd - g), n.
 

@@ -206,6 +206,62 @@ def _inverse_dynamics_batch(_shape, q, qd, qdd, p):
     return np.moveaxis(_o, 0, -1).copy()
 
 
+def passivity_torque(q, qd, v, a, p):
+    """Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+
+    q: (..., 1) joint positions [rad | m]
+    qd: (..., 1) joint velocities [rad/s | m/s]
+    v: (..., 1) reference joint velocities of a controller [rad/s | m/s]
+    a: (..., 1) reference joint accelerations of a controller [rad/s^2 | m/s^2]
+    p: (..., 2) robot parameters, in the order of PARAMETERS
+    returns tau: (..., 1)
+    cost: 8 mul, 1 add, 0 div, 1 trig, 0 sqrt
+    """
+    q = _arg(q, 1, "q")
+    qd = _arg(qd, 1, "qd")
+    v = _arg(v, 1, "v")
+    a = _arg(a, 1, "a")
+    p = _arg(p, 2, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], v.shape[:-1], a.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _passivity_torque_batch(_shape, q, qd, v, a, p)
+    q1, = q.reshape(1)
+    qd1, = qd.reshape(1)
+    qdr1, = v.reshape(1)
+    qddr1, = a.reshape(1)
+    a, m = p.reshape(2)
+    t0 = np.sin(q1)
+    t1 = (1/2)*a*m
+    t2 = (1/3)*a**2*m
+    t3 = qddr1*t2 + (981/100)*t0*t1
+    _out = np.zeros((1,))
+    _out[0] = t3
+    return _out.reshape(_shape + _out.shape)
+
+
+def _passivity_torque_batch(_shape, q, qd, v, a, p):
+    _w = np.empty((8,) + _shape)
+    (w0, w1, w2, w3, w4, w5, w6, w7,) = _w
+    _o = np.empty((1,) + _shape)
+    q1, = _load(q, _w[0:1])
+    qd1, = _load(qd, _w[1:2])
+    qdr1, = _load(v, _w[2:3])
+    qddr1, = _load(a, _w[3:4])
+    a, m = _load(p, _w[4:6])
+    np.copyto(w6, q1)
+    _sincos(_w[6:7], _w[7:8])  # sin, cos of q1
+    np.multiply(a, m, out=w7)
+    np.multiply(w7, 1/2, out=w7)  # t1
+    np.square(a, out=w4)
+    np.multiply(m, w4, out=w5)
+    np.multiply(w5, 1/3, out=w5)  # t2
+    np.multiply(qddr1, w5, out=w3)
+    np.multiply(w6, w7, out=w6)
+    np.multiply(w6, 981/100, out=w6)
+    np.add(w3, w6, out=_o[0])  # t3
+    return np.moveaxis(_o, 0, -1).copy()
+
+
 def forward_dynamics(q, qd, tau, p):
     """Joint accelerations qdd = M^-1 (tau - C qd - g), n.
 

@@ -603,6 +603,290 @@ def _inverse_dynamics_batch(_shape, q, qd, qdd, p):
     return np.moveaxis(_o, 0, -1).copy()
 
 
+def passivity_torque(q, qd, v, a, p):
+    """Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+
+    q: (..., 3) joint positions [rad | m]
+    qd: (..., 3) joint velocities [rad/s | m/s]
+    v: (..., 3) reference joint velocities of a controller [rad/s | m/s]
+    a: (..., 3) reference joint accelerations of a controller [rad/s^2 | m/s^2]
+    p: (..., 6) robot parameters, in the order of PARAMETERS
+    returns tau: (..., 3)
+    cost: 109 mul, 64 add, 0 div, 6 trig, 0 sqrt
+    """
+    q = _arg(q, 3, "q")
+    qd = _arg(qd, 3, "qd")
+    v = _arg(v, 3, "v")
+    a = _arg(a, 3, "a")
+    p = _arg(p, 6, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], v.shape[:-1], a.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _passivity_torque_batch(_shape, q, qd, v, a, p)
+    q1, q2, q3 = q.reshape(3)
+    qd1, qd2, qd3 = qd.reshape(3)
+    qdr1, qdr2, qdr3 = v.reshape(3)
+    qddr1, qddr2, qddr3 = a.reshape(3)
+    a1, a2, a3, m1, m2, m3 = p.reshape(6)
+    t0 = np.cos(q1)
+    t1 = np.sin(q1)
+    t2 = np.cos(q2)
+    t3 = np.sin(q2)
+    t4 = np.cos(q3)
+    t5 = np.sin(q3)
+    t6 = (1/2)*a1*m1
+    t7 = (1/3)*a1**2*m1
+    t8 = (1/2)*a2*m2
+    t9 = (1/3)*a2**2*m2
+    t10 = (1/2)*a3*m3
+    t11 = (1/3)*a3**2*m3
+    t12 = qddr1*t7 + (981/100)*t0*t6
+    t13 = qd1 + qd2
+    t14 = a1*qd1
+    t15 = t14*t3
+    t16 = t14*t2
+    t17 = (1/2)*qdr1 + (1/2)*qdr2
+    t18 = (1/2)*a1*qdr1
+    t19 = t18*t3
+    t20 = t18*t2
+    t21 = qddr1 + qddr2
+    t22 = a1*qddr1 + (981/100)*t0
+    t23 = qdr2*t16 + (981/100)*t1*t2 + t22*t3
+    t24 = -qdr2*t15 - 981/100*t1*t3 + t2*t22
+    t25 = m2*t15
+    t26 = m2*t16 + t13*t8
+    t27 = m2*t19
+    t28 = m2*t20 + t17*t8
+    t29 = -t13*t19 + t15*t17 + t24
+    t30 = t15*t28 - t16*t27 + t19*t26 - t20*t25 + t21*t9 + t29*t8
+    t31 = m2*(t13*t20 - t16*t17 + t23) - t13*t28 - t17*t26
+    t32 = m2*t29 + t13*t27 + t17*t25 + t21*t8
+    t33 = qd3 + t13
+    t34 = a2*t13 + t16
+    t35 = t15*t4 + t34*t5
+    t36 = -t15*t5 + t34*t4
+    t37 = (1/2)*qdr3 + t17
+    t38 = a2*t17 + t20
+    t39 = t19*t4 + t38*t5
+    t40 = -t19*t5 + t38*t4
+    t41 = qddr3 + t21
+    t42 = a2*t21 + t24
+    t43 = qdr3*t36 + t23*t4 + t42*t5
+    t44 = -qdr3*t35 - t23*t5 + t4*t42
+    t45 = m3*t35
+    t46 = m3*t36 + t10*t33
+    t47 = m3*t39
+    t48 = m3*t40 + t10*t37
+    t49 = -t33*t39 + t35*t37 + t44
+    t50 = t10*t49 + t11*t41 + t35*t48 - t36*t47 + t39*t46 - t40*t45
+    t51 = m3*(t33*t40 - t36*t37 + t43) - t33*t48 - t37*t46
+    t52 = m3*t49 + t10*t41 + t33*t47 + t37*t45
+    t53 = t4*t51 - t5*t52
+    t54 = t4*t52 + t5*t51
+    t55 = a2*t54 + t50
+    t56 = t30 + t55
+    t57 = t31 + t53
+    t58 = t32 + t54
+    t59 = t2*t58 + t3*t57
+    t60 = a1*t59 + t56
+    t61 = t12 + t60
+    _out = np.zeros((3,))
+    _out[0] = t61
+    _out[1] = t56
+    _out[2] = t50
+    return _out.reshape(_shape + _out.shape)
+
+
+def _passivity_torque_batch(_shape, q, qd, v, a, p):
+    _w = np.empty((35,) + _shape)
+    (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
+     w12, w13, w14, w15, w16, w17, w18, w19, w20, w21, w22, w23,
+     w24, w25, w26, w27, w28, w29, w30, w31, w32, w33, w34,) = _w
+    _o = np.empty((3,) + _shape)
+    q1, q2, q3 = _load(q, _w[0:3])
+    qd1, qd2, qd3 = _load(qd, _w[3:6])
+    qdr1, qdr2, qdr3 = _load(v, _w[6:9])
+    qddr1, qddr2, qddr3 = _load(a, _w[9:12])
+    a1, a2, a3, m1, m2, m3 = _load(p, _w[12:18])
+    np.copyto(w18, q1)
+    np.copyto(w19, q2)
+    np.copyto(w20, q3)
+    _sincos(_w[18:21], _w[21:24])  # sin, cos of q1, q2, q3
+    np.multiply(a1, m1, out=w2)
+    np.multiply(w2, 1/2, out=w2)  # t6
+    np.square(a1, out=w1)
+    np.multiply(m1, w1, out=w15)
+    np.multiply(w15, 1/3, out=w15)  # t7
+    np.multiply(a2, m2, out=w1)
+    np.multiply(w1, 1/2, out=w1)  # t8
+    np.square(a2, out=w0)
+    np.multiply(m2, w0, out=w0)
+    np.multiply(w0, 1/3, out=w0)  # t9
+    np.multiply(a3, m3, out=w24)
+    np.multiply(w24, 1/2, out=w24)  # t10
+    np.square(a3, out=w14)
+    np.multiply(m3, w14, out=w14)
+    np.multiply(w14, 1/3, out=w14)  # t11
+    np.multiply(qddr1, w15, out=w15)
+    np.multiply(w21, w2, out=w2)
+    np.multiply(w2, 981/100, out=w2)
+    np.add(w15, w2, out=w15)  # t12
+    np.add(qd1, qd2, out=w4)  # t13
+    np.multiply(a1, qd1, out=w3)  # t14
+    np.multiply(w3, w19, out=w2)  # t15
+    np.multiply(w3, w22, out=w3)  # t16
+    np.multiply(qdr1, 1/2, out=w25)
+    np.multiply(qdr2, 1/2, out=w26)
+    np.add(w25, w26, out=w25)  # t17
+    np.multiply(a1, qdr1, out=w6)
+    np.multiply(w6, 1/2, out=w6)  # t18
+    np.multiply(w6, w19, out=w26)  # t19
+    np.multiply(w6, w22, out=w6)  # t20
+    np.add(qddr1, qddr2, out=w10)  # t21
+    np.multiply(w21, 981/100, out=w21)
+    np.multiply(a1, qddr1, out=w9)
+    np.add(w21, w9, out=w21)  # t22
+    np.multiply(qdr2, w3, out=w9)
+    np.multiply(w21, w19, out=w27)
+    np.multiply(w18, w22, out=w28)
+    np.multiply(w28, 981/100, out=w28)
+    np.add(w9, w27, out=w9)
+    np.add(w9, w28, out=w9)  # t23
+    np.multiply(w22, w21, out=w21)
+    np.multiply(qdr2, w2, out=w7)
+    np.multiply(w18, w19, out=w18)
+    np.multiply(w18, 981/100, out=w18)
+    np.subtract(w21, w7, out=w21)
+    np.subtract(w21, w18, out=w21)  # t24
+    np.multiply(m2, w2, out=w18)  # t25
+    np.multiply(m2, w3, out=w7)
+    np.multiply(w4, w1, out=w28)
+    np.add(w7, w28, out=w7)  # t26
+    np.multiply(m2, w26, out=w28)  # t27
+    np.multiply(m2, w6, out=w27)
+    np.multiply(w25, w1, out=w29)
+    np.add(w27, w29, out=w27)  # t28
+    np.multiply(w2, w25, out=w29)
+    np.multiply(w4, w26, out=w30)
+    np.add(w21, w29, out=w29)
+    np.subtract(w29, w30, out=w29)  # t29
+    np.multiply(w2, w27, out=w30)
+    np.multiply(w26, w7, out=w31)
+    np.multiply(w10, w0, out=w0)
+    np.multiply(w29, w1, out=w32)
+    np.multiply(w3, w28, out=w33)
+    np.multiply(w6, w18, out=w34)
+    np.add(w30, w31, out=w30)
+    np.add(w30, w0, out=w30)
+    np.add(w30, w32, out=w30)
+    np.subtract(w30, w33, out=w30)
+    np.subtract(w30, w34, out=w30)  # t30
+    np.multiply(w4, w6, out=w34)
+    np.multiply(w3, w25, out=w33)
+    np.add(w9, w34, out=w34)
+    np.subtract(w34, w33, out=w34)
+    np.multiply(m2, w34, out=w34)
+    np.multiply(w4, w27, out=w27)
+    np.multiply(w25, w7, out=w7)
+    np.subtract(w34, w27, out=w34)
+    np.subtract(w34, w7, out=w34)  # t31
+    np.multiply(m2, w29, out=w16)
+    np.multiply(w4, w28, out=w28)
+    np.multiply(w25, w18, out=w18)
+    np.multiply(w10, w1, out=w1)
+    np.add(w16, w28, out=w16)
+    np.add(w16, w18, out=w16)
+    np.add(w16, w1, out=w16)  # t32
+    np.add(qd3, w4, out=w5)  # t33
+    np.multiply(a2, w4, out=w4)
+    np.add(w3, w4, out=w3)  # t34
+    np.multiply(w2, w23, out=w4)
+    np.multiply(w3, w20, out=w1)
+    np.add(w4, w1, out=w4)  # t35
+    np.multiply(w3, w23, out=w3)
+    np.multiply(w2, w20, out=w2)
+    np.subtract(w3, w2, out=w3)  # t36
+    np.multiply(qdr3, 1/2, out=w2)
+    np.add(w25, w2, out=w2)  # t37
+    np.multiply(a2, w25, out=w25)
+    np.add(w6, w25, out=w6)  # t38
+    np.multiply(w26, w23, out=w25)
+    np.multiply(w6, w20, out=w1)
+    np.add(w25, w1, out=w25)  # t39
+    np.multiply(w6, w23, out=w6)
+    np.multiply(w26, w20, out=w26)
+    np.subtract(w6, w26, out=w6)  # t40
+    np.add(qddr3, w10, out=w11)  # t41
+    np.multiply(a2, w10, out=w10)
+    np.add(w21, w10, out=w21)  # t42
+    np.multiply(qdr3, w3, out=w10)
+    np.multiply(w9, w23, out=w26)
+    np.multiply(w21, w20, out=w1)
+    np.add(w10, w26, out=w10)
+    np.add(w10, w1, out=w10)  # t43
+    np.multiply(w23, w21, out=w21)
+    np.multiply(qdr3, w4, out=w8)
+    np.multiply(w9, w20, out=w9)
+    np.subtract(w21, w8, out=w21)
+    np.subtract(w21, w9, out=w21)  # t44
+    np.multiply(m3, w4, out=w9)  # t45
+    np.multiply(m3, w3, out=w8)
+    np.multiply(w24, w5, out=w1)
+    np.add(w8, w1, out=w8)  # t46
+    np.multiply(m3, w25, out=w1)  # t47
+    np.multiply(m3, w6, out=w26)
+    np.multiply(w24, w2, out=w18)
+    np.add(w26, w18, out=w26)  # t48
+    np.multiply(w4, w2, out=w18)
+    np.multiply(w5, w25, out=w28)
+    np.add(w21, w18, out=w21)
+    np.subtract(w21, w28, out=w21)  # t49
+    np.multiply(w24, w21, out=w28)
+    np.multiply(w14, w11, out=w14)
+    np.multiply(w4, w26, out=w4)
+    np.multiply(w25, w8, out=w25)
+    np.multiply(w3, w1, out=w18)
+    np.multiply(w6, w9, out=w29)
+    np.add(w28, w14, out=w28)
+    np.add(w28, w4, out=w28)
+    np.add(w28, w25, out=w28)
+    np.subtract(w28, w18, out=w28)
+    np.subtract(w28, w29, out=_o[2])  # t50
+    np.multiply(w5, w6, out=w6)
+    np.multiply(w3, w2, out=w3)
+    np.add(w10, w6, out=w10)
+    np.subtract(w10, w3, out=w10)
+    np.multiply(m3, w10, out=w10)
+    np.multiply(w5, w26, out=w26)
+    np.multiply(w2, w8, out=w8)
+    np.subtract(w10, w26, out=w10)
+    np.subtract(w10, w8, out=w10)  # t51
+    np.multiply(m3, w21, out=w17)
+    np.multiply(w24, w11, out=w24)
+    np.multiply(w5, w1, out=w5)
+    np.multiply(w2, w9, out=w2)
+    np.add(w17, w24, out=w17)
+    np.add(w17, w5, out=w17)
+    np.add(w17, w2, out=w17)  # t52
+    np.multiply(w23, w10, out=w2)
+    np.multiply(w20, w17, out=w5)
+    np.subtract(w2, w5, out=w2)  # t53
+    np.multiply(w23, w17, out=w23)
+    np.multiply(w20, w10, out=w20)
+    np.add(w23, w20, out=w23)  # t54
+    np.multiply(a2, w23, out=w13)
+    np.add(_o[2], w13, out=w13)  # t55
+    np.add(w30, w13, out=_o[1])  # t56
+    np.add(w34, w2, out=w34)  # t57
+    np.add(w16, w23, out=w16)  # t58
+    np.multiply(w22, w16, out=w22)
+    np.multiply(w19, w34, out=w19)
+    np.add(w22, w19, out=w22)  # t59
+    np.multiply(a1, w22, out=w12)
+    np.add(_o[1], w12, out=w12)  # t60
+    np.add(w15, w12, out=_o[0])  # t61
+    return np.moveaxis(_o, 0, -1).copy()
+
+
 def forward_dynamics(q, qd, tau, p):
     """Joint accelerations qdd = M^-1 (tau - C qd - g), n.
 

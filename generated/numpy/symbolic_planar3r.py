@@ -712,6 +712,328 @@ def _inverse_dynamics_batch(_shape, q, qd, qdd, p):
     return np.moveaxis(_o, 0, -1).copy()
 
 
+def passivity_torque(q, qd, v, a, p):
+    """Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+
+    q: (..., 3) joint positions [rad | m]
+    qd: (..., 3) joint velocities [rad/s | m/s]
+    v: (..., 3) reference joint velocities of a controller [rad/s | m/s]
+    a: (..., 3) reference joint accelerations of a controller [rad/s^2 | m/s^2]
+    p: (..., 33) robot parameters, in the order of PARAMETERS
+    returns tau: (..., 3)
+    cost: 119 mul, 82 add, 0 div, 6 trig, 0 sqrt
+    """
+    q = _arg(q, 3, "q")
+    qd = _arg(qd, 3, "qd")
+    v = _arg(v, 3, "v")
+    a = _arg(a, 3, "a")
+    p = _arg(p, 33, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], v.shape[:-1], a.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _passivity_torque_batch(_shape, q, qd, v, a, p)
+    q1, q2, q3 = q.reshape(3)
+    qd1, qd2, qd3 = qd.reshape(3)
+    qdr1, qdr2, qdr3 = v.reshape(3)
+    qddr1, qddr2, qddr3 = a.reshape(3)
+    l1, l2, l3, m1, m2, m3, cx1, cy1, cz1, cx2, cy2, cz2, cx3, cy3, cz3, Ixx1, Iyy1, Izz1, Ixy1, Ixz1, Iyz1, Ixx2, Iyy2, Izz2, Ixy2, Ixz2, Iyz2, Ixx3, Iyy3, Izz3, Ixy3, Ixz3, Iyz3 = p.reshape(33)
+    t0 = np.cos(q1)
+    t1 = np.sin(q1)
+    t2 = np.cos(q2)
+    t3 = np.sin(q2)
+    t4 = np.cos(q3)
+    t5 = np.sin(q3)
+    t6 = cx1 + l1
+    t7 = m1*t6
+    t8 = cy1*m1
+    t9 = Izz1 + m1*(cy1**2 + t6**2)
+    t10 = cx2 + l2
+    t11 = m2*t10
+    t12 = cy2*m2
+    t13 = Izz2 + m2*(cy2**2 + t10**2)
+    t14 = cx3 + l3
+    t15 = m3*t14
+    t16 = cy3*m3
+    t17 = Izz3 + m3*(cy3**2 + t14**2)
+    t18 = qddr1*t9 + (981/100)*t0*t7 - 981/100*t1*t8
+    t19 = qd1 + qd2
+    t20 = l1*qd1
+    t21 = t20*t3
+    t22 = t2*t20
+    t23 = (1/2)*qdr1 + (1/2)*qdr2
+    t24 = (1/2)*l1*qdr1
+    t25 = t24*t3
+    t26 = t2*t24
+    t27 = qddr1 + qddr2
+    t28 = l1*qddr1 + (981/100)*t0
+    t29 = qdr2*t22 + (981/100)*t1*t2 + t28*t3
+    t30 = -qdr2*t21 - 981/100*t1*t3 + t2*t28
+    t31 = m2*t21 - t12*t19
+    t32 = m2*t22 + t11*t19
+    t33 = m2*t25 - t12*t23
+    t34 = m2*t26 + t11*t23
+    t35 = t19*t26 - t22*t23 + t29
+    t36 = -t19*t25 + t21*t23 + t30
+    t37 = t11*t36 - t12*t35 + t13*t27 + t21*t34 - t22*t33 + t25*t32 - t26*t31
+    t38 = m2*t35 - t12*t27 - t19*t34 - t23*t32
+    t39 = m2*t36 + t11*t27 + t19*t33 + t23*t31
+    t40 = qd3 + t19
+    t41 = l2*t19 + t22
+    t42 = t21*t4 + t41*t5
+    t43 = -t21*t5 + t4*t41
+    t44 = (1/2)*qdr3 + t23
+    t45 = l2*t23 + t26
+    t46 = t25*t4 + t45*t5
+    t47 = -t25*t5 + t4*t45
+    t48 = qddr3 + t27
+    t49 = l2*t27 + t30
+    t50 = qdr3*t43 + t29*t4 + t49*t5
+    t51 = -qdr3*t42 - t29*t5 + t4*t49
+    t52 = m3*t42 - t16*t40
+    t53 = m3*t43 + t15*t40
+    t54 = m3*t46 - t16*t44
+    t55 = m3*t47 + t15*t44
+    t56 = t40*t47 - t43*t44 + t50
+    t57 = -t40*t46 + t42*t44 + t51
+    t58 = t15*t57 - t16*t56 + t17*t48 + t42*t55 - t43*t54 + t46*t53 - t47*t52
+    t59 = m3*t56 - t16*t48 - t40*t55 - t44*t53
+    t60 = m3*t57 + t15*t48 + t40*t54 + t44*t52
+    t61 = t4*t59 - t5*t60
+    t62 = t4*t60 + t5*t59
+    t63 = l2*t62 + t58
+    t64 = t37 + t63
+    t65 = t38 + t61
+    t66 = t39 + t62
+    t67 = t2*t66 + t3*t65
+    t68 = l1*t67 + t64
+    t69 = t18 + t68
+    _out = np.zeros((3,))
+    _out[0] = t69
+    _out[1] = t64
+    _out[2] = t58
+    return _out.reshape(_shape + _out.shape)
+
+
+def _passivity_torque_batch(_shape, q, qd, v, a, p):
+    _w = np.empty((51,) + _shape)
+    (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
+     w12, w13, w14, w15, w16, w17, w18, w19, w20, w21, w22, w23,
+     w24, w25, w26, w27, w28, w29, w30, w31, w32, w33, w34, w35,
+     w36, w37, w38, w39, w40, w41, w42, w43, w44, w45, w46, w47,
+     w48, w49, w50,) = _w
+    _o = np.empty((3,) + _shape)
+    q1, q2, q3 = _load(q, _w[0:3])
+    qd1, qd2, qd3 = _load(qd, _w[3:6])
+    qdr1, qdr2, qdr3 = _load(v, _w[6:9])
+    qddr1, qddr2, qddr3 = _load(a, _w[9:12])
+    l1, l2, l3, m1, m2, m3, cx1, cy1, cz1, cx2, cy2, cz2, cx3, cy3, cz3, Ixx1, Iyy1, Izz1, Ixy1, Ixz1, Iyz1, Ixx2, Iyy2, Izz2, Ixy2, Ixz2, Iyz2, Ixx3, Iyy3, Izz3, Ixy3, Ixz3, Iyz3 = _load(p, _w[12:45])
+    np.copyto(w45, q1)
+    np.copyto(w46, q2)
+    np.copyto(w47, q3)
+    _sincos(_w[45:48], _w[48:51])  # sin, cos of q1, q2, q3
+    np.add(cx1, l1, out=w18)  # t6
+    np.multiply(m1, w18, out=w2)  # t7
+    np.multiply(cy1, m1, out=w1)  # t8
+    np.square(cy1, out=w19)
+    np.square(w18, out=w18)
+    np.add(w19, w18, out=w19)
+    np.multiply(m1, w19, out=w15)
+    np.add(Izz1, w15, out=w29)  # t9
+    np.add(cx2, l2, out=w21)  # t10
+    np.multiply(m2, w21, out=w15)  # t11
+    np.multiply(cy2, m2, out=w19)  # t12
+    np.square(cy2, out=w22)
+    np.square(w21, out=w21)
+    np.add(w22, w21, out=w22)
+    np.multiply(m2, w22, out=w22)
+    np.add(Izz2, w22, out=w35)  # t13
+    np.add(cx3, l3, out=w24)  # t14
+    np.multiply(m3, w24, out=w14)  # t15
+    np.multiply(cy3, m3, out=w22)  # t16
+    np.square(cy3, out=w25)
+    np.square(w24, out=w24)
+    np.add(w25, w24, out=w25)
+    np.multiply(m3, w25, out=w25)
+    np.add(Izz3, w25, out=w41)  # t17
+    np.multiply(qddr1, w29, out=w29)
+    np.multiply(w45, w1, out=w1)
+    np.multiply(w1, 981/100, out=w1)
+    np.multiply(w48, w2, out=w2)
+    np.multiply(w2, 981/100, out=w2)
+    np.subtract(w29, w1, out=w29)
+    np.add(w29, w2, out=w29)  # t18
+    np.add(qd1, qd2, out=w4)  # t19
+    np.multiply(l1, qd1, out=w3)  # t20
+    np.multiply(w3, w46, out=w2)  # t21
+    np.multiply(w49, w3, out=w3)  # t22
+    np.multiply(qdr1, 1/2, out=w1)
+    np.multiply(qdr2, 1/2, out=w25)
+    np.add(w1, w25, out=w1)  # t23
+    np.multiply(l1, qdr1, out=w6)
+    np.multiply(w6, 1/2, out=w6)  # t24
+    np.multiply(w6, w46, out=w25)  # t25
+    np.multiply(w49, w6, out=w6)  # t26
+    np.add(qddr1, qddr2, out=w10)  # t27
+    np.multiply(w48, 981/100, out=w48)
+    np.multiply(l1, qddr1, out=w9)
+    np.add(w48, w9, out=w48)  # t28
+    np.multiply(qdr2, w3, out=w9)
+    np.multiply(w48, w46, out=w24)
+    np.multiply(w45, w49, out=w21)
+    np.multiply(w21, 981/100, out=w21)
+    np.add(w9, w24, out=w9)
+    np.add(w9, w21, out=w9)  # t29
+    np.multiply(w49, w48, out=w48)
+    np.multiply(qdr2, w2, out=w7)
+    np.multiply(w45, w46, out=w45)
+    np.multiply(w45, 981/100, out=w45)
+    np.subtract(w48, w7, out=w48)
+    np.subtract(w48, w45, out=w48)  # t30
+    np.multiply(m2, w2, out=w45)
+    np.multiply(w19, w4, out=w7)
+    np.subtract(w45, w7, out=w45)  # t31
+    np.multiply(m2, w3, out=w7)
+    np.multiply(w15, w4, out=w21)
+    np.add(w7, w21, out=w7)  # t32
+    np.multiply(m2, w25, out=w21)
+    np.multiply(w19, w1, out=w24)
+    np.subtract(w21, w24, out=w21)  # t33
+    np.multiply(m2, w6, out=w24)
+    np.multiply(w15, w1, out=w18)
+    np.add(w24, w18, out=w24)  # t34
+    np.multiply(w4, w6, out=w18)
+    np.multiply(w3, w1, out=w0)
+    np.add(w9, w18, out=w18)
+    np.subtract(w18, w0, out=w18)  # t35
+    np.multiply(w2, w1, out=w0)
+    np.multiply(w4, w25, out=w44)
+    np.add(w48, w0, out=w0)
+    np.subtract(w0, w44, out=w0)  # t36
+    np.multiply(w15, w0, out=w44)
+    np.multiply(w35, w10, out=w35)
+    np.multiply(w2, w24, out=w43)
+    np.multiply(w25, w7, out=w42)
+    np.multiply(w19, w18, out=w40)
+    np.multiply(w3, w21, out=w39)
+    np.multiply(w6, w45, out=w38)
+    np.add(w44, w35, out=w44)
+    np.add(w44, w43, out=w44)
+    np.add(w44, w42, out=w44)
+    np.subtract(w44, w40, out=w44)
+    np.subtract(w44, w39, out=w44)
+    np.subtract(w44, w38, out=w44)  # t37
+    np.multiply(m2, w18, out=w18)
+    np.multiply(w19, w10, out=w19)
+    np.multiply(w4, w24, out=w24)
+    np.multiply(w1, w7, out=w7)
+    np.subtract(w18, w19, out=w18)
+    np.subtract(w18, w24, out=w18)
+    np.subtract(w18, w7, out=w18)  # t38
+    np.multiply(m2, w0, out=w16)
+    np.multiply(w15, w10, out=w15)
+    np.multiply(w4, w21, out=w21)
+    np.multiply(w1, w45, out=w45)
+    np.add(w16, w15, out=w16)
+    np.add(w16, w21, out=w16)
+    np.add(w16, w45, out=w16)  # t39
+    np.add(qd3, w4, out=w5)  # t40
+    np.multiply(l2, w4, out=w4)
+    np.add(w3, w4, out=w3)  # t41
+    np.multiply(w2, w50, out=w4)
+    np.multiply(w3, w47, out=w45)
+    np.add(w4, w45, out=w4)  # t42
+    np.multiply(w50, w3, out=w3)
+    np.multiply(w2, w47, out=w2)
+    np.subtract(w3, w2, out=w3)  # t43
+    np.multiply(qdr3, 1/2, out=w2)
+    np.add(w1, w2, out=w2)  # t44
+    np.multiply(l2, w1, out=w1)
+    np.add(w6, w1, out=w6)  # t45
+    np.multiply(w25, w50, out=w1)
+    np.multiply(w6, w47, out=w45)
+    np.add(w1, w45, out=w1)  # t46
+    np.multiply(w50, w6, out=w6)
+    np.multiply(w25, w47, out=w25)
+    np.subtract(w6, w25, out=w6)  # t47
+    np.add(qddr3, w10, out=w11)  # t48
+    np.multiply(l2, w10, out=w10)
+    np.add(w48, w10, out=w48)  # t49
+    np.multiply(qdr3, w3, out=w10)
+    np.multiply(w9, w50, out=w25)
+    np.multiply(w48, w47, out=w45)
+    np.add(w10, w25, out=w10)
+    np.add(w10, w45, out=w10)  # t50
+    np.multiply(w50, w48, out=w48)
+    np.multiply(qdr3, w4, out=w8)
+    np.multiply(w9, w47, out=w9)
+    np.subtract(w48, w8, out=w48)
+    np.subtract(w48, w9, out=w48)  # t51
+    np.multiply(m3, w4, out=w9)
+    np.multiply(w22, w5, out=w8)
+    np.subtract(w9, w8, out=w9)  # t52
+    np.multiply(m3, w3, out=w8)
+    np.multiply(w14, w5, out=w45)
+    np.add(w8, w45, out=w8)  # t53
+    np.multiply(m3, w1, out=w45)
+    np.multiply(w22, w2, out=w25)
+    np.subtract(w45, w25, out=w45)  # t54
+    np.multiply(m3, w6, out=w25)
+    np.multiply(w14, w2, out=w21)
+    np.add(w25, w21, out=w25)  # t55
+    np.multiply(w5, w6, out=w21)
+    np.multiply(w3, w2, out=w15)
+    np.add(w10, w21, out=w10)
+    np.subtract(w10, w15, out=w10)  # t56
+    np.multiply(w4, w2, out=w15)
+    np.multiply(w5, w1, out=w21)
+    np.add(w48, w15, out=w48)
+    np.subtract(w48, w21, out=w48)  # t57
+    np.multiply(w14, w48, out=w21)
+    np.multiply(w41, w11, out=w41)
+    np.multiply(w4, w25, out=w4)
+    np.multiply(w1, w8, out=w1)
+    np.multiply(w22, w10, out=w15)
+    np.multiply(w3, w45, out=w3)
+    np.multiply(w6, w9, out=w6)
+    np.add(w21, w41, out=w21)
+    np.add(w21, w4, out=w21)
+    np.add(w21, w1, out=w21)
+    np.subtract(w21, w15, out=w21)
+    np.subtract(w21, w3, out=w21)
+    np.subtract(w21, w6, out=_o[2])  # t58
+    np.multiply(m3, w10, out=w10)
+    np.multiply(w22, w11, out=w22)
+    np.multiply(w5, w25, out=w25)
+    np.multiply(w2, w8, out=w8)
+    np.subtract(w10, w22, out=w10)
+    np.subtract(w10, w25, out=w10)
+    np.subtract(w10, w8, out=w10)  # t59
+    np.multiply(m3, w48, out=w17)
+    np.multiply(w14, w11, out=w14)
+    np.multiply(w5, w45, out=w5)
+    np.multiply(w2, w9, out=w2)
+    np.add(w17, w14, out=w17)
+    np.add(w17, w5, out=w17)
+    np.add(w17, w2, out=w17)  # t60
+    np.multiply(w50, w10, out=w2)
+    np.multiply(w47, w17, out=w5)
+    np.subtract(w2, w5, out=w2)  # t61
+    np.multiply(w50, w17, out=w50)
+    np.multiply(w47, w10, out=w47)
+    np.add(w50, w47, out=w50)  # t62
+    np.multiply(l2, w50, out=w13)
+    np.add(_o[2], w13, out=w13)  # t63
+    np.add(w44, w13, out=_o[1])  # t64
+    np.add(w18, w2, out=w18)  # t65
+    np.add(w16, w50, out=w16)  # t66
+    np.multiply(w49, w16, out=w49)
+    np.multiply(w46, w18, out=w46)
+    np.add(w49, w46, out=w49)  # t67
+    np.multiply(l1, w49, out=w12)
+    np.add(_o[1], w12, out=w12)  # t68
+    np.add(w29, w12, out=_o[0])  # t69
+    return np.moveaxis(_o, 0, -1).copy()
+
+
 def forward_dynamics(q, qd, tau, p):
     """Joint accelerations qdd = M^-1 (tau - C qd - g), n.
 
