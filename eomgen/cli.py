@@ -1,4 +1,4 @@
-"""The ``eomgen`` command line: generate, check, info, convert, torques, simulate, regenerate, bench.
+"""The ``eomgen`` command line: generate, check, info, convert, torques, simulate, control, regenerate, bench.
 
 Every user-facing error is an :class:`EomgenError` and is printed as one line on stderr with a non-zero
 exit status; no traceback reaches the user.
@@ -220,6 +220,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_trajectory_commands(robot_command)
 
+    from .control_command import add_arguments as control_arguments, cmd_control
+
+    ct = robot_command("control", "Closed-loop simulation of a model-based controller on the generated dynamics.")
+    control_arguments(ct, _vector_arg)
+    ct.set_defaults(func=cmd_control)
+
     rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every robot file in robots/).",
                         description="Rewrite generated/ (C and NumPy code of every robot file in robots/); removes stale files.")
     rg.add_argument("out", nargs="?", default="generated", help="output directory (default generated)")
@@ -322,7 +328,7 @@ def cmd_simulate(args) -> int:
     return 0
 
 
-VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--gravity")
+VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--gravity", "--model-error")
 """Flags whose value is a comma-separated vector, which may start with a minus sign."""
 
 

@@ -171,14 +171,14 @@ def load_torque_file(path, n):
 _MODULES: dict = {}
 
 
-def generated_module(model: RobotModel, names=("forward_dynamics", "mass_matrix")):
-    """The generated NumPy module of ``model`` with the parameter defaults baked in, only the functions
-    ``names`` (cached per model and names)."""
-    key = (model, tuple(names))
+def generated_module(model: RobotModel, names=("forward_dynamics", "mass_matrix"), numeric: bool = True):
+    """The generated NumPy module of ``model`` with the parameter defaults baked in (``numeric``; else the
+    functions take the parameter vector last), only the functions ``names`` (cached per model, names, numeric)."""
+    key = (model, tuple(names), numeric)
     if key not in _MODULES:
         from .pipeline import numpy_module
 
-        _MODULES[key] = numpy_module(model, numeric=True, names=list(names))
+        _MODULES[key] = numpy_module(model, numeric=numeric, names=list(names))
     return _MODULES[key]
 
 
