@@ -85,6 +85,16 @@ class Derivation:
         return self.equations.tau
 
     @property
+    def v(self):
+        """The reference velocity symbols of ``passivity_torque``."""
+        return self.equations.v
+
+    @property
+    def a(self):
+        """The reference acceleration symbols of ``passivity_torque``."""
+        return self.equations.a
+
+    @property
     def params(self) -> dict:
         """``{parameter name: symbol}`` of the symbolic parameters left in the equations."""
         return self.equations.params

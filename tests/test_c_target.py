@@ -23,7 +23,7 @@ import pytest
 import yaml
 
 from conftest import ARM_GCC_INSTALL, require_tool
-from eomgen.checks.suite import reference_values
+from eomgen.checks.suite import controller_inputs, reference_values
 
 ROOT = Path(__file__).parents[1]
 ROBOT_FILES = sorted((ROOT / "robots").glob("*.yaml"))
@@ -43,8 +43,8 @@ RANDOM = [
     (15, "modified", "rprrr", False),
     (17, "standard", "rrrprrr", False),
 ]
-QUANTITIES = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics", "ee_pose", "ee_jacobian",
-              "all_dynamics")
+QUANTITIES = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "passivity_torque", "forward_dynamics",
+              "ee_pose", "ee_jacobian", "all_dynamics")
 MATH = {"sin", "cos", "tan", "tanh", "sqrt", "fabs", "pow"}
 FRICTION_CASE = "random_srrpr_drives"
 
@@ -220,8 +220,9 @@ def _close(actual, expected, rtol, atol, what):
 
 
 def _inputs(name, q, qd, qdd, tau):
+    v, a = controller_inputs(qd, qdd, tau)  # as reference_values feeds passivity_torque
     return {"mass_matrix": (q,), "coriolis_matrix": (q, qd), "gravity": (q,), "inverse_dynamics": (q, qd, qdd),
-            "forward_dynamics": (q, qd, tau), "ee_pose": (q,), "ee_jacobian": (q,), "all_dynamics": (q, qd)}[name]
+            "passivity_torque": (q, qd, v, a), "forward_dynamics": (q, qd, tau), "ee_pose": (q,), "ee_jacobian": (q,), "all_dynamics": (q, qd)}[name]
 
 
 def _agreement(case, library, real, samples, rtol, atol, seed):
@@ -337,8 +338,9 @@ def _signature(model, q, real):
     N = model.name.upper()
     d = f"{N}_DOF"
     ins = {"mass_matrix": ["q"], "coriolis_matrix": ["q", "qd"], "gravity": ["q"], "inverse_dynamics": ["q", "qd", "qdd"],
-           "forward_dynamics": ["q", "qd", "tau"], "ee_pose": ["q"], "ee_jacobian": ["q"], "all_dynamics": ["q", "qd"]}[q]
+           "passivity_torque": ["q", "qd", "v", "a"], "forward_dynamics": ["q", "qd", "tau"], "ee_pose": ["q"], "ee_jacobian": ["q"], "all_dynamics": ["q", "qd"]}[q]
     out = {"mass_matrix": f"M[{d}*{d}]", "coriolis_matrix": f"C[{d}*{d}]", "gravity": f"g[{d}]", "inverse_dynamics": f"tau[{d}]",
+           "passivity_torque": f"tau[{d}]",
            "forward_dynamics": f"qdd[{d}]", "ee_pose": "T[16]", "ee_jacobian": f"J[6*{d}]",
            "all_dynamics": f"MCg[(2*{d}+1)*{d}]"}[q]
     args = [f"const {real} {a}[{d}]" for a in ins]

@@ -29,19 +29,20 @@ import sympy as sp
 
 casadi = pytest.importorskip("casadi")
 
-from eomgen.checks.suite import reference_values  # noqa: E402
+from eomgen.checks.suite import controller_inputs, reference_values  # noqa: E402
 from eomgen.checks.reference import ReferenceDynamics  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = sorted(p.stem for p in (ROOT / "robots").glob("*.yaml"))
 EXAMPLE = ROOT / "docs" / "examples" / "ocp_point_to_point.py"
-QUANTITIES = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics", "ee_pose", "ee_jacobian",
-              "all_dynamics")
+QUANTITIES = ("mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "passivity_torque", "forward_dynamics",
+              "ee_pose", "ee_jacobian", "all_dynamics")
 SIGNATURES = {
     "mass_matrix": (("q",), "M"),
     "coriolis_matrix": (("q", "qd"), "C"),
     "gravity": (("q",), "g"),
     "inverse_dynamics": (("q", "qd", "qdd"), "tau"),
+    "passivity_torque": (("q", "qd", "v", "a"), "tau"),
     "forward_dynamics": (("q", "qd", "tau"), "qdd"),
     "ee_pose": (("q",), "T"),
     "ee_jacobian": (("q",), "J"),
@@ -142,7 +143,8 @@ def states(n, rng, count=2):
 
 
 def args_of(name, q, qd, qdd, tau, p):
-    by = {"q": q, "qd": qd, "qdd": qdd, "tau": tau}
+    v, a = controller_inputs(qd, qdd, tau)  # as reference_values feeds passivity_torque
+    by = {"q": q, "qd": qd, "qdd": qdd, "tau": tau, "v": v, "a": a}
     out = [by[k] for k in SIGNATURES[name][0]]
     return out + ([p] if p else [])
 

@@ -118,7 +118,7 @@ class Case:
 
     def args(self, r, s, p=True, transpose=False):
         """Octave argument list of routine ``r`` at state column ``s`` (``s=None``: all states)."""
-        values = {"q": self.q, "qd": self.qd, "qdd": self.qdd, "tau": self.tau}
+        values = {"q": self.q, "qd": self.qd, "qdd": self.qdd, "tau": self.tau, "v": self.tau, "a": self.qdd}
         out = []
         for a in r.inputs:
             if not a.per_joint:
@@ -146,7 +146,7 @@ def script(case: Case) -> str:
             lines.append(f"fails('fails:p:{r.name}', @() {f}({case.args(r, 0, p=False)}, {mat(np.ones(case.p.size + 1))}));")
         joint = [a for a in r.inputs if a.per_joint]
         if len(joint) > 1:  # the first input batched, the others one column each (broadcast)
-            values = {"q": case.q, "qd": case.qd, "qdd": case.qdd, "tau": case.tau}
+            values = {"q": case.q, "qd": case.qd, "qdd": case.qdd, "tau": case.tau, "v": case.tau, "a": case.qdd}
             args = [mat(values[a.name]) if k == 0 else mat(values[a.name][:, 1]) for k, a in enumerate(joint)]
             if case.symbolic:
                 args.append(mat(case.p))
@@ -256,13 +256,15 @@ def test_batched_call_equals_single_calls(cases, case_id):
         if f"broadcast:{r.name}" in res:  # later inputs given as one column: used for every state
             b = res[f"broadcast:{r.name}"]
             assert b.shape == batch.shape
-            values = {"q": case.q, "qd": case.qd, "qdd": case.qdd, "tau": case.tau}
+            # v, a of passivity_torque: the samples of tau and qdd (as reference_values feeds them)
+            values = {"q": case.q, "qd": case.qd, "qdd": case.qdd, "tau": case.tau, "v": case.tau, "a": case.qdd}
             joint = [a for a in r.inputs if a.per_joint]
             ref = ReferenceDynamics(case.model, case.p if case.symbolic else None)
             for s in range(SAMPLES):
                 args = {a.name: values[a.name][:, s if k == 0 else 1] for k, a in enumerate(joint)}
-                full = {"q": case.q[:, s], "qd": case.qd[:, s], "qdd": case.qdd[:, s], "tau": case.tau[:, s], **args}
-                want = np.asarray(reference_values(ref, full["q"], full["qd"], full["qdd"], full["tau"])[r.name])
+                full = {"q": case.q[:, s], "qd": case.qd[:, s], "qdd": case.qdd[:, s], "tau": case.tau[:, s],
+                        "v": case.tau[:, s], "a": case.qdd[:, s], **args}
+                want = np.asarray(reference_values(ref, *(full[k] for k in ("q", "qd", "qdd", "tau", "v", "a")))[r.name])
                 got = b[..., s] if b.ndim == 3 else b[:, s]
                 assert rel_error(got.reshape(-1), want.reshape(-1)) <= RTOL, (r.name, s)
 

@@ -259,6 +259,14 @@ def test_kurdila_spherical_equations_of_motion(method):
     assert_same(d.closed_form("inverse_dynamics"), M * sp.Matrix(d.qdd) - n)  # Example 6.6: tau = M qdd - n
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_kurdila_spherical_passivity_torque(method):
+    """Example 6.10 / eq. 6.39: the passivity controller's model term M a + C v + dV/dq with the book's M, C, dV/dq."""
+    d = derivation("kurdila_spherical_rrp", method)
+    M, _, dV, C = kurdila_spherical(d)
+    assert_same(d.closed_form("passivity_torque", simplify=False), M * sp.Matrix(d.a) + C * sp.Matrix(d.v) + dV)
+
+
 # ---------------------------------------------------------------------------------------------------------------
 # Kurdila & Ben-Tzvi, Example 5.15: two-link arm, DH Table 5.1 (q1 = Theta1, q2 = Theta2 relative)
 # ---------------------------------------------------------------------------------------------------------------

@@ -81,9 +81,10 @@ def controller_inputs(qd, qdd, tau):
     return tau, qdd
 
 
-def reference_values(ref: ReferenceDynamics, q, qd, qdd, tau):
-    """Every quantity at one state, from the numeric reference."""
-    v, a = controller_inputs(qd, qdd, tau)
+def reference_values(ref: ReferenceDynamics, q, qd, qdd, tau, v=None, a=None):
+    """Every quantity at one state, from the numeric reference; ``v``, ``a`` default to :func:`controller_inputs`."""
+    if v is None or a is None:
+        v, a = controller_inputs(qd, qdd, tau)
     return {
         "mass_matrix": ref.mass_matrix(q),
         "coriolis_matrix": ref.coriolis_matrix(q, qd),
