@@ -149,7 +149,7 @@ def load_reference_file(path, n: int) -> Reference:
     zero = np.zeros(n)
 
     def f(t):
-        if t <= ts[0] or t >= ts[-1]:
+        if t < ts[0] or t > ts[-1]:
             return spline(min(max(t, ts[0]), ts[-1])), zero, zero
         out = [spline(t)]
         for order, k in ((1, "qd"), (2, "qdd")):

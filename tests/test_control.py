@@ -1,0 +1,313 @@
+"""``passivity_torque`` and ``eomgen control``: the numeric reference, the closed forms of the linear error
+dynamics and the controller examples of Kurdila & Ben-Tzvi, *Dynamics and Control of Robotic Systems*, ch. 6
+(Examples 6.6-6.10 on the spherical RRP robot, Theorems 6.3-6.7), with the Lyapunov facts the chapter proves.
+
+Oracles: checks/reference.py (M a + C v + g from the CRBA and the Christoffel symbols of complex-step ∂M/∂q,
+independent of the modified Newton–Euler pass), the closed-form solution of ë + g1 ė + g0 e = 0, the book's
+Lyapunov matrix (eq. 6.32), the reference forward dynamics for the disturbance d of Example 6.9, and energy
+balances V(t) − V(0) = ∫ V̇ dt with the V̇ of each theorem.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from eomgen import cli, load_robot, numpy_module
+from eomgen.checks.reference import ReferenceDynamics
+from eomgen.control import Gains, control, lyapunov_matrix
+from eomgen.robot.model import JointDrive
+from eomgen.robot.random_robot import random_dh_robot
+
+ROOT = Path(__file__).parents[1]
+ROBOT = ROOT / "robots" / "kurdila_spherical_rrp.yaml"
+Q0 = [0.0, 0.0, 1.0]  # x(0) of Examples 6.6-6.10
+SETPOINT = "setpoint:1,1,1"  # q_d of Examples 6.6, 6.8, 6.9
+SINE = "sine:-1/16,-1,-1/4:4,1,2:0,0,1"  # q_d of Examples 6.7 and 6.10
+BOOK_GAINS = (1, 5, 10, 100)  # (g0, g1) = (g, g), Examples 6.6-6.8
+M3, G = 10.0, 9.81
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot(ROBOT)
+
+
+@pytest.fixture(scope="module")
+def ref(robot):
+    return ReferenceDynamics(robot)
+
+
+def integral(t, y):
+    """Cumulative trapezoid ∫_0^t y."""
+    return np.concatenate([[0.0], np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(t))])
+
+
+# ------------------------------------------------------------------ passivity_torque = M a + C v + g
+def _with_drives(model):
+    drives = [JointDrive(sp.Float(0.01 * (k + 1)), sp.Float(0.2), sp.Float(0.1), sp.Float(0.05) if k % 2 else sp.S.Zero)
+              for k in range(model.dof)]
+    bodies = tuple(replace(b, joint=replace(b.joint, drive=d)) for b, d in zip(model.bodies, drives))
+    return replace(model, bodies=bodies)
+
+
+@pytest.mark.parametrize("seed, convention, drives", [(3, "standard", True), (2, "modified", False), (4, "modified", True)])
+def test_passivity_torque_matches_reference(seed, convention, drives):
+    """M(q) a + C(q, q̇) v + g(q) (+ armature a + friction(q̇)) to 1e-10, and the inverse dynamics at v = q̇, a = q̈."""
+    model = random_dh_robot(seed, 4, convention, prismatic=0.4)
+    assert any(b.joint.type == "prismatic" for b in model.bodies)
+    if drives:
+        model = _with_drives(model)
+    mod = numpy_module(model, names=["passivity_torque"])
+    ref = ReferenceDynamics(model)
+    rng = np.random.default_rng(seed)
+    for _ in range(3):
+        q, qd, v, a = rng.uniform(-1.5, 1.5, (4, model.dof))
+        want = ref.passivity_torque(q, qd, v, a)
+        assert np.max(np.abs(mod.passivity_torque(q, qd, v, a) - want)) <= 1e-10 * np.max(np.abs(want))
+        tau = ref.rnea(q, qd, a)
+        assert np.max(np.abs(mod.passivity_torque(q, qd, qd, a) - tau)) <= 1e-10 * np.max(np.abs(tau))
+
+
+def test_passivity_torque_lagrange_path():
+    """The explicit Lagrange derivation (the check's second path) gives the same M a + C v + g."""
+    model = _with_drives(random_dh_robot(5, 2, "standard", prismatic=0.5))
+    mod = numpy_module(model, "lagrange", names=["passivity_torque"])
+    ref = ReferenceDynamics(model)
+    q, qd, v, a = np.random.default_rng(1).uniform(-1, 1, (4, 2))
+    want = ref.passivity_torque(q, qd, v, a)
+    assert np.max(np.abs(mod.passivity_torque(q, qd, v, a) - want)) <= 1e-10 * np.max(np.abs(want))
+
+
+# ------------------------------------------------------------------ computed torque: Examples 6.6 and 6.7
+def linear_error(g0, g1, e0, ed0, t):
+    """Closed-form e(t) of ë + g1 ė + g0 e = 0 (eq. 6.18), distinct roots r1, r2: e = c1 e^{r1 t} + c2 e^{r2 t}."""
+    r1, r2 = np.roots([1.0, g1, g0]).astype(complex)
+    c1 = (np.asarray(ed0) - r2 * np.asarray(e0)) / (r1 - r2)
+    c2 = np.asarray(e0) - c1
+    t = np.asarray(t)[:, None]
+    return np.real(c1 * np.exp(r1 * t) + c2 * np.exp(r2 * t))
+
+
+@pytest.fixture(scope="module")
+def example_6_6(robot):
+    return control(robot, "computed-torque", [Gains(kp=g, kd=g) for g in BOOK_GAINS], SETPOINT, T=6, dt=0.005, q0=Q0)
+
+
+@pytest.fixture(scope="module")
+def example_6_7(robot):
+    return control(robot, "computed-torque", [Gains(kp=g, kd=g) for g in BOOK_GAINS], SINE, T=6, dt=0.005, q0=Q0)
+
+
+@pytest.mark.parametrize("example", ["example_6_6", "example_6_7"])
+def test_computed_torque_gives_the_linear_error_dynamics(example, request):
+    """Theorem 6.3: with the exact model, e(t) solves ë + G1 ė + G0 e = 0 -- compared with its closed form."""
+    for run in request.getfixturevalue(example):
+        e0, ed0 = run.e[0], run.qd[0] - run.qdref[0]
+        closed = linear_error(run.gains.kp, run.gains.kd, e0, ed0, run.t)
+        # RK4 at dt = 0.005 s; its error is largest for g = 100 (fast root -99, h |r| = 0.5)
+        assert np.max(np.abs(run.e - closed)) < 1e-4, run.label
+
+
+def test_example_6_6_setpoint(example_6_6):
+    """Example 6.6: θ1(t) = θ2(t) (same initial conditions, decoupled error equations), d_qr stays at its target,
+    the integral of e1² falls with the gain (closed form (g0 + g1²)/(2 g0 g1) for e(0) = -1), the peak torque
+    grows with the gain and, for large gains, is more than an order of magnitude above the steady state; the
+    steady torques are the gravity terms m3 g d sin θ2 and -m3 g cos θ2 (Example 6.10's dV/dq) at q = (1, 1, 1)."""
+    ise = []
+    for run in example_6_6:
+        assert np.max(np.abs(run.q[:, 0] - run.q[:, 1])) < 1e-9
+        assert np.max(np.abs(run.e[:, 2])) < 1e-9
+        ise.append(integral(run.t, run.e[:, 0] ** 2)[-1])
+    assert all(a > b for a, b in zip(ise, ise[1:])), ise
+    for run in example_6_6[1:]:
+        g = run.gains.kp
+        assert ise[BOOK_GAINS.index(g)] == pytest.approx((g + g * g) / (2 * g * g), rel=1e-3)
+        np.testing.assert_allclose(run.tau[-1], [0.0, M3 * G * np.sin(1.0), -M3 * G * np.cos(1.0)], rtol=5e-3, atol=0.05)
+    peaks = [np.max(np.abs(r.tau[:, 1])) for r in example_6_6[1:]]
+    assert peaks[0] < peaks[1] < peaks[2], peaks
+    assert peaks[-1] > 10 * abs(example_6_6[-1].tau[-1, 1])
+
+
+def test_example_6_7_tracking(example_6_7):
+    """Example 6.7: exponential convergence to the trajectory; e(0) = 0 and ė(0) = -q̇_d(0), so ∫e² = ė(0)²/(2 g0 g1)
+    (closed form), falling with the gain ("the highest gain ... corresponds to the best tracking performance")."""
+    ed0 = np.array([1 / 4, 1.0, 1 / 2])
+    ise = []
+    for run in example_6_7:
+        np.testing.assert_allclose(run.qd[0] - run.qdref[0], ed0)
+        ise.append(integral(run.t, np.sum(run.e ** 2, axis=1))[-1])
+    assert all(a > b for a, b in zip(ise, ise[1:])), ise
+    for g, value in zip(BOOK_GAINS[1:], ise[1:]):
+        assert value == pytest.approx(ed0 @ ed0 / (2 * g * g), rel=1e-3)
+    assert np.max(np.abs(example_6_7[-1].e[-1])) < 1e-4  # the RK4 error floor at dt = 0.005 s
+
+
+# ------------------------------------------------------------------ PD + gravity compensation: Example 6.8
+def test_example_6_8_pd_gravity(robot, ref):
+    """Theorem 6.4 / Example 6.8: V = ½ q̇ᵀ M q̇ + ½ eᵀ G0 e decreases with V̇ = -q̇ᵀ G1 q̇ (energy balance to
+    integration accuracy); the loop is coupled: θ1(t) ≠ θ2(t) and the d_qr error leaves zero, yet converges."""
+    for run in control(robot, "pd-gravity", [Gains(kp=5, kd=5), Gains(kp=10, kd=10)], SETPOINT, T=8, dt=0.004, q0=Q0):
+        g0, g1 = run.gains.kp, run.gains.kd
+        V = np.array([0.5 * qd @ ref.mass_matrix(q) @ qd for q, qd in zip(run.q, run.qd)]) + 0.5 * g0 * np.sum(run.e ** 2, 1)
+        Vdot = -g1 * np.sum(run.qd ** 2, axis=1)
+        # (trapezoid quadrature of the fast start, kd/M up to 400/s, at dt = 0.004 s: ~1e-3)
+        assert np.max(np.abs(V - V[0] - integral(run.t, Vdot))) < 2e-3 * V[0]
+        assert np.all(np.diff(V) <= 1e-9 * V[0])
+        assert V[-1] < 0.05 * V[0]
+        assert np.max(np.abs(run.q[:, 0] - run.q[:, 1])) > 0.05
+        assert np.max(np.abs(run.e[:, 2])) > 0.05 and abs(run.e[-1, 2]) < 0.05
+
+
+# ------------------------------------------------------------------ sliding term under 20% mass error: Example 6.9
+def test_example_6_9_lyapunov_matrix():
+    """Eq. 6.32: P of AᵀP + PA = -I for g0 = 40, g1 = 4."""
+    P = lyapunov_matrix(40, 4, 3)
+    I = np.eye(3)
+    np.testing.assert_allclose(P, np.block([[5.175 * I, 0.0125 * I], [0.0125 * I, 0.128125 * I]]), atol=1e-12)
+
+
+def test_example_6_9_sliding_under_mass_error(robot, ref):
+    """Example 6.9 / Theorem 6.6 (regularised, Figure 6.19): m_a = 0.8 m, g0 = 40, g1 = 4, k = 7, ε = 0.01. Once
+    on the sliding surface (the book: "at approximately t = 0.5 s") the disturbance d = q̈ - (w + u) stays below
+    k, the state ends inside the ultimate bound ½ xᵀQx ≤ εk, and the sliding term tracks better than computed
+    torque alone. (The book says k > ‖d(t)‖ throughout; with its own d = (m_a - m)/m (w - M⁻¹n) and the start
+    x(0) of Example 6.6, ‖d(0)‖ ≥ 0.2 ‖G0 e(0)‖ = 11.3 > 7, so that cannot hold during the first instants.)"""
+    gains = Gains(kp=40, kd=4, k=7, epsilon=0.01)
+    sliding, = control(robot, "sliding", gains, SETPOINT, T=4, dt=0.005, q0=Q0, model_error=-0.2)
+    plain, = control(robot, "computed-torque", gains, SETPOINT, T=4, dt=0.005, q0=Q0, model_error=-0.2)
+    # The controller's model is 0.8 M, 0.8 n: it commands q̈ = M⁻¹(τ/0.8 - n); the plant does q̈ = M⁻¹(τ - n).
+    on = sliding.t >= 0.5
+    d = np.array([ref.forward_dynamics(q, qd, t) - ref.forward_dynamics(q, qd, t / 0.8)
+                  for q, qd, t in zip(sliding.q[on][::4], sliding.qd[on][::4], sliding.tau[on][::4])])
+    assert np.max(np.linalg.norm(d, axis=1)) < 7
+    x2 = [np.sum(r.e[-1] ** 2 + (r.qd[-1] - r.qdref[-1]) ** 2) for r in (sliding, plain)]
+    assert 0.5 * x2[0] <= 0.01 * 7
+    assert x2[0] < x2[1]
+
+
+# ------------------------------------------------------------------ passivity: Example 6.10, Theorem 6.7
+@pytest.fixture(scope="module")
+def example_6_10(robot):
+    runs = control(robot, "passivity", [Gains(lam=1, k=10), Gains(lam=4, k=10)], SINE, T=6, dt=0.004, q0=Q0)
+    return runs + control(robot, "passivity", Gains(lam=20, k=100), SINE, T=1, dt=0.0005, q0=Q0)
+
+
+def test_example_6_10_lyapunov(example_6_10, ref):
+    """Theorem 6.7: V = ½ rᵀ M r + eᵀ Λ K e, V̇ = -ėᵀ K ė - eᵀ Λ K Λ e ≤ 0 (sampled: V non-increasing, and the
+    energy balance V(t) - V(0) = ∫ V̇ to integration accuracy); the tracking error converges."""
+    for run in example_6_10:
+        lam, k = run.gains.lam, run.gains.k
+        ed = run.qd - run.qdref
+        r = ed + lam * run.e
+        V = np.array([0.5 * ri @ ref.mass_matrix(q) @ ri for q, ri in zip(run.q, r)]) + lam * k * np.sum(run.e ** 2, 1)
+        Vdot = -k * np.sum(ed ** 2, axis=1) - lam * k * lam * np.sum(run.e ** 2, axis=1)
+        assert np.max(np.abs(V - V[0] - integral(run.t, Vdot))) < 1e-4 * V[0], run.label
+        assert np.all(np.diff(V) <= 1e-9 * V[0]), run.label
+        assert V[-1] < 0.01 * V[0], run.label
+
+
+def test_example_6_10_steady_state(example_6_10, ref):
+    """Example 6.10: "the actuation force varies from -50 N and -100 N as t → ∞" -- the steady torques are the
+    inverse dynamics along q_d (here -50.7 N to -110.8 N over a period). The book's "input torque m2 oscillates
+    between ±50 N m" does not follow from its own dV/dq (m3 g d_qr sin θ2 alone reaches 82 N m at θ2 = -1), so
+    only the force range is asserted; the closed loop's late torques approach the steady ones."""
+    from eomgen.control import parse_reference
+
+    reference = parse_reference(SINE, 3, 10)
+    steady = np.array([ref.rnea(*reference.at(t)) for t in np.linspace(0, 2 * np.pi, 300)])
+    assert -115 < steady[:, 2].min() < -95 and -55 < steady[:, 2].max() < -45
+    run = example_6_10[1]  # (λ, k) = (4, 10) at t = 5..6 s
+    late = run.t > 5
+    want = np.array([ref.rnea(*reference.at(t)) for t in run.t[late]])
+    assert np.max(np.abs(run.tau[late] - want)) < 0.05 * np.max(np.abs(want))
+
+
+# ------------------------------------------------------------------ adaptive (Slotine–Li)
+def test_adaptive_tracks_with_bounded_estimates(robot, ref):
+    """Slotine–Li with θ = (m2, m3) started 20% high: V = ½ rᵀ M r + eᵀ Λ K e + ½ θ̃ᵀ θ̃ / γ is non-increasing
+    (sampled), the tracking error goes to zero and θ̂ stays bounded."""
+    run, = control(robot, "adaptive", Gains(lam=2, k=10, gamma=5), SINE, T=6, dt=0.004, q0=Q0, model_error=0.2)
+    assert run.theta_names == ("m2", "m3")  # m1 sits on joint axis 1 with no rotary inertia: no effect
+    np.testing.assert_allclose(run.theta[0], [12.0, 12.0])
+    lam, k, gamma = 2, 10, 5
+    ed = run.qd - run.qdref
+    r = ed + lam * run.e
+    err = run.theta - 10.0
+    V = (np.array([0.5 * ri @ ref.mass_matrix(q) @ ri for q, ri in zip(run.q, r)]) + lam * k * np.sum(run.e ** 2, 1)
+         + 0.5 * np.sum(err ** 2, 1) / gamma)
+    assert np.all(np.diff(V) <= 1e-7 * V[0])
+    assert np.max(np.abs(run.e[-1])) < 0.02 * np.max(np.abs(run.e))
+    assert np.max(np.abs(run.theta)) < 20
+
+
+# ------------------------------------------------------------------ command line
+def test_cli_csv_layout_and_torques(tmp_path, ref):
+    """The CSV has the documented columns; its torques are M w + C q̇ + g of the reference at its own states."""
+    out = tmp_path / "ct.csv"
+    assert cli.main(["control", str(ROBOT), "--controller", "computed-torque", "--g0", "10", "--g1", "5",
+                     "--reference", SETPOINT, "--q0", "0,0,1", "--T", "0.2", "--dt", "0.01", "--csv", str(out),
+                     "--quiet"]) == 0
+    rows = list(csv.reader(out.open()))
+    n = 3
+    assert rows[0] == ["t"] + [f"{k}{i + 1}" for k in ("q", "qd", "qref", "e", "tau") for i in range(n)]
+    data = np.array(rows[1:], dtype=float)
+    q, qd, qref, e, tau = (data[:, 1 + k * n:1 + (k + 1) * n] for k in range(5))
+    np.testing.assert_allclose(e, q - qref, atol=1e-11)
+    for k in range(len(data)):
+        w = -5 * qd[k] - 10 * e[k]
+        np.testing.assert_allclose(tau[k], ref.rnea(q[k], qd[k], w), rtol=1e-9, atol=1e-8)
+
+
+def test_cli_gain_lists_write_one_csv_each(tmp_path):
+    out = tmp_path / "p.csv"
+    assert cli.main(["control", str(ROBOT), "--controller", "passivity", "--lambda", "1,2", "--k", "10",
+                     "--reference", SINE, "--q0", "0,0,1", "--T", "0.05", "--dt", "0.005", "--csv", str(out),
+                     "--quiet"]) == 0
+    assert (tmp_path / "p-1.csv").exists() and (tmp_path / "p-2.csv").exists() and not out.exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--controller", "pd", "--reference", "ramp:1"], "--reference: expected one of"),
+    (["--controller", "pd", "--reference", "setpoint:1,2"], "--reference: setpoint Q: expected 3"),
+    (["--controller", "pd", "--reference", SETPOINT, "--kp", "1,2,3", "--kd", "1,2"], "--kd: expected 1 or 3 values"),
+    (["--controller", "pd", "--reference", SETPOINT, "--control-dt", "0.0015"], "--control-dt: expected a whole multiple"),
+    (["--controller", "pd", "--reference", SETPOINT, "--model-error=-150%"], "--model-error: expected a relative error"),
+    (["--controller", "pd", "--reference", str(ROOT / "missing.csv")], "cannot read the reference file"),
+])
+def test_cli_errors_are_one_line(args, message, capsys):
+    assert cli.main(["control", str(ROBOT), "--T", "0.01", "--quiet", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
+
+
+def test_adaptive_needs_parameters(capsys):
+    assert cli.main(["control", str(ROOT / "robots" / "ur5.urdf"), "--controller", "adaptive", "--reference",
+                     "setpoint:0", "--T", "0.01", "--quiet"]) == 2
+    assert "declares none" in capsys.readouterr().err
+
+
+def test_reference_file_and_zero_order_hold(tmp_path, robot):
+    """A reference CSV (t, q1..qn) reproduces the analytic sine reference; a sampled controller (zero-order hold)
+    holds its torque between samples and approaches the continuous loop as its period shrinks."""
+    t = np.linspace(0, 1, 401)
+    A, W = np.array([-1 / 16, -1, -1 / 4]), np.array([4, 1, 2])
+    q = np.array([0, 0, 1]) + A * np.sin(W * t[:, None])
+    path = tmp_path / "ref.csv"
+    path.write_text("t,q1,q2,q3\n" + "".join(",".join(f"{v:.17g}" for v in row) + "\n" for row in np.column_stack([t, q])))
+    gains = Gains(kp=25, kd=10)
+    a, = control(robot, "computed-torque", gains, SINE, T=0.5, dt=0.005, q0=Q0)
+    b, = control(robot, "computed-torque", gains, str(path), T=0.5, dt=0.005, q0=Q0)
+    assert np.max(np.abs(a.q - b.q)) < 1e-6
+    held, = control(robot, "computed-torque", gains, SINE, T=0.5, dt=0.005, q0=Q0, control_dt=0.025)
+    assert np.all(held.tau[1:5] == held.tau[0]) and np.any(held.tau[5] != held.tau[0])
+    errs = []
+    for h in (0.025, 0.005):
+        zoh, = control(robot, "computed-torque", gains, SINE, T=0.5, dt=0.005, q0=Q0, control_dt=h)
+        errs.append(np.max(np.abs(zoh.q - a.q)))
+    assert errs[1] < errs[0] / 3
