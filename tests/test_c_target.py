@@ -161,10 +161,10 @@ int main() {
 """
 
 
-def doc_example() -> str:
+def doc_example(name="computed_torque") -> str:
     text = DOC.read_text(encoding="utf-8")
-    m = re.search(r"<!-- example: computed_torque\.c.*?-->\s*```c\n(.*?)```", text, re.S)
-    assert m, "docs/c-target.md lost its computed-torque example"
+    m = re.search(rf"<!-- example: {name}\.c.*?-->\s*```c\n(.*?)```", text, re.S)
+    assert m, f"docs/c-target.md lost its {name} example"
     return m.group(1)
 
 
@@ -182,6 +182,8 @@ def builds(sources, tmp_path_factory):
     shipped = {real: [dirs[real] / f"{n}.c" for n in SHIPPED] for real in dirs}
     ex = tmp_path_factory.mktemp("example")
     c_build.write({**sources["double"]["saha_puma"], "computed_torque.c": doc_example()}, ex)
+    loop = tmp_path_factory.mktemp("passivity_loop")
+    c_build.write({**sources["double"]["kurdila_spherical_rrp"], "passivity_loop.c": doc_example("passivity_loop")}, loop)
     cxx = tmp_path_factory.mktemp("cxx")
     c_build.write({**sources["double"]["saha_planar2r"], "main.cpp": EXAMPLE_MAIN_CPP}, cxx)
 
@@ -199,6 +201,7 @@ def builds(sources, tmp_path_factory):
 
     jobs = {
         "example": lambda: c_build.build_shared(sorted(ex.glob("*.c")), ex / "libexample.so", ex, opt="-O0"),
+        "passivity_loop": lambda: c_build.build_shared(sorted(loop.glob("*.c")), loop / "libloop.so", loop, opt="-O2"),
         "cxx_link": cxx_link,
         "so_double": lambda: c_build.build_shared(srcs["double"], dirs["double"] / "libeom.so", dirs["double"], opt="-O0"),
         "so_float": lambda: c_build.build_shared(srcs["float"], dirs["float"] / "libeom.so", dirs["float"], opt="-O0"),
@@ -278,6 +281,51 @@ def test_computed_torque_example_from_docs(cases, builds):
         tau = np.zeros(n)
         fn(*(a.ctypes.data_as(ptr) for a in args), tau.ctypes.data_as(ptr))
         _close(tau, expected, DOUBLE_RTOL, DOUBLE_ATOL, fname)
+
+
+def test_passivity_loop_example_from_docs(cases, builds):
+    """docs/c-target.md's firmware passivity loop (Kurdila & Ben-Tzvi, Example 6.10) run against the NumPy plant
+    (its own RK4, torque held over each step) gives the trajectory and torques of ``eomgen control`` to 1e-9."""
+    import ctypes
+
+    from eomgen.control import Gains, control
+    from eomgen.simulate import generated_module
+
+    c3 = ctypes.c_double * 3
+
+    class Loop(ctypes.Structure):
+        _fields_ = [("p", ctypes.c_double * 5), ("lam", ctypes.c_double), ("k", ctypes.c_double), ("limit", c3),
+                    ("amplitude", c3), ("omega", c3), ("offset", c3), ("dt", ctypes.c_double), ("step", ctypes.c_ulong)]
+
+    lib = ctypes.CDLL(str(builds["passivity_loop"].result()))
+    step = lib.passivity_loop_step
+    step.restype = None
+    model = cases["kurdila_spherical_rrp"].model
+    fd = generated_module(model).forward_dynamics
+    dt, steps, limit = 0.002, 500, (20.0, 100.0, 100.0)  # the force limit saturates joint 3 at the start
+    loop = Loop(p=(ctypes.c_double * 5)(10, 10, 10, 0.1, 0.05), lam=2, k=10, limit=c3(*limit),
+                amplitude=c3(-1 / 16, -1, -1 / 4), omega=c3(4, 1, 2), offset=c3(0, 0, 1), dt=dt, step=0)
+    ptr = ctypes.POINTER(ctypes.c_double)
+    x = np.array([0, 0, 1, 0, 0, 0], dtype=float)
+    qs, taus = [x[:3].copy()], []
+    for _ in range(steps):
+        q, qd, tau = np.ascontiguousarray(x[:3]), np.ascontiguousarray(x[3:]), np.zeros(3)
+        step(ctypes.byref(loop), q.ctypes.data_as(ptr), qd.ctypes.data_as(ptr), tau.ctypes.data_as(ptr))
+        f = lambda y: np.concatenate([y[3:], fd(y[:3], y[3:], tau)])  # noqa: E731
+        k1 = f(x)
+        k2 = f(x + dt / 2 * k1)
+        k3 = f(x + dt / 2 * k2)
+        k4 = f(x + dt * k3)
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        qs.append(x[:3].copy())
+        taus.append(tau)
+    assert loop.step == steps
+    run, = control(model, "passivity", Gains(lam=2, k=10), "sine:-1/16,-1,-1/4:4,1,2:0,0,1", T=steps * dt, dt=dt,
+                   q0=[0, 0, 1], torque_limit=limit, control_dt=dt)
+    taus = np.array(taus)
+    assert np.any(np.abs(taus[:, 2]) == limit[2])
+    np.testing.assert_allclose(np.array(qs), run.q, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(taus, run.tau[:-1], rtol=0, atol=1e-9)
 
 
 def test_cxx_caller_links_through_extern_c(cases, builds):
