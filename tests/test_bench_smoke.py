@@ -89,14 +89,17 @@ def test_ratios_are_finite_and_come_from_the_measurements(bench):
     assert rows, "no ratio computed"
     expected = {"NumPy inverse_dynamics batch throughput"}
     if robot["c"]["status"] == "ok":
-        expected |= {f"C {q}" for q in report.C_GOALS}
+        expected |= {f"C {q}" for q in report.C_GOALS} | {f"C {q} vs C {b}" for q, b in report.SELF_GOALS}
     assert expected <= {r["quantity"] for r in rows}
     for r in rows:
         for key in ("ratio", "min", "max", "ours_value", "peer_value"):
             assert math.isfinite(r[key]) and r[key] > 0, (r["quantity"], key, r[key])
         assert r["min"] <= r["ratio"] <= r["max"]
         assert isinstance(r["met"], bool)
-        if r["quantity"].startswith("C "):
+        if " vs C " in r["quantity"]:  # generated C against generated C (passivity_torque vs inverse_dynamics)
+            q, base = r["quantity"][2:].split(" vs C ")
+            ours, peer = robot["c"]["per_call_ns"][q], robot["c"]["per_call_ns"][base]
+        elif r["quantity"].startswith("C "):
             q = r["quantity"][2:]
             ours, peer = robot["c"]["per_call_ns"][q], robot["pinocchio"]["per_call_ns"][q]
         else:

@@ -36,6 +36,7 @@ PINOCCHIO_NAMES = {
     "coriolis_matrix": "computeCoriolisMatrix",
     "gravity": "computeGeneralizedGravity",
     "forward_dynamics": "aba",
+    "passivity_torque": "crba + computeCoriolisMatrix + computeGeneralizedGravity, M a + C v + g",
 }
 STATES = 16  # power of two (the harnesses index states with k & (S - 1))
 

@@ -49,6 +49,13 @@ def agreement(model: RobotModel, pm, states) -> float:
     return err
 
 
+def _passivity(pin, pm, data, q, qd, v, a):
+    """M a + C v + g from Pinocchio's crba (upper triangle), computeCoriolisMatrix and gravity."""
+    M = pin.crba(pm, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    return M @ a + pin.computeCoriolisMatrix(pm, data, q, qd) @ v + pin.computeGeneralizedGravity(pm, data, q)
+
+
 def pinocchio_python_timing(pm, states, calls: int, repeats: int) -> dict:
     """Fallback: Pinocchio called from Python (includes the binding overhead, so labelled as such)."""
     pin = _pin()
@@ -61,6 +68,7 @@ def pinocchio_python_timing(pm, states, calls: int, repeats: int) -> dict:
         "coriolis_matrix": lambda s: pin.computeCoriolisMatrix(pm, data, q[s], qd[s]),
         "gravity": lambda s: pin.computeGeneralizedGravity(pm, data, q[s]),
         "forward_dynamics": lambda s: pin.aba(pm, data, q[s], qd[s], tau[s]),
+        "passivity_torque": lambda s: _passivity(pin, pm, data, q[s], qd[s], tau[s], qdd[s]),
     }
     out = {}
     for name, fn in fns.items():

@@ -16,7 +16,9 @@ import numpy as np
 
 # quantity -> (goal on ours/peer, direction)
 C_GOALS = {"inverse_dynamics": 1 / 10, "mass_matrix": 1 / 5, "coriolis_matrix": 1 / 6, "gravity": 1 / 8,
-           "forward_dynamics": 1 / 5}
+           "forward_dynamics": 1 / 5, "passivity_torque": 1 / 6}
+SELF_GOALS = {("passivity_torque", "inverse_dynamics"): 1.3}
+"""Generated C against generated C: passivity_torque (M a + C v + g) at most 1.3 x the RNEA's time."""
 SYMBOLIC_GOALS = {"saha_puma": 2.5, "panda": 3.0}
 SCALING_GOAL_S = 60.0
 
@@ -83,6 +85,10 @@ def robot_ratios(entry: dict) -> list[dict]:
         for q, goal in C_GOALS.items():
             rows.append(_row(name, f"C {q}", f"{label} {pin['algorithms'][q]}", ratio_stats(c["per_call_ns"].get(q),
                              pin["per_call_ns"].get(q)), goal, "<=", "ns/call"))
+    if c.get("status") == "ok":
+        for (q, base), goal in SELF_GOALS.items():
+            rows.append(_row(name, f"C {q} vs C {base}", f"our C {base}", ratio_stats(c["per_call_ns"].get(q),
+                             c["per_call_ns"].get(base)), goal, "<=", "ns/call"))
     npy = entry.get("numpy", {})
     if npy.get("status") == "ok":
         rows.append(_row(name, "NumPy inverse_dynamics batch throughput", "Pinocchio rnea, Python loop",

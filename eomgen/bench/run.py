@@ -31,7 +31,7 @@ from .native import Unavailable
 DEFAULT_ROBOTS = ("robots/ur5.urdf", "robots/panda_arm.urdf", "robots/saha_puma.yaml")
 SYMBOLIC_ROBOTS = ("robots/saha_puma.yaml", "robots/panda_arm.urdf")
 LEVER_ROBOTS = ("robots/saha_puma.yaml",)
-TIMED = ("inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics")
+TIMED = ("inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics", "passivity_torque")
 
 
 @dataclass

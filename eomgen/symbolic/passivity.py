@@ -2,20 +2,31 @@
 
 The term of the Slotine–Li / passivity-based and adaptive controllers (Kurdila & Ben-Tzvi, *Dynamics and
 Control of Robotic Systems*, §6.8, eq. 6.39), with eomgen's *Christoffel* C, computed in O(n) without
-forming M or C. Spatial vectors in body coordinates (angular part first), as in :mod:`.coriolis`:
+forming M or C.
 
-    V_i = X_i V_p + S_i q̇_i,    N_i = X_i N_p + S_i v_i / 2,
-    A_i = X_i A_p + S_i a_i + V_i × S_i v_i,              A_base = (0, −g),
-    F_i = I_i (A_i − V_i × N_i) + V_i ×* (I_i N_i) + N_i ×* (I_i V_i),
-    τ_i = S_iᵀ Σ_{k in subtree(i)} X_kᵀ F_k.
+Why the Christoffel C. With spatial vectors in body coordinates (angular part first), each body contributes
+J_iᵀ (I_i J̇_i + B_i J_i) to C, with the body Jacobian J_i (J_i q̇ = V_i), Ṡ_j = V_j × S_j in J̇_i and
+B_i = ½ (V ×* I − I V× + (I V) ×̄*): the Christoffel-consistent body factorisation of Echeandia & Wensing
+2021 (arXiv 2010.01033), the same one :mod:`.coriolis` sums column by column. With ν = J_i v and
+A_i = J_i a + J̇_i v (A_base = (0, −g)) the body force is
+F_i = I A_i + ½ (V ×* I ν − I (V × ν) + ν ×* (I V)). The plain Niemeyer–Slotine pass uses V ×* (I ν)
+instead: a C with Ṁ − 2C skew too, but in general not the Christoffel one.
 
-Why this is the Christoffel C. Each body contributes J_iᵀ (I_i J̇_i + B_i J_i) to C, with the body Jacobian
-J_i (J_i q̇ = V_i), J̇_i q̇ its rate (Ṡ_j = V_j × S_j, so A_i = J_i a + J̇_i v), and
-B_i = ½ (V_i ×* I_i − I_i V_i × + (I_i V_i) ×̄*): the Christoffel-consistent body factorisation of
-Echeandia & Wensing 2021 (arXiv 2010.01033), the same one :mod:`.coriolis` sums column by column. So
-B_i (J_i v) = ½ (V ×* I ν − I (V × ν) + ν ×* (I V)) with ν = J_i v = 2 N_i, which is the bracket above.
-The plain Niemeyer–Slotine pass uses V ×* (I ν) instead: a C with Ṁ − 2C skew too, but in general not the
-Christoffel one (the extra terms are −½ I (V × ν) + ½ (ν ×* I V − V ×* I ν)). With v = q̇ the pass is the RNEA.
+The pass. Written out with the body's mass m, first moment h and inertia I_o about its origin, angular
+velocity ω (from q̇), reference angular velocity ρ (from v) and the two accelerations α (angular) and
+c = (linear part of A) + ρ × u (u the origin's velocity, which then drops out of the recursion, as in the
+classical RNEA), the linear parts of ν cancel (Jacobi identity) and the force is
+
+    f = m c + α × h + ρ × (ω × h),
+    n = I_o (α − ω × ρ) + ½ tr(I_o) ω × ρ + ρ × (I_o ω) + h × c,
+
+(using (I x) × y + x × (I y) = (tr I − I)(x × y) for symmetric I), propagated base to tip by
+
+    ω_i = Rᵀω_p + s_ω q̇_i,   ρ_i = Rᵀρ_p + s_ω v_i,   α_i = Rᵀα_p + s_ω a_i + v_i ω_i × s_ω,
+    c_i = Rᵀ(c_p + α_p × p + ρ_p × (ω_p × p)) + s_v a_i + (v_i ω_i + q̇_i Rᵀρ_p) × s_v,   c_base = −g,
+
+and summed tip to base as the RNEA's wrenches, τ_i = s_ω·n_i + s_v·f_i. With v = q̇, a = q̈ (ρ = ω) every
+line is the RNEA's. Extra cost over the RNEA per body: the rotation of ρ, ω × ρ and one scaled vector.
 """
 
 from __future__ import annotations
@@ -25,57 +36,52 @@ import sympy as sp
 from ..robot.model import RobotModel
 from . import linalg as la
 from . import spatial as sv
+from .inertia_rotation import tip_frame
 from .kinematics import Kinematics
 from .program import Program
 
 HALF = sp.Rational(1, 2)
 
 
-def _force_cross(V, F):
-    """V ×* F for a motion V = (ω, u) and a force F = (n, f): (ω × n + u × f, ω × f)."""
-    (w, u), (n, f) = V, F
-    return sv.add(sv.cross(w, n), sv.cross(u, f)), sv.cross(w, f)
-
-
-def passivity_rnea(P: Program, model: RobotModel, kin: Kinematics, qd, v, a, inertials):
+def passivity_rnea(P: Program, model: RobotModel, kin: Kinematics, qd, v, a, inertials, axisymmetric=True):
     """M(q) a + C(q, q̇) v + g(q) of the rigid bodies (no drives) as a list of expressions in ``P``'s
-    temporaries; ``inertials``: the (m, h, I_o) of :func:`.newton_euler.origin_inertials`."""
+    temporaries; ``inertials``: the (m, h, I_o) of :func:`.newton_euler.origin_inertials`; ``axisymmetric``: as
+    :func:`.newton_euler.rnea` (tip bodies symmetric about their axis carried in the frame before the joint)."""
     n = model.dof
-    zero = sv.ZERO
-    g_base = [-x for x in model.gravity]
-    V, N, A, F = [None] * n, [None] * n, [None] * n, [None] * n
+    frames = [tip_frame(kin, i, inertials[i], axisymmetric) for i in range(n)]
+    zero = [sp.S.Zero] * 3
+    w, rho, al, c, f, t = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
     for i, b in enumerate(model.bodies):
-        R, p = kin.rel[i]
+        R, p = frames[i]
         if b.parent >= 0:
-            w, u = sv.motion_to_child(R, p, *V[b.parent])
-            eta, nu = sv.motion_to_child(R, p, *N[b.parent])
-            aw, av = sv.motion_to_child(R, p, *A[b.parent])
+            wp, rp, alp, cp = w[b.parent], rho[b.parent], al[b.parent], c[b.parent]
+            ci = la.matTvec(R, la.add(cp, la.cross(alp, p), la.cross(rp, P.vec(la.cross(wp, p)))))
+            wi, ri, ali = P.vec(la.matTvec(R, wp)), P.vec(la.matTvec(R, rp)), la.matTvec(R, alp)
         else:
-            w, u, eta, nu = zero, zero, zero, zero
-            aw, av = sv.motion_to_child(R, p, zero, g_base)
-        S = Sw, Sv = kin.subspace(i)
-        w = P.vec(sv.dense(sv.add(w, sv.scale(qd[i], Sw))))
-        u = P.vec(sv.dense(sv.add(u, sv.scale(qd[i], Sv))))
-        eta = P.vec(sv.dense(sv.add(eta, sv.scale(HALF * v[i], Sw))))
-        nu = P.vec(sv.dense(sv.add(nu, sv.scale(HALF * v[i], Sv))))
-        cw, cv = sv.motion_cross((w, u), S)
-        aw = P.vec(sv.dense(sv.add(aw, sv.scale(a[i], Sw), sv.scale(v[i], cw))))
-        av = P.vec(sv.dense(sv.add(av, sv.scale(a[i], Sv), sv.scale(v[i], cv))))
-        V[i], N[i], A[i] = (w, u), (eta, nu), (aw, av)
-        m, h, I = inertials[i]
-        dw, dv = sv.motion_cross((w, u), (eta, nu))  # V × N
-        IB = sv.inertia_apply(m, h, I, la.sub(aw, dw), la.sub(av, dv))
-        IV = tuple(P.vec(x) for x in sv.inertia_apply(m, h, I, w, u))
-        IN = tuple(P.vec(x) for x in sv.inertia_apply(m, h, I, eta, nu))
-        c1, c2 = _force_cross((w, u), IN), _force_cross((eta, nu), IV)
-        F[i] = (P.vec(la.add(IB[0], c1[0], c2[0])), P.vec(la.add(IB[1], c1[1], c2[1])))
+            ci = la.matTvec(R, [-x for x in model.gravity])
+            wi, ri, ali = zero, zero, zero
+        Sw, Sv = kin.subspace(i)
+        if Sv is not None:  # (ω has no part along a prismatic joint's axis of motion)
+            ci = la.add(ci, la.scale(a[i], Sv), la.cross(la.add(la.scale(v[i], wi), la.scale(qd[i], ri)), Sv))
+        if Sw is not None:
+            ali = la.add(ali, la.scale(a[i], Sw), la.scale(v[i], la.cross(wi, Sw)))
+            wi = P.vec(la.add(wi, la.scale(qd[i], Sw)))
+            ri = P.vec(la.add(ri, la.scale(v[i], Sw)))
+        ali, ci = P.vec(ali), P.vec(ci)
+        w[i], rho[i], al[i], c[i] = wi, ri, ali, ci
+        m, h, Io = inertials[i]
+        f[i] = P.vec(la.add(la.scale(m, ci), la.cross(ali, h), la.cross(ri, P.vec(la.cross(wi, h)))))
+        wr = P.vec(la.cross(wi, ri))
+        half_trace = P.let(HALF * (Io[0][0] + Io[1][1] + Io[2][2]))
+        t[i] = P.vec(la.add(la.matvec(Io, la.sub(ali, wr)), la.scale(half_trace, wr),
+                            la.cross(ri, P.vec(la.matvec(Io, wi))), la.cross(h, ci)))
     tau = [None] * n
     for i in reversed(range(n)):
         b = model.bodies[i]
-        tau[i] = P.let(sv.pair(kin.subspace(i), F[i]))
+        tau[i] = P.let(sv.pair(kin.subspace(i), (t[i], f[i])))
         if b.parent >= 0:
-            R, p = kin.rel[i]
-            nf, ff = sv.force_to_parent(P, R, p, *F[i])
-            par = F[b.parent]
-            F[b.parent] = (P.vec(la.add(par[0], nf)), P.vec(la.add(par[1], ff)))
+            R, p = frames[i]
+            fp = P.vec(la.matvec(R, f[i]))
+            f[b.parent] = P.vec(la.add(f[b.parent], fp))
+            t[b.parent] = P.vec(la.add(t[b.parent], la.matvec(R, t[i]), la.cross(p, fp)))
     return tau

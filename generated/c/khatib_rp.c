@@ -148,7 +148,7 @@ void khatib_rp_inverse_dynamics(const double q[KHATIB_RP_DOF], const double qd[K
     tau[1] = t11;
 }
 
-/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 39 mul, 19 add, 0 div, 2 trig, 0 sqrt. */
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 17 mul, 9 add, 0 div, 2 trig, 0 sqrt. */
 void khatib_rp_passivity_torque(const double q[KHATIB_RP_DOF], const double qd[KHATIB_RP_DOF], const double v[KHATIB_RP_DOF], const double a[KHATIB_RP_DOF], const double p[KHATIB_RP_NP], double tau[KHATIB_RP_DOF])
 {
     const double q1 = q[0];
@@ -173,21 +173,14 @@ void khatib_rp_passivity_torque(const double q[KHATIB_RP_DOF], const double qd[K
     const double t3 = p_Izz1 + (p_l1*p_l1)*p_m1;
     const double t4 = qddr1*t3 - 9.81*t1*t2;
     const double t5 = -q2*qd1;
-    const double t6 = -0.5*q2*qdr1;
-    const double t7 = qd1*qdr2;
-    const double t8 = -q2*qddr1 + 9.81*t1 - t7;
-    const double t9 = qddr2 + 9.81*t0;
-    const double t10 = p_m2*t5;
-    const double t11 = p_m2*qd2;
-    const double t12 = p_m2*t6;
-    const double t13 = 0.5*p_m2*qdr2;
-    const double t14 = -p_Izz2*qddr1 + qd2*t12 + 0.5*qdr2*t10 - t11*t6 - t13*t5;
-    const double t15 = p_m2*(-0.5*qd2*qdr1 + 0.5*t7 + t8) - qd1*t13 - 0.5*qdr1*t11;
-    const double t16 = p_m2*(-qd1*t6 + 0.5*qdr1*t5 + t9) + qd1*t12 + 0.5*qdr1*t10;
-    const double t17 = -q2*t15 - t14;
-    const double t18 = t17 + t4;
-    tau[0] = t18;
-    tau[1] = t16;
+    const double t6 = -q2*qddr1 - qd1*qdr2 - qd2*qdr1 + 9.81*t1;
+    const double t7 = qddr2 + qdr1*t5 + 9.81*t0;
+    const double t8 = p_m2*t6;
+    const double t9 = p_m2*t7;
+    const double t10 = -p_Izz2*qddr1;
+    const double t11 = -q2*t8 - t10 + t4;
+    tau[0] = t11;
+    tau[1] = t9;
 }
 
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 18 mul, 8 add, 2 div, 2 trig, 0 sqrt. */

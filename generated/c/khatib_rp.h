@@ -95,7 +95,7 @@ void khatib_rp_inverse_dynamics(const double q[KHATIB_RP_DOF], const double qd[K
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 39 mul, 19 add, 0 div, 2 trig, 0 sqrt (19 temporaries)
+ *   cost: 17 mul, 9 add, 0 div, 2 trig, 0 sqrt (12 temporaries)
  *   eomgen 0.1.0, khatib_rp.yaml sha256 d0f029e672d4c694118aea964601d38ac06a081147d43b72f2ec87c068e9c69e
  */
 void khatib_rp_passivity_torque(const double q[KHATIB_RP_DOF], const double qd[KHATIB_RP_DOF], const double v[KHATIB_RP_DOF], const double a[KHATIB_RP_DOF], const double p[KHATIB_RP_NP], double tau[KHATIB_RP_DOF]);

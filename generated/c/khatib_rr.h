@@ -97,7 +97,7 @@ void khatib_rr_inverse_dynamics(const double q[KHATIB_RR_DOF], const double qd[K
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 54 mul, 30 add, 0 div, 4 trig, 0 sqrt (32 temporaries)
+ *   cost: 28 mul, 16 add, 0 div, 4 trig, 0 sqrt (23 temporaries)
  *   eomgen 0.1.0, khatib_rr.yaml sha256 4d4385c6e0c3dac366b518de3e3cf017bfc8a4d996b7d96786bc0eafc0f8c226
  */
 void khatib_rr_passivity_torque(const double q[KHATIB_RR_DOF], const double qd[KHATIB_RR_DOF], const double v[KHATIB_RR_DOF], const double a[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double tau[KHATIB_RR_DOF]);

@@ -85,7 +85,7 @@ void kurdila_two_link_inverse_dynamics(const double q[KURDILA_TWO_LINK_DOF], con
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 54 mul, 28 add, 0 div, 4 trig, 0 sqrt (32 temporaries)
+ *   cost: 28 mul, 14 add, 0 div, 4 trig, 0 sqrt (23 temporaries)
  *   eomgen 0.1.0, kurdila_two_link.yaml sha256 226ce96f21265723780f386b8433f8e79ab49c33221bf3b715d0ad46f1254f36
  */
 void kurdila_two_link_passivity_torque(const double q[KURDILA_TWO_LINK_DOF], const double qd[KURDILA_TWO_LINK_DOF], const double v[KURDILA_TWO_LINK_DOF], const double a[KURDILA_TWO_LINK_DOF], const double p[KURDILA_TWO_LINK_NP], double tau[KURDILA_TWO_LINK_DOF]);

@@ -185,7 +185,7 @@ void saha_planar2r_inverse_dynamics(const double q[SAHA_PLANAR2R_DOF], const dou
     tau[1] = t19;
 }
 
-/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 58 mul, 28 add, 0 div, 4 trig, 0 sqrt. */
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 32 mul, 14 add, 0 div, 4 trig, 0 sqrt. */
 void saha_planar2r_passivity_torque(const double q[SAHA_PLANAR2R_DOF], const double qd[SAHA_PLANAR2R_DOF], const double v[SAHA_PLANAR2R_DOF], const double a[SAHA_PLANAR2R_DOF], const double p[SAHA_PLANAR2R_NP], double tau[SAHA_PLANAR2R_DOF])
 {
     const double q1 = q[0];
@@ -212,31 +212,22 @@ void saha_planar2r_passivity_torque(const double q[SAHA_PLANAR2R_DOF], const dou
     const double t6 = 0.5*p_a2*p_m2;
     const double t7 = 0.3333333333333333*(p_a2*p_a2)*p_m2;
     const double t8 = qddr1*t5 + 9.81*t0*t4;
-    const double t9 = qd1 + qd2;
-    const double t10 = p_a1*qd1;
-    const double t11 = t10*t3;
-    const double t12 = t10*t2;
-    const double t13 = 0.5*qdr1 + 0.5*qdr2;
-    const double t14 = 0.5*p_a1*qdr1;
-    const double t15 = t14*t3;
-    const double t16 = t14*t2;
-    const double t17 = qddr1 + qddr2;
-    const double t18 = p_a1*qddr1 + 9.81*t0;
-    const double t19 = qdr2*t12 + 9.81*t1*t2 + t18*t3;
-    const double t20 = -qdr2*t11 - 9.81*t1*t3 + t18*t2;
-    const double t21 = p_m2*t11;
-    const double t22 = p_m2*t12 + t6*t9;
-    const double t23 = p_m2*t15;
-    const double t24 = p_m2*t16 + t13*t6;
-    const double t25 = t11*t13 - t15*t9 + t20;
-    const double t26 = t11*t24 - t12*t23 + t15*t22 - t16*t21 + t17*t7 + t25*t6;
-    const double t27 = p_m2*(-t12*t13 + t16*t9 + t19) - t13*t22 - t24*t9;
-    const double t28 = p_m2*t25 + t13*t21 + t17*t6 + t23*t9;
-    const double t29 = t2*t28 + t27*t3;
-    const double t30 = p_a1*t29 + t26;
-    const double t31 = t30 + t8;
-    tau[0] = t31;
-    tau[1] = t26;
+    const double t9 = p_a1*qd1;
+    const double t10 = qd1 + qd2;
+    const double t11 = qdr1 + qdr2;
+    const double t12 = qddr1 + qddr2;
+    const double t13 = p_a1*qddr1 + 9.81*t0;
+    const double t14 = -qdr1*t9 + 9.81*t1;
+    const double t15 = t13*t3 + t14*t2;
+    const double t16 = t13*t2 - t14*t3;
+    const double t17 = t10*t6;
+    const double t18 = p_m2*t15 - t11*t17;
+    const double t19 = p_m2*t16 + t12*t6;
+    const double t20 = t12*t7 + t16*t6;
+    const double t21 = t18*t3 + t19*t2;
+    const double t22 = p_a1*t21 + t20 + t8;
+    tau[0] = t22;
+    tau[1] = t20;
 }
 
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 40 mul, 17 add, 2 div, 4 trig, 0 sqrt. */

@@ -85,7 +85,7 @@ void saha_planar2r_inverse_dynamics(const double q[SAHA_PLANAR2R_DOF], const dou
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 58 mul, 28 add, 0 div, 4 trig, 0 sqrt (32 temporaries)
+ *   cost: 32 mul, 14 add, 0 div, 4 trig, 0 sqrt (23 temporaries)
  *   eomgen 0.1.0, saha_planar2r.yaml sha256 6ed5cae8d98dc2daf259b70eaf69b6ed168c9e8585977de0ad2e3a8c8ee8dc95
  */
 void saha_planar2r_passivity_torque(const double q[SAHA_PLANAR2R_DOF], const double qd[SAHA_PLANAR2R_DOF], const double v[SAHA_PLANAR2R_DOF], const double a[SAHA_PLANAR2R_DOF], const double p[SAHA_PLANAR2R_NP], double tau[SAHA_PLANAR2R_DOF]);

@@ -286,7 +286,7 @@ void saha_planar3r_inverse_dynamics(const double q[SAHA_PLANAR3R_DOF], const dou
     tau[2] = t34;
 }
 
-/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 109 mul, 64 add, 0 div, 6 trig, 0 sqrt. */
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 56 mul, 30 add, 0 div, 6 trig, 0 sqrt. */
 void saha_planar3r_passivity_torque(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double v[SAHA_PLANAR3R_DOF], const double a[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double tau[SAHA_PLANAR3R_DOF])
 {
     const double q1 = q[0];
@@ -323,58 +323,40 @@ void saha_planar3r_passivity_torque(const double q[SAHA_PLANAR3R_DOF], const dou
     const double t10 = 0.5*p_a3*p_m3;
     const double t11 = 0.3333333333333333*(p_a3*p_a3)*p_m3;
     const double t12 = qddr1*t7 + 9.81*t0*t6;
-    const double t13 = qd1 + qd2;
-    const double t14 = p_a1*qd1;
-    const double t15 = t14*t3;
-    const double t16 = t14*t2;
-    const double t17 = 0.5*qdr1 + 0.5*qdr2;
-    const double t18 = 0.5*p_a1*qdr1;
-    const double t19 = t18*t3;
-    const double t20 = t18*t2;
-    const double t21 = qddr1 + qddr2;
-    const double t22 = p_a1*qddr1 + 9.81*t0;
-    const double t23 = qdr2*t16 + 9.81*t1*t2 + t22*t3;
-    const double t24 = -qdr2*t15 - 9.81*t1*t3 + t2*t22;
-    const double t25 = p_m2*t15;
-    const double t26 = p_m2*t16 + t13*t8;
-    const double t27 = p_m2*t19;
-    const double t28 = p_m2*t20 + t17*t8;
-    const double t29 = -t13*t19 + t15*t17 + t24;
-    const double t30 = t15*t28 - t16*t27 + t19*t26 - t20*t25 + t21*t9 + t29*t8;
-    const double t31 = p_m2*(t13*t20 - t16*t17 + t23) - t13*t28 - t17*t26;
-    const double t32 = p_m2*t29 + t13*t27 + t17*t25 + t21*t8;
-    const double t33 = qd3 + t13;
-    const double t34 = p_a2*t13 + t16;
-    const double t35 = t15*t4 + t34*t5;
-    const double t36 = -t15*t5 + t34*t4;
-    const double t37 = 0.5*qdr3 + t17;
-    const double t38 = p_a2*t17 + t20;
-    const double t39 = t19*t4 + t38*t5;
-    const double t40 = -t19*t5 + t38*t4;
-    const double t41 = qddr3 + t21;
-    const double t42 = p_a2*t21 + t24;
-    const double t43 = qdr3*t36 + t23*t4 + t42*t5;
-    const double t44 = -qdr3*t35 - t23*t5 + t4*t42;
-    const double t45 = p_m3*t35;
-    const double t46 = p_m3*t36 + t10*t33;
-    const double t47 = p_m3*t39;
-    const double t48 = p_m3*t40 + t10*t37;
-    const double t49 = -t33*t39 + t35*t37 + t44;
-    const double t50 = t10*t49 + t11*t41 + t35*t48 - t36*t47 + t39*t46 - t40*t45;
-    const double t51 = p_m3*(t33*t40 - t36*t37 + t43) - t33*t48 - t37*t46;
-    const double t52 = p_m3*t49 + t10*t41 + t33*t47 + t37*t45;
-    const double t53 = t4*t51 - t5*t52;
-    const double t54 = t4*t52 + t5*t51;
-    const double t55 = p_a2*t54 + t50;
-    const double t56 = t30 + t55;
-    const double t57 = t31 + t53;
-    const double t58 = t32 + t54;
-    const double t59 = t2*t58 + t3*t57;
-    const double t60 = p_a1*t59 + t56;
-    const double t61 = t12 + t60;
-    tau[0] = t61;
-    tau[1] = t56;
-    tau[2] = t50;
+    const double t13 = p_a1*qd1;
+    const double t14 = qd1 + qd2;
+    const double t15 = qdr1 + qdr2;
+    const double t16 = qddr1 + qddr2;
+    const double t17 = p_a1*qddr1 + 9.81*t0;
+    const double t18 = -qdr1*t13 + 9.81*t1;
+    const double t19 = t17*t3 + t18*t2;
+    const double t20 = t17*t2 - t18*t3;
+    const double t21 = t14*t8;
+    const double t22 = p_m2*t19 - t15*t21;
+    const double t23 = p_m2*t20 + t16*t8;
+    const double t24 = t16*t9 + t20*t8;
+    const double t25 = p_a2*t14;
+    const double t26 = qd3 + t14;
+    const double t27 = qdr3 + t15;
+    const double t28 = qddr3 + t16;
+    const double t29 = p_a2*t16 + t20;
+    const double t30 = -t15*t25 + t19;
+    const double t31 = t29*t5 + t30*t4;
+    const double t32 = t29*t4 - t30*t5;
+    const double t33 = t10*t26;
+    const double t34 = p_m3*t31 - t27*t33;
+    const double t35 = p_m3*t32 + t10*t28;
+    const double t36 = t10*t32 + t11*t28;
+    const double t37 = t34*t4 - t35*t5;
+    const double t38 = t34*t5 + t35*t4;
+    const double t39 = t22 + t37;
+    const double t40 = t23 + t38;
+    const double t41 = p_a2*t38 + t24 + t36;
+    const double t42 = t2*t40 + t3*t39;
+    const double t43 = p_a1*t42 + t12 + t41;
+    tau[0] = t43;
+    tau[1] = t41;
+    tau[2] = t36;
 }
 
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 83 mul, 46 add, 3 div, 6 trig, 0 sqrt. */

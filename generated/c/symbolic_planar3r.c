@@ -333,7 +333,7 @@ void symbolic_planar3r_inverse_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], c
     tau[2] = t40;
 }
 
-/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 119 mul, 82 add, 0 div, 6 trig, 0 sqrt. */
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 66 mul, 46 add, 0 div, 6 trig, 0 sqrt. */
 void symbolic_planar3r_passivity_torque(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double v[SYMBOLIC_PLANAR3R_DOF], const double a[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double tau[SYMBOLIC_PLANAR3R_DOF])
 {
     const double q1 = q[0];
@@ -385,60 +385,42 @@ void symbolic_planar3r_passivity_torque(const double q[SYMBOLIC_PLANAR3R_DOF], c
     const double t16 = p_cy3*p_m3;
     const double t17 = p_Izz3 + p_m3*((p_cy3*p_cy3) + (t14*t14));
     const double t18 = qddr1*t9 + 9.81*t0*t7 - 9.81*t1*t8;
-    const double t19 = qd1 + qd2;
-    const double t20 = p_l1*qd1;
-    const double t21 = t20*t3;
-    const double t22 = t2*t20;
-    const double t23 = 0.5*qdr1 + 0.5*qdr2;
-    const double t24 = 0.5*p_l1*qdr1;
-    const double t25 = t24*t3;
-    const double t26 = t2*t24;
-    const double t27 = qddr1 + qddr2;
-    const double t28 = p_l1*qddr1 + 9.81*t0;
-    const double t29 = qdr2*t22 + 9.81*t1*t2 + t28*t3;
-    const double t30 = -qdr2*t21 - 9.81*t1*t3 + t2*t28;
-    const double t31 = p_m2*t21 - t12*t19;
-    const double t32 = p_m2*t22 + t11*t19;
-    const double t33 = p_m2*t25 - t12*t23;
-    const double t34 = p_m2*t26 + t11*t23;
-    const double t35 = t19*t26 - t22*t23 + t29;
-    const double t36 = -t19*t25 + t21*t23 + t30;
-    const double t37 = t11*t36 - t12*t35 + t13*t27 + t21*t34 - t22*t33 + t25*t32 - t26*t31;
-    const double t38 = p_m2*t35 - t12*t27 - t19*t34 - t23*t32;
-    const double t39 = p_m2*t36 + t11*t27 + t19*t33 + t23*t31;
-    const double t40 = qd3 + t19;
-    const double t41 = p_l2*t19 + t22;
-    const double t42 = t21*t4 + t41*t5;
-    const double t43 = -t21*t5 + t4*t41;
-    const double t44 = 0.5*qdr3 + t23;
-    const double t45 = p_l2*t23 + t26;
-    const double t46 = t25*t4 + t45*t5;
-    const double t47 = -t25*t5 + t4*t45;
-    const double t48 = qddr3 + t27;
-    const double t49 = p_l2*t27 + t30;
-    const double t50 = qdr3*t43 + t29*t4 + t49*t5;
-    const double t51 = -qdr3*t42 - t29*t5 + t4*t49;
-    const double t52 = p_m3*t42 - t16*t40;
-    const double t53 = p_m3*t43 + t15*t40;
-    const double t54 = p_m3*t46 - t16*t44;
-    const double t55 = p_m3*t47 + t15*t44;
-    const double t56 = t40*t47 - t43*t44 + t50;
-    const double t57 = -t40*t46 + t42*t44 + t51;
-    const double t58 = t15*t57 - t16*t56 + t17*t48 + t42*t55 - t43*t54 + t46*t53 - t47*t52;
-    const double t59 = p_m3*t56 - t16*t48 - t40*t55 - t44*t53;
-    const double t60 = p_m3*t57 + t15*t48 + t40*t54 + t44*t52;
-    const double t61 = t4*t59 - t5*t60;
-    const double t62 = t4*t60 + t5*t59;
-    const double t63 = p_l2*t62 + t58;
-    const double t64 = t37 + t63;
-    const double t65 = t38 + t61;
-    const double t66 = t39 + t62;
-    const double t67 = t2*t66 + t3*t65;
-    const double t68 = p_l1*t67 + t64;
-    const double t69 = t18 + t68;
-    tau[0] = t69;
-    tau[1] = t64;
-    tau[2] = t58;
+    const double t19 = p_l1*qd1;
+    const double t20 = qd1 + qd2;
+    const double t21 = qdr1 + qdr2;
+    const double t22 = qddr1 + qddr2;
+    const double t23 = p_l1*qddr1 + 9.81*t0;
+    const double t24 = -qdr1*t19 + 9.81*t1;
+    const double t25 = t2*t24 + t23*t3;
+    const double t26 = t2*t23 - t24*t3;
+    const double t27 = -t12*t20;
+    const double t28 = t11*t20;
+    const double t29 = p_m2*t25 - t12*t22 - t21*t28;
+    const double t30 = p_m2*t26 + t11*t22 + t21*t27;
+    const double t31 = t11*t26 - t12*t25 + t13*t22;
+    const double t32 = p_l2*t20;
+    const double t33 = qd3 + t20;
+    const double t34 = qdr3 + t21;
+    const double t35 = qddr3 + t22;
+    const double t36 = p_l2*t22 + t26;
+    const double t37 = -t21*t32 + t25;
+    const double t38 = t36*t5 + t37*t4;
+    const double t39 = t36*t4 - t37*t5;
+    const double t40 = -t16*t33;
+    const double t41 = t15*t33;
+    const double t42 = p_m3*t38 - t16*t35 - t34*t41;
+    const double t43 = p_m3*t39 + t15*t35 + t34*t40;
+    const double t44 = t15*t39 - t16*t38 + t17*t35;
+    const double t45 = t4*t42 - t43*t5;
+    const double t46 = t4*t43 + t42*t5;
+    const double t47 = t29 + t45;
+    const double t48 = t30 + t46;
+    const double t49 = p_l2*t46 + t31 + t44;
+    const double t50 = t2*t48 + t3*t47;
+    const double t51 = p_l1*t50 + t18 + t49;
+    tau[0] = t51;
+    tau[1] = t49;
+    tau[2] = t44;
 }
 
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 96 mul, 63 add, 3 div, 6 trig, 0 sqrt. */

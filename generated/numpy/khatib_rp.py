@@ -278,7 +278,7 @@ def passivity_torque(q, qd, v, a, p):
     a: (..., 2) reference joint accelerations of a controller [rad/s^2 | m/s^2]
     p: (..., 9) robot parameters, in the order of PARAMETERS
     returns tau: (..., 2)
-    cost: 39 mul, 19 add, 0 div, 2 trig, 0 sqrt
+    cost: 17 mul, 9 add, 0 div, 2 trig, 0 sqrt
     """
     q = _arg(q, 2, "q")
     qd = _arg(qd, 2, "qd")
@@ -299,29 +299,22 @@ def passivity_torque(q, qd, v, a, p):
     t3 = Izz1 + l1**2*m1
     t4 = qddr1*t3 - 981/100*t1*t2
     t5 = -q2*qd1
-    t6 = -1/2*q2*qdr1
-    t7 = qd1*qdr2
-    t8 = -q2*qddr1 + (981/100)*t1 - t7
-    t9 = qddr2 + (981/100)*t0
-    t10 = m2*t5
-    t11 = m2*qd2
-    t12 = m2*t6
-    t13 = (1/2)*m2*qdr2
-    t14 = -Izz2*qddr1 + qd2*t12 + (1/2)*qdr2*t10 - t11*t6 - t13*t5
-    t15 = m2*(-1/2*qd2*qdr1 + (1/2)*t7 + t8) - qd1*t13 - 1/2*qdr1*t11
-    t16 = m2*(-qd1*t6 + (1/2)*qdr1*t5 + t9) + qd1*t12 + (1/2)*qdr1*t10
-    t17 = -q2*t15 - t14
-    t18 = t17 + t4
+    t6 = -q2*qddr1 - qd1*qdr2 - qd2*qdr1 + (981/100)*t1
+    t7 = qddr2 + qdr1*t5 + (981/100)*t0
+    t8 = m2*t6
+    t9 = m2*t7
+    t10 = -Izz2*qddr1
+    t11 = -q2*t8 - t10 + t4
     _out = np.zeros((2,))
-    _out[0] = t18
-    _out[1] = t16
+    _out[0] = t11
+    _out[1] = t9
     return _out.reshape(_shape + _out.shape)
 
 
 def _passivity_torque_batch(_shape, q, qd, v, a, p):
-    _w = np.empty((20,) + _shape)
+    _w = np.empty((19,) + _shape)
     (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
-     w12, w13, w14, w15, w16, w17, w18, w19,) = _w
+     w12, w13, w14, w15, w16, w17, w18,) = _w
     _o = np.empty((2,) + _shape)
     q1, q2 = _load(q, _w[0:2])
     qd1, qd2 = _load(qd, _w[2:4])
@@ -339,55 +332,23 @@ def _passivity_torque_batch(_shape, q, qd, v, a, p):
     np.multiply(w0, 981/100, out=w0)
     np.add(w13, w0, out=w13)  # t4
     np.multiply(q2, qd1, out=w0)  # t5
-    np.multiply(q2, qdr1, out=w8)
-    np.multiply(w8, 1/2, out=w8)  # t6
-    np.multiply(qd1, qdr2, out=w10)  # t7
     np.multiply(w18, 981/100, out=w18)
-    np.multiply(q2, qddr1, out=w15)
-    np.add(w10, w18, out=w18)
-    np.add(w18, w15, out=w18)  # t8
-    np.multiply(w17, 981/100, out=w17)
-    np.add(qddr2, w17, out=w7)  # t9
-    np.multiply(m2, w0, out=w17)  # t10
-    np.multiply(m2, qd2, out=w15)  # t11
-    np.multiply(m2, w8, out=w14)  # t12
-    np.multiply(m2, qdr2, out=w12)
-    np.multiply(w12, 1/2, out=w12)  # t13
-    np.multiply(qd2, w14, out=w11)
-    np.multiply(qdr2, w17, out=w5)
-    np.multiply(w5, 1/2, out=w5)
-    np.multiply(Izz2, qddr1, out=w16)
-    np.multiply(w15, w8, out=w6)
-    np.multiply(w12, w0, out=w19)
-    np.subtract(w6, w11, out=w6)
-    np.subtract(w6, w5, out=w6)
-    np.subtract(w6, w16, out=w6)
-    np.add(w6, w19, out=w6)  # t14
-    np.multiply(w10, 1/2, out=w10)
+    np.multiply(q2, qddr1, out=w8)
+    np.multiply(qd1, qdr2, out=w2)
     np.multiply(qd2, qdr1, out=w3)
-    np.multiply(w3, 1/2, out=w3)
-    np.subtract(w10, w18, out=w10)
-    np.subtract(w10, w3, out=w10)
-    np.multiply(m2, w10, out=w10)
-    np.multiply(qd1, w12, out=w12)
-    np.multiply(qdr1, w15, out=w15)
-    np.multiply(w15, 1/2, out=w15)
-    np.subtract(w10, w12, out=w10)
-    np.subtract(w10, w15, out=w10)  # t15
-    np.multiply(qdr1, w0, out=w0)
-    np.multiply(w0, 1/2, out=w0)
-    np.multiply(qd1, w8, out=w8)
-    np.subtract(w7, w0, out=w7)
-    np.add(w7, w8, out=w7)
-    np.multiply(m2, w7, out=w9)
-    np.multiply(qd1, w14, out=w2)
-    np.multiply(qdr1, w17, out=w4)
-    np.multiply(w4, 1/2, out=w4)
-    np.subtract(w9, w2, out=w9)
-    np.subtract(w9, w4, out=_o[1])  # t16
-    np.multiply(q2, w10, out=w1)
-    np.add(w6, w1, out=w6)  # t17
-    np.subtract(w13, w6, out=_o[0])  # t18
+    np.add(w18, w8, out=w18)
+    np.add(w18, w2, out=w18)
+    np.add(w18, w3, out=w18)  # t6
+    np.multiply(w17, 981/100, out=w17)
+    np.multiply(qdr1, w0, out=w4)
+    np.add(qddr2, w17, out=w7)
+    np.subtract(w7, w4, out=w7)  # t7
+    np.multiply(m2, w18, out=w18)  # t8
+    np.multiply(m2, w7, out=_o[1])  # t9
+    np.multiply(Izz2, qddr1, out=w16)  # t10
+    np.multiply(q2, w18, out=w1)
+    np.add(w13, w16, out=w13)
+    np.add(w13, w1, out=_o[0])  # t11
     return np.moveaxis(_o, 0, -1).copy()
 
 

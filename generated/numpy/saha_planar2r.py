@@ -370,7 +370,7 @@ def passivity_torque(q, qd, v, a, p):
     a: (..., 2) reference joint accelerations of a controller [rad/s^2 | m/s^2]
     p: (..., 4) robot parameters, in the order of PARAMETERS
     returns tau: (..., 2)
-    cost: 58 mul, 28 add, 0 div, 4 trig, 0 sqrt
+    cost: 32 mul, 14 add, 0 div, 4 trig, 0 sqrt
     """
     q = _arg(q, 2, "q")
     qd = _arg(qd, 2, "qd")
@@ -394,39 +394,30 @@ def passivity_torque(q, qd, v, a, p):
     t6 = (1/2)*a2*m2
     t7 = (1/3)*a2**2*m2
     t8 = qddr1*t5 + (981/100)*t0*t4
-    t9 = qd1 + qd2
-    t10 = a1*qd1
-    t11 = t10*t3
-    t12 = t10*t2
-    t13 = (1/2)*qdr1 + (1/2)*qdr2
-    t14 = (1/2)*a1*qdr1
-    t15 = t14*t3
-    t16 = t14*t2
-    t17 = qddr1 + qddr2
-    t18 = a1*qddr1 + (981/100)*t0
-    t19 = qdr2*t12 + (981/100)*t1*t2 + t18*t3
-    t20 = -qdr2*t11 - 981/100*t1*t3 + t18*t2
-    t21 = m2*t11
-    t22 = m2*t12 + t6*t9
-    t23 = m2*t15
-    t24 = m2*t16 + t13*t6
-    t25 = t11*t13 - t15*t9 + t20
-    t26 = t11*t24 - t12*t23 + t15*t22 - t16*t21 + t17*t7 + t25*t6
-    t27 = m2*(-t12*t13 + t16*t9 + t19) - t13*t22 - t24*t9
-    t28 = m2*t25 + t13*t21 + t17*t6 + t23*t9
-    t29 = t2*t28 + t27*t3
-    t30 = a1*t29 + t26
-    t31 = t30 + t8
+    t9 = a1*qd1
+    t10 = qd1 + qd2
+    t11 = qdr1 + qdr2
+    t12 = qddr1 + qddr2
+    t13 = a1*qddr1 + (981/100)*t0
+    t14 = -qdr1*t9 + (981/100)*t1
+    t15 = t13*t3 + t14*t2
+    t16 = t13*t2 - t14*t3
+    t17 = t10*t6
+    t18 = m2*t15 - t11*t17
+    t19 = m2*t16 + t12*t6
+    t20 = t12*t7 + t16*t6
+    t21 = t18*t3 + t19*t2
+    t22 = a1*t21 + t20 + t8
     _out = np.zeros((2,))
-    _out[0] = t31
-    _out[1] = t26
+    _out[0] = t22
+    _out[1] = t20
     return _out.reshape(_shape + _out.shape)
 
 
 def _passivity_torque_batch(_shape, q, qd, v, a, p):
-    _w = np.empty((23,) + _shape)
+    _w = np.empty((16,) + _shape)
     (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
-     w12, w13, w14, w15, w16, w17, w18, w19, w20, w21, w22,) = _w
+     w12, w13, w14, w15,) = _w
     _o = np.empty((2,) + _shape)
     q1, q2 = _load(q, _w[0:2])
     qd1, qd2 = _load(qd, _w[2:4])
@@ -450,78 +441,38 @@ def _passivity_torque_batch(_shape, q, qd, v, a, p):
     np.multiply(w14, w1, out=w1)
     np.multiply(w1, 981/100, out=w1)
     np.add(w10, w1, out=w10)  # t8
-    np.add(qd1, qd2, out=w3)  # t9
-    np.multiply(a1, qd1, out=w2)  # t10
-    np.multiply(w2, w13, out=w1)  # t11
-    np.multiply(w2, w15, out=w2)  # t12
-    np.multiply(qdr1, 1/2, out=w16)
-    np.multiply(qdr2, 1/2, out=w17)
-    np.add(w16, w17, out=w16)  # t13
-    np.multiply(a1, qdr1, out=w4)
-    np.multiply(w4, 1/2, out=w4)  # t14
-    np.multiply(w4, w13, out=w17)  # t15
-    np.multiply(w4, w15, out=w4)  # t16
-    np.add(qddr1, qddr2, out=w7)  # t17
+    np.multiply(a1, qd1, out=w1)  # t9
+    np.add(qd1, qd2, out=w2)  # t10
+    np.add(qdr1, qdr2, out=w5)  # t11
+    np.add(qddr1, qddr2, out=w7)  # t12
     np.multiply(w14, 981/100, out=w14)
     np.multiply(a1, qddr1, out=w6)
-    np.add(w14, w6, out=w14)  # t18
-    np.multiply(qdr2, w2, out=w6)
-    np.multiply(w14, w13, out=w18)
-    np.multiply(w12, w15, out=w19)
-    np.multiply(w19, 981/100, out=w19)
-    np.add(w6, w18, out=w6)
-    np.add(w6, w19, out=w6)  # t19
-    np.multiply(w14, w15, out=w14)
-    np.multiply(qdr2, w1, out=w5)
-    np.multiply(w12, w13, out=w12)
+    np.add(w14, w6, out=w14)  # t13
     np.multiply(w12, 981/100, out=w12)
-    np.subtract(w14, w5, out=w14)
-    np.subtract(w14, w12, out=w14)  # t20
-    np.multiply(m2, w1, out=w12)  # t21
-    np.multiply(m2, w2, out=w5)
-    np.multiply(w0, w3, out=w19)
-    np.add(w5, w19, out=w5)  # t22
-    np.multiply(m2, w17, out=w19)  # t23
-    np.multiply(m2, w4, out=w18)
-    np.multiply(w16, w0, out=w20)
-    np.add(w18, w20, out=w18)  # t24
-    np.multiply(w1, w16, out=w20)
-    np.multiply(w17, w3, out=w21)
-    np.add(w14, w20, out=w14)
-    np.subtract(w14, w21, out=w14)  # t25
-    np.multiply(w1, w18, out=w1)
-    np.multiply(w17, w5, out=w17)
-    np.multiply(w7, w9, out=w9)
-    np.multiply(w14, w0, out=w21)
-    np.multiply(w2, w19, out=w20)
-    np.multiply(w4, w12, out=w22)
-    np.add(w1, w17, out=w1)
-    np.add(w1, w9, out=w1)
-    np.add(w1, w21, out=w1)
-    np.subtract(w1, w20, out=w1)
-    np.subtract(w1, w22, out=_o[1])  # t26
-    np.multiply(w4, w3, out=w4)
-    np.multiply(w2, w16, out=w2)
-    np.add(w6, w4, out=w6)
-    np.subtract(w6, w2, out=w6)
-    np.multiply(m2, w6, out=w6)
-    np.multiply(w16, w5, out=w5)
-    np.multiply(w18, w3, out=w18)
-    np.subtract(w6, w5, out=w6)
-    np.subtract(w6, w18, out=w6)  # t27
+    np.multiply(qdr1, w1, out=w4)
+    np.subtract(w12, w4, out=w12)  # t14
+    np.multiply(w14, w13, out=w4)
+    np.multiply(w12, w15, out=w1)
+    np.add(w4, w1, out=w4)  # t15
+    np.multiply(w14, w15, out=w14)
+    np.multiply(w12, w13, out=w12)
+    np.subtract(w14, w12, out=w14)  # t16
+    np.multiply(w2, w0, out=w2)  # t17
+    np.multiply(m2, w4, out=w4)
+    np.multiply(w5, w2, out=w5)
+    np.subtract(w4, w5, out=w4)  # t18
     np.multiply(m2, w14, out=w11)
-    np.multiply(w16, w12, out=w16)
-    np.multiply(w7, w0, out=w7)
-    np.multiply(w19, w3, out=w19)
-    np.add(w11, w16, out=w11)
-    np.add(w11, w7, out=w11)
-    np.add(w11, w19, out=w11)  # t28
-    np.multiply(w15, w11, out=w15)
-    np.multiply(w6, w13, out=w6)
-    np.add(w15, w6, out=w15)  # t29
-    np.multiply(a1, w15, out=w8)
-    np.add(_o[1], w8, out=w8)  # t30
-    np.add(w8, w10, out=_o[0])  # t31
+    np.multiply(w7, w0, out=w5)
+    np.add(w11, w5, out=w11)  # t19
+    np.multiply(w7, w9, out=w7)
+    np.multiply(w14, w0, out=w14)
+    np.add(w7, w14, out=_o[1])  # t20
+    np.multiply(w4, w13, out=w4)
+    np.multiply(w11, w15, out=w11)
+    np.add(w4, w11, out=w4)  # t21
+    np.multiply(a1, w4, out=w8)
+    np.add(_o[1], w10, out=w10)
+    np.add(w10, w8, out=_o[0])  # t22
     return np.moveaxis(_o, 0, -1).copy()
 
 

@@ -7,6 +7,8 @@
  *
  * Usage: harness STATES_FILE CALLS REPEATS
  *   STATES_FILE: "S N NP" then S states of q qd qdd tau (N values each), then NP parameter values.
+ *   A four-input function (passivity_torque(q, qd, v, a)) gets v = tau and a = qdd of the state, as
+ *   `eomgen check` feeds it (checks/suite.py controller_inputs).
  * Prints one JSON object: {"function": [ns per call of each repeat], ...}. Each repeat runs CALLS calls
  * cycling through the S states (S a power of two); every output's first entry is summed into a volatile sink.
  */
@@ -21,10 +23,11 @@ typedef void (*fn1)(const double *, double *);
 typedef void (*fn2)(const double *, const double *, double *);
 typedef void (*fn3)(const double *, const double *, const double *, double *);
 typedef void (*fn4)(const double *, const double *, const double *, const double *, double *);
+typedef void (*fn5)(const double *, const double *, const double *, const double *, const double *, double *);
 
 typedef struct {
     const char *name;
-    int arity;       /* state inputs: 1 = q, 2 = q qd, 3 = q qd qdd|tau */
+    int arity;       /* state inputs: 1 = q, 2 = q qd, 3 = q qd qdd|tau, 4 = q qd v a (v = tau, a = qdd) */
     int uses_tau;    /* third input is tau (forward dynamics) instead of qdd */
     int has_p;
     int out_size;
@@ -47,8 +50,11 @@ static double now_ns(void) {
     for (k = 0; k < calls; ++k) {                                                \
         const double *s = states + (size_t)(k & (S - 1)) * (size_t)stride;     \
         const double *q = s, *qd = s + N, *third = s + (e->uses_tau ? 3 : 2) * N; \
+        const double *v = s + 3 * N, *a = s + 2 * N;                             \
         (void)qd;                                                                \
         (void)third;                                                             \
+        (void)v;                                                                 \
+        (void)a;                                                                 \
         CALL;                                                                    \
         acc += out[0];                                                           \
     }
@@ -67,6 +73,8 @@ static double time_entry(const bench_entry *e, const double *states, long S, int
     case 5: TIMED_LOOP(((fn3)e->fn)(q, qd, p, out)) break;
     case 6: TIMED_LOOP(((fn3)e->fn)(q, qd, third, out)) break;
     case 7: TIMED_LOOP(((fn4)e->fn)(q, qd, third, p, out)) break;
+    case 8: TIMED_LOOP(((fn4)e->fn)(q, qd, v, a, out)) break;
+    case 9: TIMED_LOOP(((fn5)e->fn)(q, qd, v, a, p, out)) break;
     default: return -1.0;
     }
     double t1 = now_ns();

@@ -101,10 +101,24 @@ int main(int argc, char **argv) {
     auto cor_f = [&](long k) { long s = k & mask; return computeCoriolisMatrix(model, data, q[s], qd[s])(0, 0); };
     auto grav_f = [&](long k) { long s = k & mask; return computeGeneralizedGravity(model, data, q[s])[0]; };
     auto aba_f = [&](long k) { long s = k & mask; return aba(model, data, q[s], qd[s], tau[s])[0]; };
+    // passivity_torque: M a + C v + g from crba (upper triangle), computeCoriolisMatrix and the gravity,
+    // with v = tau and a = qdd of the state (as the C harness feeds the generated function)
+    Eigen::VectorXd pt(model.nv);
+    auto pass_f = [&](long k) {
+        long s = k & mask;
+        crba(model, data, q[s]);
+        computeCoriolisMatrix(model, data, q[s], qd[s]);
+        computeGeneralizedGravity(model, data, q[s]);
+        pt.noalias() = data.M.selfadjointView<Eigen::Upper>() * qdd[s];
+        pt.noalias() += data.C * tau[s];
+        pt += data.g;
+        return pt[0];
+    };
 
     std::printf("{");
-    const char *names[] = {"inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics"};
-    for (int e = 0; e < 5; ++e) {
+    const char *names[] = {"inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics",
+                           "passivity_torque"};
+    for (int e = 0; e < 6; ++e) {
         std::printf("%s\"%s\": [", e ? ", " : "", names[e]);
         for (int r = -1; r < repeats; ++r) {
             long n = r < 0 ? calls / 10 + 1 : calls;  // r = -1: warm-up
@@ -115,6 +129,7 @@ int main(int argc, char **argv) {
             case 2: ns = time_calls(cor_f, n); break;
             case 3: ns = time_calls(grav_f, n); break;
             case 4: ns = time_calls(aba_f, n); break;
+            case 5: ns = time_calls(pass_f, n); break;
             }
             if (r >= 0) std::printf("%s%.4f", r ? ", " : "", ns);
         }
