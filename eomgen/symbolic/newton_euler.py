@@ -81,6 +81,13 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
         else:
             f[i] = P.vec(la.add(la.scale(m, ai), la.cross(wdi, h), la.cross(wi, P.vec(la.cross(wi, h)))))
         t[i] = P.vec(la.add(la.matvec(Io, wdi), la.cross(wi, P.vec(la.matvec(Io, wi))), la.cross(h, ai)))
+    return wrench_sum(P, model, kin, frames, f, t)
+
+
+def wrench_sum(P: Program, model: RobotModel, kin: Kinematics, frames, f, t):
+    """The RNEA's tip-to-base pass: each body's wrench (t about its origin, f) added to its parent's (in place)
+    through the (R, p) of ``frames``; τ_i = s_ω·t_i + s_v·f_i of the summed wrench."""
+    n = model.dof
     tau = [None] * n
     for i in reversed(range(n)):
         b = model.bodies[i]

@@ -35,9 +35,9 @@ import sympy as sp
 
 from ..robot.model import RobotModel
 from . import linalg as la
-from . import spatial as sv
 from .inertia_rotation import tip_frame
 from .kinematics import Kinematics
+from .newton_euler import wrench_sum
 from .program import Program
 
 HALF = sp.Rational(1, 2)
@@ -75,13 +75,4 @@ def passivity_rnea(P: Program, model: RobotModel, kin: Kinematics, qd, v, a, ine
         half_trace = P.let(HALF * (Io[0][0] + Io[1][1] + Io[2][2]))
         t[i] = P.vec(la.add(la.matvec(Io, la.sub(ali, wr)), la.scale(half_trace, wr),
                             la.cross(ri, P.vec(la.matvec(Io, wi))), la.cross(h, ci)))
-    tau = [None] * n
-    for i in reversed(range(n)):
-        b = model.bodies[i]
-        tau[i] = P.let(sv.pair(kin.subspace(i), (t[i], f[i])))
-        if b.parent >= 0:
-            R, p = frames[i]
-            fp = P.vec(la.matvec(R, f[i]))
-            f[b.parent] = P.vec(la.add(f[b.parent], fp))
-            t[b.parent] = P.vec(la.add(t[b.parent], la.matvec(R, t[i]), la.cross(p, fp)))
-    return tau
+    return wrench_sum(P, model, kin, frames, f, t)
