@@ -258,9 +258,12 @@ class Controller:
             if not (np.isfinite(value) and value > 0):
                 raise EomgenError(f"--{field_name}: expected positive gains, got {value:g}")
         self.name, self.gains, self.reference, self.n = name, gains, reference, model.dof
-        self.limit = None if torque_limit is None else np.broadcast_to(np.asarray(torque_limit, float), (model.dof,))
-        if self.limit is not None and not np.all(self.limit > 0):
-            raise EomgenError("--torque-limit: expected positive limits (one value, or one per joint)")
+        self.limit = None
+        if torque_limit is not None:
+            limit = np.asarray(torque_limit, float).reshape(-1)
+            if limit.size not in (1, model.dof) or not np.all(limit > 0):
+                raise EomgenError(f"--torque-limit: expected positive limits, one value or {model.dof} (one per joint)")
+            self.limit = np.broadcast_to(limit, (model.dof,))
         self.adaptive = AdaptiveModel(model) if name == "adaptive" else None
         if self.adaptive:
             self.theta0 = (1 + model_error) * self.adaptive.theta

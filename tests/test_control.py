@@ -279,6 +279,7 @@ def test_cli_gain_lists_write_one_csv_each(tmp_path):
     (["--controller", "pd", "--reference", SETPOINT, "--control-dt", "0.0015"], "--control-dt: expected a whole multiple"),
     (["--controller", "pd", "--reference", SETPOINT, "--model-error=-150%"], "--model-error: expected a relative error"),
     (["--controller", "pd", "--reference", str(ROOT / "missing.csv")], "cannot read the reference file"),
+    (["--controller", "pd", "--reference", SETPOINT, "--torque-limit", "1,2"], "--torque-limit: expected positive limits"),
 ])
 def test_cli_errors_are_one_line(args, message, capsys):
     assert cli.main(["control", str(ROBOT), "--T", "0.01", "--quiet", *args]) == 2
