@@ -350,8 +350,8 @@ def run_control(model: RobotModel, controller: Controller, q0, qd0, T: float, dt
         if control_dt is not None and K and (k + 1) % ratio == 0:
             x[2 * n:] = x[2 * n:] + ratio * dt * rate
         if not np.all(np.isfinite(x)):
-            raise EomgenError(f"the closed loop diverged at t = {t[k + 1]:.6g} s (non-finite state); "
-                              "try a smaller --dt or lower gains")
+            raise EomgenError(f"the closed loop diverged at t = {t[k + 1]:.6g} s (non-finite state: an unstable loop, "
+                              "a singular configuration, or a --dt too large for the gains)")
         X[k + 1] = x
     refs = [controller.reference.at(tk) for tk in t]
     qref = np.array([r[0] for r in refs])
