@@ -312,3 +312,16 @@ def test_reference_file_and_zero_order_hold(tmp_path, robot):
         zoh, = control(robot, "computed-torque", gains, SINE, T=0.5, dt=0.005, q0=Q0, control_dt=h)
         errs.append(np.max(np.abs(zoh.q - a.q)))
     assert errs[1] < errs[0] / 3
+
+
+def test_cycloidal_reference_is_tracked_exactly(robot, ref):
+    """Started on Saha's cycloidal trajectory (Introduction to Robotics, eq. 9.36), exact computed torque keeps
+    e ≡ 0 (the closed-form error with e(0) = ė(0) = 0) and its torque is the inverse dynamics along the path."""
+    from eomgen.trajectory import cycloidal
+
+    run, = control(robot, "computed-torque", Gains(kp=25, kd=10), "cycloidal:0,0,1:1,-0.5,0.8", T=1, dt=0.01, q0=Q0)
+    q, qd, qdd = cycloidal([0, 0, 1], [1, -0.5, 0.8], 1.0, run.t)
+    np.testing.assert_allclose(run.qref, q, atol=1e-12)
+    assert np.max(np.abs(run.e)) < 1e-6  # RK4 at dt = 0.01 s on a motion with (2 pi / T)^4 q^(4) ~ 1e3
+    want = np.array([ref.rnea(*x) for x in zip(q, qd, qdd)])
+    np.testing.assert_allclose(run.tau, want, atol=1e-6 * np.max(np.abs(want)))
