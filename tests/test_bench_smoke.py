@@ -74,8 +74,8 @@ def test_generation_profile_structure(bench):
     for st in gen["stages"].values():
         assert st["time_s"] >= 0 and st["peak_mib"] > 0
     ops = gen["ops"]
-    assert set(ops) == {"mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "forward_dynamics",
-                        "ee_pose", "ee_jacobian", "all_dynamics"}
+    assert set(ops) == {"mass_matrix", "coriolis_matrix", "gravity", "inverse_dynamics", "passivity_torque",
+                        "forward_dynamics", "ee_pose", "ee_jacobian", "all_dynamics"}
     assert all(v["total"] == v["mul"] + v["add"] + v["div"] + v["trig"] + v["sqrt"] for v in ops.values())
     rows = results["scaling"]["rows"]
     assert [r["dof"] for r in rows] == [2, 3]
