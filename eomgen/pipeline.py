@@ -215,7 +215,8 @@ def casadi_functions(robot, *, numeric: bool = False, names=None, method: str = 
     """``{name: casadi.Function}`` of ``robot``, built in-process from the intermediate form.
 
     ``mass_matrix(q[, p]) -> M``, ``coriolis_matrix(q, qd) -> C``, ``gravity(q) -> g``,
-    ``inverse_dynamics(q, qd, qdd) -> tau``, ``forward_dynamics(q, qd, tau) -> qdd``, ``ee_pose(q) -> T``,
+    ``inverse_dynamics(q, qd, qdd) -> tau``, ``passivity_torque(q, qd, v, a) -> tau``,
+    ``forward_dynamics(q, qd, tau) -> qdd``, ``ee_pose(q) -> T``,
     ``ee_jacobian(q) -> J``, ``all_dynamics(q, qd) -> MCg``; ``p`` (last input) exists while the robot has
     symbolic parameters and ``numeric`` is false. ``names`` selects a subset. casadi is imported only here.
     """
