@@ -1,5 +1,5 @@
 """The ``eomgen`` command line: generate, check, info, equations, draw, report, convert, torques, simulate,
-excite, identify, regenerate, robots, bench.
+control, excite, identify, regenerate, robots, bench.
 
 Every user-facing error is an :class:`EomgenError` and is printed as one line on stderr with a non-zero
 exit status; no traceback reaches the user.
@@ -305,6 +305,12 @@ def build_parser() -> argparse.ArgumentParser:
     add_identify_arguments(idf)
     idf.set_defaults(func=cmd_identify)
 
+    from .control_command import add_arguments as control_arguments, cmd_control
+
+    ct = robot_command("control", "Closed-loop simulation of a model-based controller on the generated dynamics.")
+    control_arguments(ct, _vector_arg)
+    ct.set_defaults(func=cmd_control)
+
     rg = sub.add_parser("regenerate", help="Rewrite generated/ (C and NumPy code of every shipped robot) and, with --figures, the drawings.",
                         description="Rewrite generated/ (C and NumPy code of every shipped robot, or of --robots) and, "
                         "with --figures DIR, the robots' drawings; removes stale files eomgen wrote there.")
@@ -465,7 +471,7 @@ def cmd_identify(args) -> int:
     return run(args, Progress(args.quiet))
 
 
-VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--q", "--gravity", "--qmin", "--qmax", "--noise")
+VECTOR_FLAGS = ("--q0", "--qT", "--qd0", "--q", "--gravity", "--qmin", "--qmax", "--noise", "--model-error")
 """Flags whose value is a comma-separated vector, which may start with a minus sign."""
 
 

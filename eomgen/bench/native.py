@@ -37,6 +37,7 @@ PINOCCHIO_NAMES = {
     "gravity": "computeGeneralizedGravity",
     "forward_dynamics": "aba",
     "inverse_dynamics_regressor": "computeJointTorqueRegressor",
+    "passivity_torque": "crba + computeCoriolisMatrix + computeGeneralizedGravity, M a + C v + g",
 }
 STATES = 16  # power of two (the harnesses index states with k & (S - 1))
 

@@ -19,9 +19,10 @@ import numpy as np
 
 # quantity -> (goal on ours/peer, direction)
 C_GOALS = {"inverse_dynamics": 1 / 10, "mass_matrix": 1 / 5, "coriolis_matrix": 1 / 6, "gravity": 1 / 8,
-           "forward_dynamics": 1 / 5, "inverse_dynamics_regressor": 1 / 5}
-BASE_REGRESSOR_GOAL = 1 / 2
-"""The generated base regressor against the generated full regressor, both C (identification issue)."""
+           "forward_dynamics": 1 / 5, "inverse_dynamics_regressor": 1 / 5, "passivity_torque": 1 / 6}
+SELF_GOALS = {("passivity_torque", "inverse_dynamics"): 1.3, ("base_regressor", "inverse_dynamics_regressor"): 1 / 2}
+"""Generated C against generated C: passivity_torque (M a + C v + g) at most 1.3 x the RNEA's time; the base
+regressor at most half the full regressor's (identification issue)."""
 SYMBOLIC_GOALS = {"saha_puma": 2.5, "panda": 3.0}
 SCALING_GOAL_S = 60.0
 
@@ -92,10 +93,10 @@ def robot_ratios(entry: dict) -> list[dict]:
             if q in pin["algorithms"]:
                 rows.append(_row(name, f"C {q}", f"{label} {pin['algorithms'][q]}", ratio_stats(c["per_call_ns"].get(q),
                                  pin["per_call_ns"].get(q)), goal, "<=", "ns/call"))
-    if c.get("status") == "ok" and "base_regressor" in c["per_call_ns"]:
-        rows.append(_row(name, "C base_regressor", "C inverse_dynamics_regressor (ours)",
-                         ratio_stats(c["per_call_ns"]["base_regressor"], c["per_call_ns"].get("inverse_dynamics_regressor")),
-                         BASE_REGRESSOR_GOAL, "<=", "ns/call"))
+    if c.get("status") == "ok":
+        for (q, base), goal in SELF_GOALS.items():
+            rows.append(_row(name, f"C {q} vs C {base}", f"our C {base}", ratio_stats(c["per_call_ns"].get(q),
+                             c["per_call_ns"].get(base)), goal, "<=", "ns/call"))
     npy = entry.get("numpy", {})
     if npy.get("status") == "ok":
         rows.append(_row(name, "NumPy inverse_dynamics batch throughput", "Pinocchio rnea, Python loop",

@@ -4,10 +4,11 @@
 :mod:`eomgen.quantities`: ``program(name)`` gives the assignments and the output matrix (cached),
 ``closed_form(name)`` its simplified closed form. Methods: ``newton_euler`` (recursive: RNEA for τ, composite
 first moments for g, CRBA for M, the body-coordinate Echeandia–Wensing recursion for the Christoffel C,
-LDLᵀ or the articulated-body algorithm for forward dynamics) and ``lagrange`` (explicit, the independent
-cross-check) and ``denoc`` (Saha's decoupled natural orthogonal complements, :mod:`.denoc`: the mass
-matrix as N_dᵀ M̃ N_d, inverse dynamics, gravity and the forward dynamics' bias by the recursive DeNOC
-inverse dynamics; the Christoffel C and the kinematics are shared with Newton–Euler). Some quantities have algorithm variants (``variants(name)``); ``program(name, variant)``
+a modified Newton–Euler pass for the passivity torque M a + C v + g (:mod:`.passivity`), LDLᵀ or the
+articulated-body algorithm for forward dynamics) and ``lagrange`` (explicit, the independent cross-check) and
+``denoc`` (Saha's decoupled natural orthogonal complements, :mod:`.denoc`: the mass matrix as N_dᵀ M̃ N_d,
+inverse dynamics, gravity and the forward dynamics' bias by the recursive DeNOC inverse dynamics; the Christoffel
+C and the kinematics are shared with Newton–Euler). Some quantities have algorithm variants (``variants(name)``); ``program(name, variant)``
 builds one, the first listed is the default. Lowering to the intermediate form is the next stage
 (:mod:`eomgen.ir.lower`); :mod:`eomgen.pipeline` strings the stages together.
 """
@@ -31,6 +32,7 @@ from .lagrange import lagrange_kinematics, lagrange_terms
 from .ldlt import ldlt_solve
 from .newton_euler import crba, origin_inertials, rnea, rnea_khalil
 from .options import VARIANTS, DeriveOptions
+from .passivity import passivity_rnea
 from .program import Program
 from .regressor import body_regressor, drive_columns, standard_regressor
 from .simplify import closed_form
@@ -52,6 +54,9 @@ class Equations:
         self.qd = tuple(sp.Symbol(f"qd{i + 1}", real=True) for i in range(n))
         self.qdd = tuple(sp.Symbol(f"qdd{i + 1}", real=True) for i in range(n))
         self.tau = tuple(sp.Symbol(f"tau{i + 1}", real=True) for i in range(n))
+        # the controller's reference velocity and acceleration (inputs v, a of passivity_torque)
+        self.v = tuple(sp.Symbol(f"qdr{i + 1}", real=True) for i in range(n))
+        self.a = tuple(sp.Symbol(f"qddr{i + 1}", real=True) for i in range(n))
         self.params = {p.name: p.symbol for p in model.parameters}
         self.pi = tuple(sp.Symbol(f"pi_{k}", real=True) for k in range(13 * n))
         self._programs: dict[str, tuple[list, sp.Matrix]] = {}
@@ -62,7 +67,7 @@ class Equations:
 
     @property
     def inputs(self):
-        return {"q": self.q, "qd": self.qd, "qdd": self.qdd, "tau": self.tau, "pi": self.pi}
+        return {"q": self.q, "qd": self.qd, "qdd": self.qdd, "tau": self.tau, "v": self.v, "a": self.a, "pi": self.pi}
 
     def input_symbols(self, name: str) -> tuple:
         """The symbols of input ``name`` (``beta``: one per base parameter)."""
@@ -176,6 +181,11 @@ class Equations:
         tau = algorithm(P, self.model, kin, self.qd, self.qdd, True, self._inertials(P),
                         axisymmetric=self.options.axisymmetric)
         return [[P.let(t + arm[i] * self.qdd[i] + fric[i])] for i, t in enumerate(tau)]
+
+    def _ne_passivity_torque(self, P, kin, variant):
+        arm, fric = self._armature(), self._friction()
+        tau = passivity_rnea(P, self.model, kin, self.qd, self.v, self.a, self._inertials(P))
+        return [[P.let(t + arm[i] * self.a[i] + fric[i])] for i, t in enumerate(tau)]
 
     def _ne_forward_dynamics(self, P, kin, variant):
         model, inertials = self.model, self._inertials(P)
@@ -311,6 +321,9 @@ class Equations:
 
     def _lagrange_inverse_dynamics(self, P, M, C, g, fric):
         return M * sp.Matrix(self.qdd) + C * sp.Matrix(self.qd) + g + fric
+
+    def _lagrange_passivity_torque(self, P, M, C, g, fric):
+        return M * sp.Matrix(self.a) + C * sp.Matrix(self.v) + g + fric
 
     def _lagrange_forward_dynamics(self, P, M, C, g, fric):
         h = C * sp.Matrix(self.qd) + g + fric

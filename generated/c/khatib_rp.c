@@ -148,6 +148,41 @@ void khatib_rp_inverse_dynamics(const double q[KHATIB_RP_DOF], const double qd[K
     tau[1] = t11;
 }
 
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 17 mul, 9 add, 0 div, 2 trig, 0 sqrt. */
+void khatib_rp_passivity_torque(const double q[KHATIB_RP_DOF], const double qd[KHATIB_RP_DOF], const double v[KHATIB_RP_DOF], const double a[KHATIB_RP_DOF], const double p[KHATIB_RP_NP], double tau[KHATIB_RP_DOF])
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double qdr1 = v[0];
+    const double qdr2 = v[1];
+    const double qddr1 = a[0];
+    const double qddr2 = a[1];
+    const double p_m1 = p[0];
+    const double p_m2 = p[1];
+    const double p_l1 = p[2];
+    const double p_Izz1 = p[5];
+    const double p_Izz2 = p[8];
+    const double trig_x[1] = { q1 };
+    double trig_sin[1], trig_cos[1];
+    khatib_rp_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_sin[0];
+    const double t1 = -trig_cos[0];
+    const double t2 = p_l1*p_m1;
+    const double t3 = p_Izz1 + (p_l1*p_l1)*p_m1;
+    const double t4 = qddr1*t3 - 9.81*t1*t2;
+    const double t5 = -q2*qd1;
+    const double t6 = -q2*qddr1 - qd1*qdr2 - qd2*qdr1 + 9.81*t1;
+    const double t7 = qddr2 + qdr1*t5 + 9.81*t0;
+    const double t8 = p_m2*t6;
+    const double t9 = p_m2*t7;
+    const double t10 = -p_Izz2*qddr1;
+    const double t11 = -q2*t8 - t10 + t4;
+    tau[0] = t11;
+    tau[1] = t9;
+}
+
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 18 mul, 8 add, 2 div, 2 trig, 0 sqrt. */
 void khatib_rp_forward_dynamics(const double q[KHATIB_RP_DOF], const double qd[KHATIB_RP_DOF], const double tau[KHATIB_RP_DOF], const double p[KHATIB_RP_NP], double qdd[KHATIB_RP_DOF])
 {

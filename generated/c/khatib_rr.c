@@ -189,6 +189,53 @@ void khatib_rr_inverse_dynamics(const double q[KHATIB_RR_DOF], const double qd[K
     tau[1] = t19;
 }
 
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 28 mul, 16 add, 0 div, 4 trig, 0 sqrt. */
+void khatib_rr_passivity_torque(const double q[KHATIB_RR_DOF], const double qd[KHATIB_RR_DOF], const double v[KHATIB_RR_DOF], const double a[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double tau[KHATIB_RR_DOF])
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double qdr1 = v[0];
+    const double qdr2 = v[1];
+    const double qddr1 = a[0];
+    const double qddr2 = a[1];
+    const double p_m1 = p[0];
+    const double p_m2 = p[1];
+    const double p_l1 = p[2];
+    const double p_l2 = p[3];
+    const double p_Izz1 = p[6];
+    const double p_Izz2 = p[9];
+    const double trig_x[2] = { q1, q2 };
+    double trig_sin[2], trig_cos[2];
+    khatib_rr_sincos(trig_x, trig_sin, trig_cos, 2);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
+    const double t4 = p_l1*p_m1;
+    const double t5 = p_Izz1 + (p_l1*p_l1)*p_m1;
+    const double t6 = p_l2*p_m2;
+    const double t7 = p_Izz2 + (p_l2*p_l2)*p_m2;
+    const double t8 = qddr1*t5 + 9.81*t0*t4;
+    const double t9 = p_l1*qd1;
+    const double t10 = qd1 + qd2;
+    const double t11 = qdr1 + qdr2;
+    const double t12 = qddr1 + qddr2;
+    const double t13 = p_l1*qddr1 + 9.81*t0;
+    const double t14 = -qdr1*t9 + 9.81*t1;
+    const double t15 = t13*t3 + t14*t2;
+    const double t16 = t13*t2 - t14*t3;
+    const double t17 = t10*t6;
+    const double t18 = p_m2*t15 - t11*t17;
+    const double t19 = p_m2*t16 + t12*t6;
+    const double t20 = t12*t7 + t16*t6;
+    const double t21 = t18*t3 + t19*t2;
+    const double t22 = p_l1*t21 + t20 + t8;
+    tau[0] = t22;
+    tau[1] = t20;
+}
+
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 36 mul, 19 add, 2 div, 4 trig, 0 sqrt. */
 void khatib_rr_forward_dynamics(const double q[KHATIB_RR_DOF], const double qd[KHATIB_RR_DOF], const double tau[KHATIB_RR_DOF], const double p[KHATIB_RR_NP], double qdd[KHATIB_RR_DOF])
 {

@@ -238,6 +238,66 @@ void kurdila_spherical_rrp_inverse_dynamics(const double q[KURDILA_SPHERICAL_RRP
     tau[2] = t25;
 }
 
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 59 mul, 36 add, 0 div, 2 trig, 0 sqrt. */
+void kurdila_spherical_rrp_passivity_torque(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double v[KURDILA_SPHERICAL_RRP_DOF], const double a[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double tau[KURDILA_SPHERICAL_RRP_DOF])
+{
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double qd3 = qd[2];
+    const double qdr1 = v[0];
+    const double qdr2 = v[1];
+    const double qdr3 = v[2];
+    const double qddr1 = a[0];
+    const double qddr2 = a[1];
+    const double qddr3 = a[2];
+    const double p_m2 = p[1];
+    const double p_m3 = p[2];
+    const double p_d_pq = p[3];
+    const double p_y_qc2 = p[4];
+    const double trig_x[1] = { q2 };
+    double trig_sin[1], trig_cos[1];
+    kurdila_spherical_rrp_sincos(trig_x, trig_sin, trig_cos, 1);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = p_d_pq - p_y_qc2;
+    const double t3 = p_m2*t2;
+    const double t4 = p_m2*(t2*t2);
+    const double t5 = qd1*t1;
+    const double t6 = qd1*t0;
+    const double t7 = qdr1*t1;
+    const double t8 = qdr1*t0;
+    const double t9 = qdr2*t6;
+    const double t10 = qddr1*t1 + t9;
+    const double t11 = -qdr2*t5;
+    const double t12 = qddr1*t0 + t11;
+    const double t13 = -qd2*t8 + t9;
+    const double t14 = qd2*t7 + t11;
+    const double t15 = t5*t8 - t6*t7;
+    const double t16 = t4*t5;
+    const double t17 = t4*t6;
+    const double t18 = -qdr2*t17 - 9.81*t0*t3 + t13*t4 + t4*(t10 - t13);
+    const double t19 = qdr2*t16 + 9.81*t1*t3 + t14*t4 + t4*(t12 - t14);
+    const double t20 = t15*t4 - t16*t8 + t17*t7;
+    const double t21 = p_d_pq*t6 + q3*qd2;
+    const double t22 = -p_d_pq*t5;
+    const double t23 = -q3*t5;
+    const double t24 = p_d_pq*t12 + q3*qddr2 + qd2*qdr3 + qd3*qdr2 - qdr2*t22 + 9.81*t1 + t23*t8;
+    const double t25 = -q3*t10 - qd3*t7 - qdr3*t5 - t21*t8 + t22*t7;
+    const double t26 = p_d_pq*t10 + qddr3 - qdr2*t21 - 9.81*t0 + t23*t7;
+    const double t27 = p_m3*t24;
+    const double t28 = p_m3*t25;
+    const double t29 = p_m3*t26;
+    const double t30 = p_d_pq*t29 - q3*t28 + t18;
+    const double t31 = p_d_pq*t27 + t19;
+    const double t32 = q3*t27 + t20;
+    const double t33 = t0*t31 + t1*t30;
+    tau[0] = t33;
+    tau[1] = t32;
+    tau[2] = t29;
+}
+
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 75 mul, 41 add, 3 div, 2 trig, 0 sqrt. */
 void kurdila_spherical_rrp_forward_dynamics(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double tau[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double qdd[KURDILA_SPHERICAL_RRP_DOF])
 {

@@ -286,6 +286,79 @@ void saha_planar3r_inverse_dynamics(const double q[SAHA_PLANAR3R_DOF], const dou
     tau[2] = t34;
 }
 
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 56 mul, 30 add, 0 div, 6 trig, 0 sqrt. */
+void saha_planar3r_passivity_torque(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double v[SAHA_PLANAR3R_DOF], const double a[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double tau[SAHA_PLANAR3R_DOF])
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double qd3 = qd[2];
+    const double qdr1 = v[0];
+    const double qdr2 = v[1];
+    const double qdr3 = v[2];
+    const double qddr1 = a[0];
+    const double qddr2 = a[1];
+    const double qddr3 = a[2];
+    const double p_a1 = p[0];
+    const double p_a2 = p[1];
+    const double p_a3 = p[2];
+    const double p_m1 = p[3];
+    const double p_m2 = p[4];
+    const double p_m3 = p[5];
+    const double trig_x[3] = { q1, q2, q3 };
+    double trig_sin[3], trig_cos[3];
+    saha_planar3r_sincos(trig_x, trig_sin, trig_cos, 3);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
+    const double t4 = trig_cos[2];
+    const double t5 = trig_sin[2];
+    const double t6 = 0.5*p_a1*p_m1;
+    const double t7 = 0.3333333333333333*(p_a1*p_a1)*p_m1;
+    const double t8 = 0.5*p_a2*p_m2;
+    const double t9 = 0.3333333333333333*(p_a2*p_a2)*p_m2;
+    const double t10 = 0.5*p_a3*p_m3;
+    const double t11 = 0.3333333333333333*(p_a3*p_a3)*p_m3;
+    const double t12 = qddr1*t7 + 9.81*t0*t6;
+    const double t13 = p_a1*qd1;
+    const double t14 = qd1 + qd2;
+    const double t15 = qdr1 + qdr2;
+    const double t16 = qddr1 + qddr2;
+    const double t17 = p_a1*qddr1 + 9.81*t0;
+    const double t18 = -qdr1*t13 + 9.81*t1;
+    const double t19 = t17*t3 + t18*t2;
+    const double t20 = t17*t2 - t18*t3;
+    const double t21 = t14*t8;
+    const double t22 = p_m2*t19 - t15*t21;
+    const double t23 = p_m2*t20 + t16*t8;
+    const double t24 = t16*t9 + t20*t8;
+    const double t25 = p_a2*t14;
+    const double t26 = qd3 + t14;
+    const double t27 = qdr3 + t15;
+    const double t28 = qddr3 + t16;
+    const double t29 = p_a2*t16 + t20;
+    const double t30 = -t15*t25 + t19;
+    const double t31 = t29*t5 + t30*t4;
+    const double t32 = t29*t4 - t30*t5;
+    const double t33 = t10*t26;
+    const double t34 = p_m3*t31 - t27*t33;
+    const double t35 = p_m3*t32 + t10*t28;
+    const double t36 = t10*t32 + t11*t28;
+    const double t37 = t34*t4 - t35*t5;
+    const double t38 = t34*t5 + t35*t4;
+    const double t39 = t22 + t37;
+    const double t40 = t23 + t38;
+    const double t41 = p_a2*t38 + t24 + t36;
+    const double t42 = t2*t40 + t3*t39;
+    const double t43 = p_a1*t42 + t12 + t41;
+    tau[0] = t43;
+    tau[1] = t41;
+    tau[2] = t36;
+}
+
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 83 mul, 46 add, 3 div, 6 trig, 0 sqrt. */
 void saha_planar3r_forward_dynamics(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double tau[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double qdd[SAHA_PLANAR3R_DOF])
 {

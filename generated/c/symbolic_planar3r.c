@@ -333,6 +333,96 @@ void symbolic_planar3r_inverse_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], c
     tau[2] = t40;
 }
 
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 66 mul, 46 add, 0 div, 6 trig, 0 sqrt. */
+void symbolic_planar3r_passivity_torque(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double v[SYMBOLIC_PLANAR3R_DOF], const double a[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double tau[SYMBOLIC_PLANAR3R_DOF])
+{
+    const double q1 = q[0];
+    const double q2 = q[1];
+    const double q3 = q[2];
+    const double qd1 = qd[0];
+    const double qd2 = qd[1];
+    const double qd3 = qd[2];
+    const double qdr1 = v[0];
+    const double qdr2 = v[1];
+    const double qdr3 = v[2];
+    const double qddr1 = a[0];
+    const double qddr2 = a[1];
+    const double qddr3 = a[2];
+    const double p_l1 = p[0];
+    const double p_l2 = p[1];
+    const double p_l3 = p[2];
+    const double p_m1 = p[3];
+    const double p_m2 = p[4];
+    const double p_m3 = p[5];
+    const double p_cx1 = p[6];
+    const double p_cy1 = p[7];
+    const double p_cx2 = p[9];
+    const double p_cy2 = p[10];
+    const double p_cx3 = p[12];
+    const double p_cy3 = p[13];
+    const double p_Izz1 = p[17];
+    const double p_Izz2 = p[23];
+    const double p_Izz3 = p[29];
+    const double trig_x[3] = { q1, q2, q3 };
+    double trig_sin[3], trig_cos[3];
+    symbolic_planar3r_sincos(trig_x, trig_sin, trig_cos, 3);
+    const double t0 = trig_cos[0];
+    const double t1 = trig_sin[0];
+    const double t2 = trig_cos[1];
+    const double t3 = trig_sin[1];
+    const double t4 = trig_cos[2];
+    const double t5 = trig_sin[2];
+    const double t6 = p_cx1 + p_l1;
+    const double t7 = p_m1*t6;
+    const double t8 = p_cy1*p_m1;
+    const double t9 = p_Izz1 + p_m1*((p_cy1*p_cy1) + (t6*t6));
+    const double t10 = p_cx2 + p_l2;
+    const double t11 = p_m2*t10;
+    const double t12 = p_cy2*p_m2;
+    const double t13 = p_Izz2 + p_m2*((p_cy2*p_cy2) + (t10*t10));
+    const double t14 = p_cx3 + p_l3;
+    const double t15 = p_m3*t14;
+    const double t16 = p_cy3*p_m3;
+    const double t17 = p_Izz3 + p_m3*((p_cy3*p_cy3) + (t14*t14));
+    const double t18 = qddr1*t9 + 9.81*t0*t7 - 9.81*t1*t8;
+    const double t19 = p_l1*qd1;
+    const double t20 = qd1 + qd2;
+    const double t21 = qdr1 + qdr2;
+    const double t22 = qddr1 + qddr2;
+    const double t23 = p_l1*qddr1 + 9.81*t0;
+    const double t24 = -qdr1*t19 + 9.81*t1;
+    const double t25 = t2*t24 + t23*t3;
+    const double t26 = t2*t23 - t24*t3;
+    const double t27 = -t12*t20;
+    const double t28 = t11*t20;
+    const double t29 = p_m2*t25 - t12*t22 - t21*t28;
+    const double t30 = p_m2*t26 + t11*t22 + t21*t27;
+    const double t31 = t11*t26 - t12*t25 + t13*t22;
+    const double t32 = p_l2*t20;
+    const double t33 = qd3 + t20;
+    const double t34 = qdr3 + t21;
+    const double t35 = qddr3 + t22;
+    const double t36 = p_l2*t22 + t26;
+    const double t37 = -t21*t32 + t25;
+    const double t38 = t36*t5 + t37*t4;
+    const double t39 = t36*t4 - t37*t5;
+    const double t40 = -t16*t33;
+    const double t41 = t15*t33;
+    const double t42 = p_m3*t38 - t16*t35 - t34*t41;
+    const double t43 = p_m3*t39 + t15*t35 + t34*t40;
+    const double t44 = t15*t39 - t16*t38 + t17*t35;
+    const double t45 = t4*t42 - t43*t5;
+    const double t46 = t4*t43 + t42*t5;
+    const double t47 = t29 + t45;
+    const double t48 = t30 + t46;
+    const double t49 = p_l2*t46 + t31 + t44;
+    const double t50 = t2*t48 + t3*t47;
+    const double t51 = p_l1*t50 + t18 + t49;
+    tau[0] = t51;
+    tau[1] = t49;
+    tau[2] = t44;
+}
+
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 96 mul, 63 add, 3 div, 6 trig, 0 sqrt. */
 void symbolic_planar3r_forward_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double tau[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double qdd[SYMBOLIC_PLANAR3R_DOF])
 {

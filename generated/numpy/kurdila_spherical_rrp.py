@@ -484,6 +484,182 @@ def _inverse_dynamics_batch(_shape, q, qd, qdd, p):
     return np.moveaxis(_o, 0, -1).copy()
 
 
+def passivity_torque(q, qd, v, a, p):
+    """Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+
+    q: (..., 3) joint positions [rad | m]
+    qd: (..., 3) joint velocities [rad/s | m/s]
+    v: (..., 3) reference joint velocities of a controller [rad/s | m/s]
+    a: (..., 3) reference joint accelerations of a controller [rad/s^2 | m/s^2]
+    p: (..., 5) robot parameters, in the order of PARAMETERS
+    returns tau: (..., 3)
+    cost: 59 mul, 36 add, 0 div, 2 trig, 0 sqrt
+    """
+    q = _arg(q, 3, "q")
+    qd = _arg(qd, 3, "qd")
+    v = _arg(v, 3, "v")
+    a = _arg(a, 3, "a")
+    p = _arg(p, 5, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], v.shape[:-1], a.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _passivity_torque_batch(_shape, q, qd, v, a, p)
+    q1, q2, q3 = q.reshape(3)
+    qd1, qd2, qd3 = qd.reshape(3)
+    qdr1, qdr2, qdr3 = v.reshape(3)
+    qddr1, qddr2, qddr3 = a.reshape(3)
+    m1, m2, m3, d_pq, y_qc2 = p.reshape(5)
+    t0 = np.cos(q2)
+    t1 = np.sin(q2)
+    t2 = d_pq - y_qc2
+    t3 = m2*t2
+    t4 = m2*t2**2
+    t5 = qd1*t1
+    t6 = qd1*t0
+    t7 = qdr1*t1
+    t8 = qdr1*t0
+    t9 = qdr2*t6
+    t10 = qddr1*t1 + t9
+    t11 = -qdr2*t5
+    t12 = qddr1*t0 + t11
+    t13 = -qd2*t8 + t9
+    t14 = qd2*t7 + t11
+    t15 = t5*t8 - t6*t7
+    t16 = t4*t5
+    t17 = t4*t6
+    t18 = -qdr2*t17 - 981/100*t0*t3 + t13*t4 + t4*(t10 - t13)
+    t19 = qdr2*t16 + (981/100)*t1*t3 + t14*t4 + t4*(t12 - t14)
+    t20 = t15*t4 - t16*t8 + t17*t7
+    t21 = d_pq*t6 + q3*qd2
+    t22 = -d_pq*t5
+    t23 = -q3*t5
+    t24 = d_pq*t12 + q3*qddr2 + qd2*qdr3 + qd3*qdr2 - qdr2*t22 + (981/100)*t1 + t23*t8
+    t25 = -q3*t10 - qd3*t7 - qdr3*t5 - t21*t8 + t22*t7
+    t26 = d_pq*t10 + qddr3 - qdr2*t21 - 981/100*t0 + t23*t7
+    t27 = m3*t24
+    t28 = m3*t25
+    t29 = m3*t26
+    t30 = d_pq*t29 - q3*t28 + t18
+    t31 = d_pq*t27 + t19
+    t32 = q3*t27 + t20
+    t33 = t0*t31 + t1*t30
+    _out = np.zeros((3,))
+    _out[0] = t33
+    _out[1] = t32
+    _out[2] = t29
+    return _out.reshape(_shape + _out.shape)
+
+
+def _passivity_torque_batch(_shape, q, qd, v, a, p):
+    _w = np.empty((27,) + _shape)
+    (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
+     w12, w13, w14, w15, w16, w17, w18, w19, w20, w21, w22, w23,
+     w24, w25, w26,) = _w
+    _o = np.empty((3,) + _shape)
+    q1, q2, q3 = _load(q, _w[0:3])
+    qd1, qd2, qd3 = _load(qd, _w[3:6])
+    qdr1, qdr2, qdr3 = _load(v, _w[6:9])
+    qddr1, qddr2, qddr3 = _load(a, _w[9:12])
+    m1, m2, m3, d_pq, y_qc2 = _load(p, _w[12:17])
+    np.copyto(w17, q2)
+    _sincos(_w[17:18], _w[18:19])  # sin, cos of q2
+    np.subtract(d_pq, y_qc2, out=w16)  # t2
+    np.multiply(m2, w16, out=w1)  # t3
+    np.square(w16, out=w16)
+    np.multiply(m2, w16, out=w13)  # t4
+    np.multiply(qd1, w17, out=w16)  # t5
+    np.multiply(qd1, w18, out=w3)  # t6
+    np.multiply(qdr1, w17, out=w12)  # t7
+    np.multiply(qdr1, w18, out=w6)  # t8
+    np.multiply(qdr2, w3, out=w0)  # t9
+    np.multiply(qddr1, w17, out=w19)
+    np.add(w0, w19, out=w19)  # t10
+    np.multiply(qdr2, w16, out=w20)  # t11
+    np.multiply(qddr1, w18, out=w9)
+    np.subtract(w9, w20, out=w9)  # t12
+    np.multiply(qd2, w6, out=w21)
+    np.subtract(w0, w21, out=w0)  # t13
+    np.multiply(qd2, w12, out=w21)
+    np.subtract(w21, w20, out=w21)  # t14
+    np.multiply(w16, w6, out=w20)
+    np.multiply(w3, w12, out=w22)
+    np.subtract(w20, w22, out=w20)  # t15
+    np.multiply(w13, w16, out=w22)  # t16
+    np.multiply(w13, w3, out=w23)  # t17
+    np.multiply(w0, w13, out=w24)
+    np.subtract(w19, w0, out=w0)
+    np.multiply(w13, w0, out=w0)
+    np.multiply(qdr2, w23, out=w25)
+    np.multiply(w18, w1, out=w26)
+    np.multiply(w26, 981/100, out=w26)
+    np.add(w24, w0, out=w24)
+    np.subtract(w24, w25, out=w24)
+    np.subtract(w24, w26, out=w24)  # t18
+    np.multiply(qdr2, w22, out=w26)
+    np.multiply(w21, w13, out=w25)
+    np.subtract(w9, w21, out=w21)
+    np.multiply(w13, w21, out=w21)
+    np.multiply(w17, w1, out=w1)
+    np.multiply(w1, 981/100, out=w1)
+    np.add(w26, w25, out=w26)
+    np.add(w26, w21, out=w26)
+    np.add(w26, w1, out=w26)  # t19
+    np.multiply(w20, w13, out=w20)
+    np.multiply(w23, w12, out=w23)
+    np.multiply(w22, w6, out=w22)
+    np.add(w20, w23, out=w20)
+    np.subtract(w20, w22, out=w20)  # t20
+    np.multiply(d_pq, w3, out=w3)
+    np.multiply(q3, qd2, out=w22)
+    np.add(w3, w22, out=w3)  # t21
+    np.multiply(d_pq, w16, out=w22)  # t22
+    np.multiply(q3, w16, out=w23)  # t23
+    np.multiply(w17, 981/100, out=w13)
+    np.multiply(d_pq, w9, out=w9)
+    np.multiply(q3, qddr2, out=w10)
+    np.multiply(qd2, qdr3, out=w4)
+    np.multiply(qd3, qdr2, out=w1)
+    np.multiply(w23, w6, out=w21)
+    np.multiply(qdr2, w22, out=w25)
+    np.add(w13, w9, out=w13)
+    np.add(w13, w10, out=w13)
+    np.add(w13, w4, out=w13)
+    np.add(w13, w1, out=w13)
+    np.subtract(w13, w21, out=w13)
+    np.add(w13, w25, out=w13)  # t24
+    np.multiply(w22, w12, out=w22)
+    np.multiply(q3, w19, out=w25)
+    np.multiply(qd3, w12, out=w5)
+    np.multiply(qdr3, w16, out=w8)
+    np.multiply(w3, w6, out=w6)
+    np.add(w22, w25, out=w22)
+    np.add(w22, w5, out=w22)
+    np.add(w22, w8, out=w22)
+    np.add(w22, w6, out=w22)  # t25
+    np.multiply(w18, 981/100, out=w6)
+    np.multiply(d_pq, w19, out=w19)
+    np.multiply(w23, w12, out=w23)
+    np.multiply(qdr2, w3, out=w7)
+    np.subtract(qddr3, w6, out=w11)
+    np.add(w11, w19, out=w11)
+    np.subtract(w11, w23, out=w11)
+    np.subtract(w11, w7, out=w11)  # t26
+    np.multiply(m3, w13, out=w13)  # t27
+    np.multiply(m3, w22, out=w22)  # t28
+    np.multiply(m3, w11, out=_o[2])  # t29
+    np.multiply(d_pq, _o[2], out=w11)
+    np.multiply(q3, w22, out=w22)
+    np.add(w24, w11, out=w24)
+    np.add(w24, w22, out=w24)  # t30
+    np.multiply(d_pq, w13, out=w15)
+    np.add(w26, w15, out=w26)  # t31
+    np.multiply(q3, w13, out=w2)
+    np.add(w20, w2, out=_o[1])  # t32
+    np.multiply(w18, w26, out=w18)
+    np.multiply(w17, w24, out=w17)
+    np.add(w18, w17, out=_o[0])  # t33
+    return np.moveaxis(_o, 0, -1).copy()
+
+
 def forward_dynamics(q, qd, tau, p):
     """Joint accelerations qdd = M^-1 (tau - C qd - g), n.
 

@@ -603,6 +603,185 @@ def _inverse_dynamics_batch(_shape, q, qd, qdd, p):
     return np.moveaxis(_o, 0, -1).copy()
 
 
+def passivity_torque(q, qd, v, a, p):
+    """Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+
+    q: (..., 3) joint positions [rad | m]
+    qd: (..., 3) joint velocities [rad/s | m/s]
+    v: (..., 3) reference joint velocities of a controller [rad/s | m/s]
+    a: (..., 3) reference joint accelerations of a controller [rad/s^2 | m/s^2]
+    p: (..., 6) robot parameters, in the order of PARAMETERS
+    returns tau: (..., 3)
+    cost: 56 mul, 30 add, 0 div, 6 trig, 0 sqrt
+    """
+    q = _arg(q, 3, "q")
+    qd = _arg(qd, 3, "qd")
+    v = _arg(v, 3, "v")
+    a = _arg(a, 3, "a")
+    p = _arg(p, 6, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], v.shape[:-1], a.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _passivity_torque_batch(_shape, q, qd, v, a, p)
+    q1, q2, q3 = q.reshape(3)
+    qd1, qd2, qd3 = qd.reshape(3)
+    qdr1, qdr2, qdr3 = v.reshape(3)
+    qddr1, qddr2, qddr3 = a.reshape(3)
+    a1, a2, a3, m1, m2, m3 = p.reshape(6)
+    t0 = np.cos(q1)
+    t1 = np.sin(q1)
+    t2 = np.cos(q2)
+    t3 = np.sin(q2)
+    t4 = np.cos(q3)
+    t5 = np.sin(q3)
+    t6 = (1/2)*a1*m1
+    t7 = (1/3)*a1**2*m1
+    t8 = (1/2)*a2*m2
+    t9 = (1/3)*a2**2*m2
+    t10 = (1/2)*a3*m3
+    t11 = (1/3)*a3**2*m3
+    t12 = qddr1*t7 + (981/100)*t0*t6
+    t13 = a1*qd1
+    t14 = qd1 + qd2
+    t15 = qdr1 + qdr2
+    t16 = qddr1 + qddr2
+    t17 = a1*qddr1 + (981/100)*t0
+    t18 = -qdr1*t13 + (981/100)*t1
+    t19 = t17*t3 + t18*t2
+    t20 = t17*t2 - t18*t3
+    t21 = t14*t8
+    t22 = m2*t19 - t15*t21
+    t23 = m2*t20 + t16*t8
+    t24 = t16*t9 + t20*t8
+    t25 = a2*t14
+    t26 = qd3 + t14
+    t27 = qdr3 + t15
+    t28 = qddr3 + t16
+    t29 = a2*t16 + t20
+    t30 = -t15*t25 + t19
+    t31 = t29*t5 + t30*t4
+    t32 = t29*t4 - t30*t5
+    t33 = t10*t26
+    t34 = m3*t31 - t27*t33
+    t35 = m3*t32 + t10*t28
+    t36 = t10*t32 + t11*t28
+    t37 = t34*t4 - t35*t5
+    t38 = t34*t5 + t35*t4
+    t39 = t22 + t37
+    t40 = t23 + t38
+    t41 = a2*t38 + t24 + t36
+    t42 = t2*t40 + t3*t39
+    t43 = a1*t42 + t12 + t41
+    _out = np.zeros((3,))
+    _out[0] = t43
+    _out[1] = t41
+    _out[2] = t36
+    return _out.reshape(_shape + _out.shape)
+
+
+def _passivity_torque_batch(_shape, q, qd, v, a, p):
+    _w = np.empty((25,) + _shape)
+    (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
+     w12, w13, w14, w15, w16, w17, w18, w19, w20, w21, w22, w23,
+     w24,) = _w
+    _o = np.empty((3,) + _shape)
+    q1, q2, q3 = _load(q, _w[0:3])
+    qd1, qd2, qd3 = _load(qd, _w[3:6])
+    qdr1, qdr2, qdr3 = _load(v, _w[6:9])
+    qddr1, qddr2, qddr3 = _load(a, _w[9:12])
+    a1, a2, a3, m1, m2, m3 = _load(p, _w[12:18])
+    np.copyto(w18, q1)
+    np.copyto(w19, q2)
+    np.copyto(w20, q3)
+    _sincos(_w[18:21], _w[21:24])  # sin, cos of q1, q2, q3
+    np.multiply(a1, m1, out=w2)
+    np.multiply(w2, 1/2, out=w2)  # t6
+    np.square(a1, out=w1)
+    np.multiply(m1, w1, out=w15)
+    np.multiply(w15, 1/3, out=w15)  # t7
+    np.multiply(a2, m2, out=w1)
+    np.multiply(w1, 1/2, out=w1)  # t8
+    np.square(a2, out=w0)
+    np.multiply(m2, w0, out=w0)
+    np.multiply(w0, 1/3, out=w0)  # t9
+    np.multiply(a3, m3, out=w24)
+    np.multiply(w24, 1/2, out=w24)  # t10
+    np.square(a3, out=w14)
+    np.multiply(m3, w14, out=w14)
+    np.multiply(w14, 1/3, out=w14)  # t11
+    np.multiply(qddr1, w15, out=w15)
+    np.multiply(w21, w2, out=w2)
+    np.multiply(w2, 981/100, out=w2)
+    np.add(w15, w2, out=w15)  # t12
+    np.multiply(a1, qd1, out=w2)  # t13
+    np.add(qd1, qd2, out=w3)  # t14
+    np.add(qdr1, qdr2, out=w7)  # t15
+    np.add(qddr1, qddr2, out=w10)  # t16
+    np.multiply(w21, 981/100, out=w21)
+    np.multiply(a1, qddr1, out=w9)
+    np.add(w21, w9, out=w21)  # t17
+    np.multiply(w18, 981/100, out=w18)
+    np.multiply(qdr1, w2, out=w6)
+    np.subtract(w18, w6, out=w18)  # t18
+    np.multiply(w21, w19, out=w6)
+    np.multiply(w18, w22, out=w2)
+    np.add(w6, w2, out=w6)  # t19
+    np.multiply(w21, w22, out=w21)
+    np.multiply(w18, w19, out=w18)
+    np.subtract(w21, w18, out=w21)  # t20
+    np.multiply(w3, w1, out=w18)  # t21
+    np.multiply(m2, w6, out=w2)
+    np.multiply(w7, w18, out=w18)
+    np.subtract(w2, w18, out=w2)  # t22
+    np.multiply(m2, w21, out=w16)
+    np.multiply(w10, w1, out=w18)
+    np.add(w16, w18, out=w16)  # t23
+    np.multiply(w10, w0, out=w0)
+    np.multiply(w21, w1, out=w1)
+    np.add(w0, w1, out=w0)  # t24
+    np.multiply(a2, w3, out=w1)  # t25
+    np.add(qd3, w3, out=w5)  # t26
+    np.add(qdr3, w7, out=w8)  # t27
+    np.add(qddr3, w10, out=w11)  # t28
+    np.multiply(a2, w10, out=w10)
+    np.add(w21, w10, out=w21)  # t29
+    np.multiply(w7, w1, out=w7)
+    np.subtract(w6, w7, out=w6)  # t30
+    np.multiply(w21, w20, out=w7)
+    np.multiply(w6, w23, out=w1)
+    np.add(w7, w1, out=w7)  # t31
+    np.multiply(w21, w23, out=w21)
+    np.multiply(w6, w20, out=w6)
+    np.subtract(w21, w6, out=w21)  # t32
+    np.multiply(w24, w5, out=w5)  # t33
+    np.multiply(m3, w7, out=w7)
+    np.multiply(w8, w5, out=w8)
+    np.subtract(w7, w8, out=w7)  # t34
+    np.multiply(m3, w21, out=w17)
+    np.multiply(w24, w11, out=w8)
+    np.add(w17, w8, out=w17)  # t35
+    np.multiply(w24, w21, out=w24)
+    np.multiply(w14, w11, out=w14)
+    np.add(w24, w14, out=_o[2])  # t36
+    np.multiply(w7, w23, out=w14)
+    np.multiply(w17, w20, out=w24)
+    np.subtract(w14, w24, out=w14)  # t37
+    np.multiply(w7, w20, out=w7)
+    np.multiply(w17, w23, out=w17)
+    np.add(w7, w17, out=w7)  # t38
+    np.add(w2, w14, out=w2)  # t39
+    np.add(w16, w7, out=w16)  # t40
+    np.multiply(a2, w7, out=w13)
+    np.add(w0, _o[2], out=w0)
+    np.add(w0, w13, out=_o[1])  # t41
+    np.multiply(w22, w16, out=w22)
+    np.multiply(w19, w2, out=w19)
+    np.add(w22, w19, out=w22)  # t42
+    np.multiply(a1, w22, out=w12)
+    np.add(w15, _o[1], out=w15)
+    np.add(w15, w12, out=_o[0])  # t43
+    return np.moveaxis(_o, 0, -1).copy()
+
+
 def forward_dynamics(q, qd, tau, p):
     """Joint accelerations qdd = M^-1 (tau - C qd - g), n.
 

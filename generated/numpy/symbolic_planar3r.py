@@ -712,6 +712,221 @@ def _inverse_dynamics_batch(_shape, q, qd, qdd, p):
     return np.moveaxis(_o, 0, -1).copy()
 
 
+def passivity_torque(q, qd, v, a, p):
+    """Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics.
+
+    q: (..., 3) joint positions [rad | m]
+    qd: (..., 3) joint velocities [rad/s | m/s]
+    v: (..., 3) reference joint velocities of a controller [rad/s | m/s]
+    a: (..., 3) reference joint accelerations of a controller [rad/s^2 | m/s^2]
+    p: (..., 33) robot parameters, in the order of PARAMETERS
+    returns tau: (..., 3)
+    cost: 66 mul, 46 add, 0 div, 6 trig, 0 sqrt
+    """
+    q = _arg(q, 3, "q")
+    qd = _arg(qd, 3, "qd")
+    v = _arg(v, 3, "v")
+    a = _arg(a, 3, "a")
+    p = _arg(p, 33, "p")
+    _shape = np.broadcast_shapes(q.shape[:-1], qd.shape[:-1], v.shape[:-1], a.shape[:-1], p.shape[:-1], )
+    if math.prod(_shape) != 1:
+        return _passivity_torque_batch(_shape, q, qd, v, a, p)
+    q1, q2, q3 = q.reshape(3)
+    qd1, qd2, qd3 = qd.reshape(3)
+    qdr1, qdr2, qdr3 = v.reshape(3)
+    qddr1, qddr2, qddr3 = a.reshape(3)
+    l1, l2, l3, m1, m2, m3, cx1, cy1, cz1, cx2, cy2, cz2, cx3, cy3, cz3, Ixx1, Iyy1, Izz1, Ixy1, Ixz1, Iyz1, Ixx2, Iyy2, Izz2, Ixy2, Ixz2, Iyz2, Ixx3, Iyy3, Izz3, Ixy3, Ixz3, Iyz3 = p.reshape(33)
+    t0 = np.cos(q1)
+    t1 = np.sin(q1)
+    t2 = np.cos(q2)
+    t3 = np.sin(q2)
+    t4 = np.cos(q3)
+    t5 = np.sin(q3)
+    t6 = cx1 + l1
+    t7 = m1*t6
+    t8 = cy1*m1
+    t9 = Izz1 + m1*(cy1**2 + t6**2)
+    t10 = cx2 + l2
+    t11 = m2*t10
+    t12 = cy2*m2
+    t13 = Izz2 + m2*(cy2**2 + t10**2)
+    t14 = cx3 + l3
+    t15 = m3*t14
+    t16 = cy3*m3
+    t17 = Izz3 + m3*(cy3**2 + t14**2)
+    t18 = qddr1*t9 + (981/100)*t0*t7 - 981/100*t1*t8
+    t19 = l1*qd1
+    t20 = qd1 + qd2
+    t21 = qdr1 + qdr2
+    t22 = qddr1 + qddr2
+    t23 = l1*qddr1 + (981/100)*t0
+    t24 = -qdr1*t19 + (981/100)*t1
+    t25 = t2*t24 + t23*t3
+    t26 = t2*t23 - t24*t3
+    t27 = -t12*t20
+    t28 = t11*t20
+    t29 = m2*t25 - t12*t22 - t21*t28
+    t30 = m2*t26 + t11*t22 + t21*t27
+    t31 = t11*t26 - t12*t25 + t13*t22
+    t32 = l2*t20
+    t33 = qd3 + t20
+    t34 = qdr3 + t21
+    t35 = qddr3 + t22
+    t36 = l2*t22 + t26
+    t37 = -t21*t32 + t25
+    t38 = t36*t5 + t37*t4
+    t39 = t36*t4 - t37*t5
+    t40 = -t16*t33
+    t41 = t15*t33
+    t42 = m3*t38 - t16*t35 - t34*t41
+    t43 = m3*t39 + t15*t35 + t34*t40
+    t44 = t15*t39 - t16*t38 + t17*t35
+    t45 = t4*t42 - t43*t5
+    t46 = t4*t43 + t42*t5
+    t47 = t29 + t45
+    t48 = t30 + t46
+    t49 = l2*t46 + t31 + t44
+    t50 = t2*t48 + t3*t47
+    t51 = l1*t50 + t18 + t49
+    _out = np.zeros((3,))
+    _out[0] = t51
+    _out[1] = t49
+    _out[2] = t44
+    return _out.reshape(_shape + _out.shape)
+
+
+def _passivity_torque_batch(_shape, q, qd, v, a, p):
+    _w = np.empty((51,) + _shape)
+    (w0, w1, w2, w3, w4, w5, w6, w7, w8, w9, w10, w11,
+     w12, w13, w14, w15, w16, w17, w18, w19, w20, w21, w22, w23,
+     w24, w25, w26, w27, w28, w29, w30, w31, w32, w33, w34, w35,
+     w36, w37, w38, w39, w40, w41, w42, w43, w44, w45, w46, w47,
+     w48, w49, w50,) = _w
+    _o = np.empty((3,) + _shape)
+    q1, q2, q3 = _load(q, _w[0:3])
+    qd1, qd2, qd3 = _load(qd, _w[3:6])
+    qdr1, qdr2, qdr3 = _load(v, _w[6:9])
+    qddr1, qddr2, qddr3 = _load(a, _w[9:12])
+    l1, l2, l3, m1, m2, m3, cx1, cy1, cz1, cx2, cy2, cz2, cx3, cy3, cz3, Ixx1, Iyy1, Izz1, Ixy1, Ixz1, Iyz1, Ixx2, Iyy2, Izz2, Ixy2, Ixz2, Iyz2, Ixx3, Iyy3, Izz3, Ixy3, Ixz3, Iyz3 = _load(p, _w[12:45])
+    np.copyto(w45, q1)
+    np.copyto(w46, q2)
+    np.copyto(w47, q3)
+    _sincos(_w[45:48], _w[48:51])  # sin, cos of q1, q2, q3
+    np.add(cx1, l1, out=w18)  # t6
+    np.multiply(m1, w18, out=w2)  # t7
+    np.multiply(cy1, m1, out=w1)  # t8
+    np.square(cy1, out=w19)
+    np.square(w18, out=w18)
+    np.add(w19, w18, out=w19)
+    np.multiply(m1, w19, out=w15)
+    np.add(Izz1, w15, out=w29)  # t9
+    np.add(cx2, l2, out=w21)  # t10
+    np.multiply(m2, w21, out=w15)  # t11
+    np.multiply(cy2, m2, out=w19)  # t12
+    np.square(cy2, out=w22)
+    np.square(w21, out=w21)
+    np.add(w22, w21, out=w22)
+    np.multiply(m2, w22, out=w22)
+    np.add(Izz2, w22, out=w35)  # t13
+    np.add(cx3, l3, out=w24)  # t14
+    np.multiply(m3, w24, out=w14)  # t15
+    np.multiply(cy3, m3, out=w22)  # t16
+    np.square(cy3, out=w25)
+    np.square(w24, out=w24)
+    np.add(w25, w24, out=w25)
+    np.multiply(m3, w25, out=w25)
+    np.add(Izz3, w25, out=w41)  # t17
+    np.multiply(qddr1, w29, out=w29)
+    np.multiply(w45, w1, out=w1)
+    np.multiply(w1, 981/100, out=w1)
+    np.multiply(w48, w2, out=w2)
+    np.multiply(w2, 981/100, out=w2)
+    np.subtract(w29, w1, out=w29)
+    np.add(w29, w2, out=w29)  # t18
+    np.multiply(l1, qd1, out=w2)  # t19
+    np.add(qd1, qd2, out=w3)  # t20
+    np.add(qdr1, qdr2, out=w7)  # t21
+    np.add(qddr1, qddr2, out=w10)  # t22
+    np.multiply(w48, 981/100, out=w48)
+    np.multiply(l1, qddr1, out=w9)
+    np.add(w48, w9, out=w48)  # t23
+    np.multiply(w45, 981/100, out=w45)
+    np.multiply(qdr1, w2, out=w6)
+    np.subtract(w45, w6, out=w45)  # t24
+    np.multiply(w49, w45, out=w6)
+    np.multiply(w48, w46, out=w2)
+    np.add(w6, w2, out=w6)  # t25
+    np.multiply(w49, w48, out=w48)
+    np.multiply(w45, w46, out=w45)
+    np.subtract(w48, w45, out=w48)  # t26
+    np.multiply(w19, w3, out=w45)  # t27
+    np.multiply(w15, w3, out=w2)  # t28
+    np.multiply(m2, w6, out=w9)
+    np.multiply(w19, w10, out=w4)
+    np.multiply(w7, w2, out=w2)
+    np.subtract(w9, w4, out=w9)
+    np.subtract(w9, w2, out=w9)  # t29
+    np.multiply(m2, w48, out=w16)
+    np.multiply(w15, w10, out=w2)
+    np.multiply(w7, w45, out=w45)
+    np.add(w16, w2, out=w16)
+    np.subtract(w16, w45, out=w16)  # t30
+    np.multiply(w15, w48, out=w15)
+    np.multiply(w35, w10, out=w35)
+    np.multiply(w19, w6, out=w19)
+    np.add(w15, w35, out=w15)
+    np.subtract(w15, w19, out=w15)  # t31
+    np.multiply(l2, w3, out=w19)  # t32
+    np.add(qd3, w3, out=w5)  # t33
+    np.add(qdr3, w7, out=w8)  # t34
+    np.add(qddr3, w10, out=w11)  # t35
+    np.multiply(l2, w10, out=w10)
+    np.add(w48, w10, out=w48)  # t36
+    np.multiply(w7, w19, out=w7)
+    np.subtract(w6, w7, out=w6)  # t37
+    np.multiply(w48, w47, out=w7)
+    np.multiply(w6, w50, out=w19)
+    np.add(w7, w19, out=w7)  # t38
+    np.multiply(w48, w50, out=w48)
+    np.multiply(w6, w47, out=w6)
+    np.subtract(w48, w6, out=w48)  # t39
+    np.multiply(w22, w5, out=w6)  # t40
+    np.multiply(w14, w5, out=w5)  # t41
+    np.multiply(m3, w7, out=w19)
+    np.multiply(w22, w11, out=w10)
+    np.multiply(w8, w5, out=w5)
+    np.subtract(w19, w10, out=w19)
+    np.subtract(w19, w5, out=w19)  # t42
+    np.multiply(m3, w48, out=w17)
+    np.multiply(w14, w11, out=w5)
+    np.multiply(w8, w6, out=w8)
+    np.add(w17, w5, out=w17)
+    np.subtract(w17, w8, out=w17)  # t43
+    np.multiply(w14, w48, out=w14)
+    np.multiply(w41, w11, out=w41)
+    np.multiply(w22, w7, out=w22)
+    np.add(w14, w41, out=w14)
+    np.subtract(w14, w22, out=_o[2])  # t44
+    np.multiply(w50, w19, out=w22)
+    np.multiply(w17, w47, out=w14)
+    np.subtract(w22, w14, out=w22)  # t45
+    np.multiply(w50, w17, out=w50)
+    np.multiply(w19, w47, out=w19)
+    np.add(w50, w19, out=w50)  # t46
+    np.add(w9, w22, out=w9)  # t47
+    np.add(w16, w50, out=w16)  # t48
+    np.multiply(l2, w50, out=w13)
+    np.add(w15, _o[2], out=w15)
+    np.add(w15, w13, out=_o[1])  # t49
+    np.multiply(w49, w16, out=w49)
+    np.multiply(w46, w9, out=w46)
+    np.add(w49, w46, out=w49)  # t50
+    np.multiply(l1, w49, out=w12)
+    np.add(w29, _o[1], out=w29)
+    np.add(w29, w12, out=_o[0])  # t51
+    return np.moveaxis(_o, 0, -1).copy()
+
+
 def forward_dynamics(q, qd, tau, p):
     """Joint accelerations qdd = M^-1 (tau - C qd - g), n.
 

@@ -105,9 +105,23 @@ int main(int argc, char **argv) {
     auto aba_f = [&](long k) { long s = k & mask; return aba(model, data, q[s], qd[s], tau[s])[0]; };
     auto reg_f = [&](long k) { long s = k & mask; return computeJointTorqueRegressor(model, data, q[s], qd[s], qdd[s])(0, 0); };
 
+    // passivity_torque: M a + C v + g from crba (upper triangle), computeCoriolisMatrix and the gravity,
+    // with v = tau and a = qdd of the state (as the C harness feeds the generated function)
+    Eigen::VectorXd pt(model.nv);
+    auto pass_f = [&](long k) {
+        long s = k & mask;
+        crba(model, data, q[s]);
+        computeCoriolisMatrix(model, data, q[s], qd[s]);
+        computeGeneralizedGravity(model, data, q[s]);
+        pt.noalias() = data.M.selfadjointView<Eigen::Upper>() * qdd[s];
+        pt.noalias() += data.C * tau[s];
+        pt += data.g;
+        return pt[0];
+    };
+
     std::printf("{");
     const char *names[] = {"inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics",
-                           "inverse_dynamics_regressor"};
+                           "inverse_dynamics_regressor", "passivity_torque"};
     for (int e = 0; e < 6; ++e) {
         std::printf("%s\"%s\": [", e ? ", " : "", names[e]);
         for (int r = -1; r < repeats; ++r) {
@@ -120,6 +134,7 @@ int main(int argc, char **argv) {
             case 3: ns = time_calls(grav_f, n); break;
             case 4: ns = time_calls(aba_f, n); break;
             case 5: ns = time_calls(reg_f, n); break;
+            case 5: ns = time_calls(pass_f, n); break;
             }
             if (r >= 0) std::printf("%s%.4f", r ? ", " : "", ns);
         }
