@@ -57,6 +57,8 @@ class JointMark:
     type: str
     origin: np.ndarray
     axis: np.ndarray
+    rotates: bool = True
+    """The joint's motion rotates about the axis (drawn as a cylinder), else it slides (a square prism)."""
 
 
 @dataclass(frozen=True)
@@ -129,7 +131,8 @@ class SceneBuilder:
             # the joint frame (the body frame before the motion) holds the axis: fixed in the parent body
             J = (np.eye(4) if b.parent < 0 else poses[b.parent]) @ self._origin[i]
             axis = J[:3, :3] @ self._axis[i]
-            joints.append(JointMark(b.joint.name, b.joint.type, J[:3, 3], axis / np.linalg.norm(axis)))
+            joints.append(JointMark(b.joint.name, b.joint.type, J[:3, 3], axis / np.linalg.norm(axis),
+                                    b.joint.motion.rotation_axis is not None))
         chain = [np.zeros(3)]
         for i in range(n):
             chain += [joints[i].origin, poses[i][:3, 3], link[i][:3, 3]]
@@ -259,7 +262,7 @@ def render(scene: Scene, ax=None, frames: bool = True, view=None, bounds=None):
     if scene.coms:
         ax.scatter(*np.transpose(scene.coms), color="black", s=12, depthshade=False)
     for j in scene.joints:
-        prismatic = j.type == "prismatic"
+        prismatic = not j.rotates  # drawn as a square prism along its axis
         _cylinder(ax, j.origin, j.axis, 0.035 * L if prismatic else 0.05 * L, 0.3 * L if prismatic else 0.16 * L,
                   "#e8a33d" if prismatic else "#4c72b0", sides=4 if prismatic else 16)
     # base plate under the base frame, and the base and tool frames

@@ -28,7 +28,7 @@ import eomgen
 from eomgen.checks.suite import reference_values, rel_error
 from eomgen.checks.reference import ReferenceDynamics
 from eomgen.errors import EomgenError
-from eomgen.quantities import QUANTITIES
+from eomgen.quantities import DEFAULT_QUANTITIES as QUANTITIES
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = sorted(p for p in (ROOT / "robots").iterdir() if p.suffix in (".yaml", ".urdf"))

@@ -115,6 +115,7 @@ def test_regenerate_takes_robot_files_and_directories(tmp_path, monkeypatch, cap
     one = ROOT / "robots" / "saha_one_link.yaml"
     assert main(["regenerate", "out", "--robots", str(one)]) == 0
     assert sorted(p.name for p in (tmp_path / "out").rglob("*.py")) == ["saha_one_link.py"]
+    capsys.readouterr()  # the progress lines of the first run
     code = main(["regenerate", "out", "--robots", str(one), str(tmp_path / "missing")])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1

@@ -14,17 +14,18 @@ from __future__ import annotations
 from ..pipeline import derive
 from ..robot import load_robot
 from ..robot.dh import _Context, build_dh_model
+from ..robot.joints import Revolute
 
 CORKE_PUMA560_MDH = {
     "name": "corke_puma560_mdh",
     "convention": "modified",
     "links": [  # Corke, Robotics Toolbox, mdl_puma560akb (modified DH: a_{i-1}, alpha_{i-1}, d_i)
-        {"joint": "revolute", "a": 0, "alpha": 0, "d": 0},
-        {"joint": "revolute", "a": 0, "alpha": "-pi/2", "d": 0.2435},
-        {"joint": "revolute", "a": 0.4318, "alpha": 0, "d": -0.0934},
-        {"joint": "revolute", "a": -0.0203, "alpha": "pi/2", "d": 0.4331},
-        {"joint": "revolute", "a": 0, "alpha": "-pi/2", "d": 0},
-        {"joint": "revolute", "a": 0, "alpha": "pi/2", "d": 0},
+        {"joint": Revolute.name, "a": 0, "alpha": 0, "d": 0},
+        {"joint": Revolute.name, "a": 0, "alpha": "-pi/2", "d": 0.2435},
+        {"joint": Revolute.name, "a": 0.4318, "alpha": 0, "d": -0.0934},
+        {"joint": Revolute.name, "a": -0.0203, "alpha": "pi/2", "d": 0.4331},
+        {"joint": Revolute.name, "a": 0, "alpha": "-pi/2", "d": 0},
+        {"joint": Revolute.name, "a": 0, "alpha": "pi/2", "d": 0},
     ],
 }
 """Geometry only; every link gets the same placeholder inertial data (the counts do not depend on it)."""

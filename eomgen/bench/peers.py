@@ -69,6 +69,7 @@ def pinocchio_python_timing(pm, states, calls: int, repeats: int) -> dict:
         "gravity": lambda s: pin.computeGeneralizedGravity(pm, data, q[s]),
         "forward_dynamics": lambda s: pin.aba(pm, data, q[s], qd[s], tau[s]),
         "passivity_torque": lambda s: _passivity(pin, pm, data, q[s], qd[s], tau[s], qdd[s]),
+        "inverse_dynamics_regressor": lambda s: pin.computeJointTorqueRegressor(pm, data, q[s], qd[s], qdd[s]),
     }
     out = {}
     for name, fn in fns.items():

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import EomgenError, one_line
+from ..robot.urdf import LIMITED
 from .optional import require, single_threaded
 
 DEFAULT_LIMITS = {"rad": (-np.pi, np.pi, 2.0, 5.0), "m": (-0.25, 0.25, 0.5, 2.0)}
@@ -79,7 +80,7 @@ def urdf_limits(model, path) -> dict[int, dict[str, float]]:
         if lim is None:
             continue
         found = {}
-        if el.get("type") in ("revolute", "prismatic"):
+        if el.get("type") in LIMITED:
             for key in ("lower", "upper"):
                 if lim.get(key) is not None:
                     found[key] = float(lim.get(key))

@@ -53,6 +53,8 @@ from .model import (
 
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
 MOVING = {"revolute": Revolute.name, "continuous": Revolute.name, "prismatic": Prismatic.name}
+LIMITED = ("revolute", "prismatic")
+"""URDF joint types whose <limit> has lower/upper position limits (continuous joints have none)."""
 """URDF joint types eomgen models → the name of their joint kind."""
 
 
