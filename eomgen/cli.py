@@ -14,7 +14,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import EomgenError
-from .quantities import DEFAULT_QUANTITIES, IDENTIFICATION, QUANTITIES
+from .quantities import ADAPTIVE, DEFAULT_QUANTITIES, IDENTIFICATION, QUANTITIES
 
 
 class Progress:
@@ -175,7 +175,7 @@ def _add_generate(g) -> None:
     g.add_argument("--numeric", action="store_true", help="bake the parameter defaults into the code")
     g.add_argument("--quantities", metavar="NAME,...", type=_quantities_arg,
                    help="these functions (default: the group 'default', " + ",".join(DEFAULT_QUANTITIES) + "; group "
-                        "'identification': " + ",".join(IDENTIFICATION) + "; 'all')")
+                        "'identification': " + ",".join(IDENTIFICATION) + "; 'adaptive': " + ",".join(ADAPTIVE) + "; 'all')")
     for flag, (f, owners) in _target_flags().items():
         kwargs = {"dest": _dest(flag), "default": None, "help": f"{f.help} ({' / '.join(owners)} target; default {f.default})"}
         if f.kind is bool:
@@ -352,7 +352,8 @@ def cmd_robots(args) -> int:
     return 0
 
 
-QUANTITY_GROUPS = {"default": DEFAULT_QUANTITIES, "identification": IDENTIFICATION, "all": tuple(QUANTITIES)}
+QUANTITY_GROUPS = {"default": DEFAULT_QUANTITIES, "identification": IDENTIFICATION, "adaptive": ADAPTIVE,
+                   "all": tuple(QUANTITIES)}
 """Names ``--quantities`` accepts for a group of functions."""
 
 

@@ -107,10 +107,15 @@ class Quantity:
     units: str
     """The output's units (``[N m | N]``: revolute | prismatic); empty when the layout already states them."""
     doc: str
-    default: bool = True
-    """Generated unless a caller names the quantities it wants (the identification functions are asked for)."""
+    group: str = "default"
+    """``default``: generated unless a caller names the quantities it wants; ``identification``,
+    ``adaptive`` (regressors of the passivity torque): generated when named, by group or one by one."""
     tables: tuple[str, ...] = ()
     """Name tables the module exports with this function (``STANDARD_PARAMETERS``, ``BASE_PARAMETERS``)."""
+
+    @property
+    def default(self) -> bool:
+        return self.group == "default"
 
     def shape_for(self, n: int, b: int | None = None) -> tuple[int, ...]:
         return tuple(d.size(n, b) for d in self.shape)
@@ -159,31 +164,41 @@ QUANTITIES = {
                  "Y[13*N*i + k] = dtau_i/dpi_k, row-major N x 13N; pi in the order of STANDARD_PARAMETERS", "",
                  "Inverse-dynamics regressor Y(q, qd, qdd), n x 13n: tau = Y pi for the standard parameters pi "
                  "(per link m, m c, inertia about the link frame origin; per joint Ia, Fv, Fc).",
-                 default=False, tables=("STANDARD_PARAMETERS",)),
+                 group="identification", tables=("STANDARD_PARAMETERS",)),
         Quantity("standard_parameters", (), "pi", (Dim(13),),
                  "pi[k] standard parameter k, in the order of STANDARD_PARAMETERS", "",
                  "The standard parameter vector pi (13n) of the robot description's own values.",
-                 default=False, tables=("STANDARD_PARAMETERS",)),
+                 group="identification", tables=("STANDARD_PARAMETERS",)),
         Quantity("base_regressor", ("q", "qd", "qdd"), "Yb", (N, B),
                  "Yb[B*i + k] = dtau_i/dbeta_k, row-major N x B; beta in the order of BASE_PARAMETERS", "",
                  "Base regressor Yb(q, qd, qdd), n x b: tau = Yb beta for the base parameters beta.",
-                 default=False, tables=("BASE_PARAMETERS",)),
+                 group="identification", tables=("BASE_PARAMETERS",)),
         Quantity("base_parameters", ("pi",), "beta", (B,),
                  "beta[k] base parameter k, the combination BASE_PARAMETERS lists", "",
                  "The base parameters beta (b) of standard parameters pi (13n): beta = K pi.",
-                 default=False, tables=("STANDARD_PARAMETERS", "BASE_PARAMETERS")),
+                 group="identification", tables=("STANDARD_PARAMETERS", "BASE_PARAMETERS")),
         Quantity("inverse_dynamics_base", ("q", "qd", "qdd", "beta"), "tau", (N,),
                  "tau[i] joint i+1 torque/force", "[N m | N]",
                  "Joint torques tau = Yb beta from the base parameters beta at run time (a Newton-Euler pass "
                  "with beta as its inertial parameters, cheaper than the product), n.",
-                 default=False, tables=("BASE_PARAMETERS",)),
+                 group="identification", tables=("BASE_PARAMETERS",)),
+        # adaptive control: the passivity torque's regressors (docs/control.md)
+        Quantity("passivity_regressor", ("q", "qd", "v", "a"), "Y", (N, Dim(13)),
+                 "Y[13*N*i + k] = d(M a + C v + g)_i/dpi_k, row-major N x 13N; pi in the order of STANDARD_PARAMETERS", "",
+                 "Regressor of the passivity torque, n x 13n: M(q) a + C(q, qd) v + g(q) (+ drives Ia a, Fv qd, "
+                 "Fc sign(qd)) = Y pi for the standard parameters pi.", group="adaptive", tables=("STANDARD_PARAMETERS",)),
+        Quantity("passivity_base_regressor", ("q", "qd", "v", "a"), "Yb", (N, B),
+                 "Yb[B*i + k] = d(M a + C v + g)_i/dbeta_k, row-major N x B; beta in the order of BASE_PARAMETERS", "",
+                 "Base-parameter regressor of the passivity torque, n x b: M a + C v + g = Yb beta.",
+                 group="adaptive", tables=("BASE_PARAMETERS",)),
     )
 }
 """Every quantity, in the order the emitters print them."""
 
 DEFAULT_QUANTITIES = tuple(name for name, q in QUANTITIES.items() if q.default)
 """What is generated when no quantities are named."""
-IDENTIFICATION = tuple(name for name, q in QUANTITIES.items() if not q.default)
+IDENTIFICATION = tuple(name for name, q in QUANTITIES.items() if q.group == "identification")
+ADAPTIVE = tuple(name for name, q in QUANTITIES.items() if q.group == "adaptive")
 
 
 def quantity(name: str) -> Quantity:

@@ -267,18 +267,21 @@ def test_c_and_octave_and_casadi_regressors_equal_numpy(tmp_path):
     from eomgen.targets.c.build import CFunctions, build_shared, write
 
     path = ROOT / "robots" / "symbolic_planar3r.yaml"
-    model, mod = _module(str(path))
+    names = NAMES + ["passivity_regressor", "passivity_base_regressor"]
+    model = load_robot(path)
+    mod = numpy_module(model, names=names)
     p = _params(model)[0]
     d = derive(model)
-    routines = d.routines(NAMES)
-    files = generate(model, "c", names=NAMES)
+    routines = d.routines(names)
+    files = generate(model, "c", names=names)
     lib = build_shared(write(files, tmp_path), tmp_path / "libreg.so", tmp_path)
     cfun = CFunctions(lib, model.name, routines)
-    fns = casadi_functions(model, names=NAMES)
+    fns = casadi_functions(model, names=names)
     pi = mod.standard_parameters(p)
     beta = mod.base_parameters(pi, p)
     q, qd, qdd = _states(3, 1)[0]
-    for name, args in [("inverse_dynamics_regressor", (q, qd, qdd)), ("standard_parameters", ()),
+    v = qdd[::-1].copy()
+    for name, args in [("passivity_regressor", (q, qd, v, qdd)), ("passivity_base_regressor", (q, qd, v, qdd)),("inverse_dynamics_regressor", (q, qd, qdd)), ("standard_parameters", ()),
                        ("base_regressor", (q, qd, qdd)), ("base_parameters", (pi,)),
                        ("inverse_dynamics_base", (q, qd, qdd, beta))]:
         want = getattr(mod, name)(*args, p)
@@ -289,16 +292,18 @@ def test_c_and_octave_and_casadi_regressors_equal_numpy(tmp_path):
     import subprocess
 
     out = tmp_path / "oct"
-    generate(model, "octave", out, names=NAMES)
+    generate(model, "octave", out, names=names)
     fmt = lambda v: "[" + ";".join(repr(float(x)) for x in np.ravel(v)) + "]"  # noqa: E731
     script = (f"p={fmt(p)}; q={fmt(q)}; qd={fmt(qd)}; qdd={fmt(qdd)}; pi={fmt(pi)};"
               f"Y={model.name}_inverse_dynamics_regressor(q,qd,qdd,p); b={model.name}_base_parameters(pi,p);"
-              f"t={model.name}_inverse_dynamics_base(q,qd,qdd,b,p); printf('%.17g\\n', [Y(:); b(:); t(:)]);")
+              f"t={model.name}_inverse_dynamics_base(q,qd,qdd,b,p); v={fmt(v)};"
+              f"P={model.name}_passivity_regressor(q,qd,v,qdd,p); printf('%.17g\\n', [Y(:); b(:); t(:); P(:)]);")
     res = subprocess.run([octave, "--no-gui", "--quiet", "--eval", script], cwd=out, capture_output=True, text=True,
                          timeout=120)
     values = np.array([float(x) for x in res.stdout.split()])
     Y = mod.inverse_dynamics_regressor(q, qd, qdd, p)
-    want = np.concatenate([Y.T.ravel(), beta, mod.inverse_dynamics_base(q, qd, qdd, beta, p)])  # Octave: column-major
+    want = np.concatenate([Y.T.ravel(), beta, mod.inverse_dynamics_base(q, qd, qdd, beta, p),
+                           mod.passivity_regressor(q, qd, v, qdd, p).T.ravel()])  # Octave: column-major
     assert values.shape == want.shape, res.stderr
     assert np.max(np.abs(values - want)) < 1e-12 * max(1, np.abs(want).max())
     names = [f.name for f in sorted(out.iterdir())]
@@ -335,3 +340,31 @@ def test_quantity_groups_on_the_command_line(tmp_path):
     defs = lambda p: {n.name for n in ast.parse(p.read_text()).body if isinstance(n, ast.FunctionDef)}  # noqa: E731
     assert set(IDENTIFICATION) <= defs(tmp_path / "a" / "khatib_rr.py")
     assert not set(IDENTIFICATION) & defs(tmp_path / "b" / "khatib_rr.py")
+
+
+# ---------------------------------------------------------------------------------- adaptive control
+@pytest.mark.parametrize("robot", ["kurdila_spherical_rrp.yaml", "saha_stanford.yaml", "random"])
+def test_passivity_regressors_times_parameters(robot, tmp_path_factory):
+    """passivity_regressor π = M a + C v + g (+ drives: Ia a, Fv q̇, Fc sign(q̇)) from the reference (CRBA,
+    complex-step Christoffel C, RNEA gravity), and passivity_base_regressor β the same; v = q̇, a = q̈ gives the
+    inverse-dynamics regressor."""
+    if robot == "random":
+        model, _ = _random_module(7, 3, "modified", str(tmp_path_factory.mktemp("rand")))
+    else:
+        model = load_robot(ROOT / "robots" / robot)
+    names = ["passivity_regressor", "passivity_base_regressor", "standard_parameters", "base_parameters",
+             "inverse_dynamics_regressor"]
+    mod = numpy_module(model, names=names)
+    p = _params(model)
+    ref = ReferenceDynamics(model)
+    pi = mod.standard_parameters(*p)
+    beta = mod.base_parameters(pi, *p)
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        q, qd, v, a = rng.uniform(-np.pi, np.pi, model.dof), *rng.normal(size=(3, model.dof))
+        # the reference's M includes the rotor inertias on its diagonal; friction is of the measured q̇
+        want = ref.mass_matrix(q) @ a + ref.coriolis_matrix(q, qd) @ v + ref.gravity_torque(q) + ref.friction_torque(qd)
+        assert _rel(mod.passivity_regressor(q, qd, v, a, *p) @ pi, want) < TOL
+        assert _rel(mod.passivity_base_regressor(q, qd, v, a, *p) @ beta, want) < TOL
+        np.testing.assert_allclose(mod.passivity_regressor(q, qd, qd, a, *p), mod.inverse_dynamics_regressor(q, qd, a, *p),
+                                   rtol=0, atol=1e-12 * max(1, np.abs(want).max()))

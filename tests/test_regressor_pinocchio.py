@@ -76,3 +76,15 @@ def test_base_parameter_count_is_the_rank_of_pinocchios_regressor(robot):
     inertial_rank = int((s10 > 1e-8 * s10[0]).sum())
     drive_terms = sum(1 for t in mod.BASE_PARAMETERS if t.split(" ")[0][:2] in ("Ia", "Fv", "Fc"))
     assert inertial_rank == rank - drive_terms
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_passivity_regressor_with_v_equal_qd_is_pinocchios_regressor(robot):
+    """The adaptive controller's regressor Y(q, q̇, v, a) at v = q̇ equals computeJointTorqueRegressor(q, q̇, a)."""
+    model, _, pmodel, data = _robot(robot)
+    mod = numpy_module(model, names=["passivity_regressor"])
+    n = model.dof
+    for q, qd, a in _states(n, 2, seed=3):
+        want = np.array(pin.computeJointTorqueRegressor(pmodel, data, q, qd, a))
+        got = mod.passivity_regressor(q, qd, qd, a)[:, :10 * n]
+        assert np.max(np.abs(got - want)) < 1e-9 * max(1.0, np.abs(want).max())

@@ -34,7 +34,7 @@ from .newton_euler import crba, origin_inertials, rnea, rnea_khalil
 from .options import VARIANTS, DeriveOptions
 from .passivity import passivity_rnea
 from .program import Program
-from .regressor import body_regressor, drive_columns, standard_regressor
+from .regressor import body_regressor, drive_columns, passivity_body_regressor, standard_regressor
 from .simplify import closed_form
 
 METHODS = ("newton_euler", "lagrange", "denoc")
@@ -205,10 +205,20 @@ class Equations:
     def _ne_standard_parameters(self, P, kin, variant):
         return [[e] for e in standard_parameter_expressions(self.model)]
 
-    def _ne_base_regressor(self, P, kin, variant):
+    def _ne_passivity_regressor(self, P, kin, variant):
+        return standard_regressor(P, self.model, kin, self.qd, self.a, v=self.v)
+
+    def _ne_passivity_base_regressor(self, P, kin, variant):
+        return self._ne_base_regressor(P, kin, variant, passivity=True)
+
+    def _ne_base_regressor(self, P, kin, variant, passivity=False):
         base, n = self.base, self.model.dof
-        Yb = body_regressor(P, self.model, kin, self.qd, self.qdd)
-        drives = drive_columns(self.model, self.qd, self.qdd)
+        if passivity:
+            Yb = passivity_body_regressor(P, self.model, kin, self.qd, self.v, self.a)
+            drives = drive_columns(self.model, self.qd, self.a)
+        else:
+            Yb = body_regressor(P, self.model, kin, self.qd, self.qdd)
+            drives = drive_columns(self.model, self.qd, self.qdd)
         out = [[sp.S.Zero] * base.count for _ in range(n)]
         for k, col in enumerate(base.columns):
             for j in range(n):

@@ -43,32 +43,40 @@ from .program import Program
 HALF = sp.Rational(1, 2)
 
 
+def passivity_step(P: Program, model: RobotModel, kin: Kinematics, frames, i, w, rho, al, c, qd, v, a):
+    """Body i's ω_i (velocity), ρ_i (the same with v for q̇), α_i and c_i (the accelerations the pass carries,
+    gravity in c as a base acceleration) from its parent's, into the lists ``w``, ``rho``, ``al``, ``c``."""
+    zero = [sp.S.Zero] * 3
+    b = model.bodies[i]
+    R, p = frames[i]
+    if b.parent >= 0:
+        wp, rp, alp, cp = w[b.parent], rho[b.parent], al[b.parent], c[b.parent]
+        ci = la.matTvec(R, la.add(cp, la.cross(alp, p), la.cross(rp, P.vec(la.cross(wp, p)))))
+        wi, ri, ali = P.vec(la.matTvec(R, wp)), P.vec(la.matTvec(R, rp)), la.matTvec(R, alp)
+    else:
+        ci = la.matTvec(R, [-x for x in model.gravity])
+        wi, ri, ali = zero, zero, zero
+    Sw, Sv = kin.subspace(i)
+    if Sv is not None:  # (ω has no part along a prismatic joint's axis of motion)
+        ci = la.add(ci, la.scale(a[i], Sv), la.cross(la.add(la.scale(v[i], wi), la.scale(qd[i], ri)), Sv))
+    if Sw is not None:
+        ali = la.add(ali, la.scale(a[i], Sw), la.scale(v[i], la.cross(wi, Sw)))
+        wi = P.vec(la.add(wi, la.scale(qd[i], Sw)))
+        ri = P.vec(la.add(ri, la.scale(v[i], Sw)))
+    ali, ci = P.vec(ali), P.vec(ci)
+    w[i], rho[i], al[i], c[i] = wi, ri, ali, ci
+
+
 def passivity_rnea(P: Program, model: RobotModel, kin: Kinematics, qd, v, a, inertials, axisymmetric=True):
     """M(q) a + C(q, q̇) v + g(q) of the rigid bodies (no drives) as a list of expressions in ``P``'s
     temporaries; ``inertials``: the (m, h, I_o) of :func:`.newton_euler.origin_inertials`; ``axisymmetric``: as
     :func:`.newton_euler.rnea` (tip bodies symmetric about their axis carried in the frame before the joint)."""
     n = model.dof
     frames = [tip_frame(kin, i, inertials[i], axisymmetric) for i in range(n)]
-    zero = [sp.S.Zero] * 3
     w, rho, al, c, f, t = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
-    for i, b in enumerate(model.bodies):
-        R, p = frames[i]
-        if b.parent >= 0:
-            wp, rp, alp, cp = w[b.parent], rho[b.parent], al[b.parent], c[b.parent]
-            ci = la.matTvec(R, la.add(cp, la.cross(alp, p), la.cross(rp, P.vec(la.cross(wp, p)))))
-            wi, ri, ali = P.vec(la.matTvec(R, wp)), P.vec(la.matTvec(R, rp)), la.matTvec(R, alp)
-        else:
-            ci = la.matTvec(R, [-x for x in model.gravity])
-            wi, ri, ali = zero, zero, zero
-        Sw, Sv = kin.subspace(i)
-        if Sv is not None:  # (ω has no part along a prismatic joint's axis of motion)
-            ci = la.add(ci, la.scale(a[i], Sv), la.cross(la.add(la.scale(v[i], wi), la.scale(qd[i], ri)), Sv))
-        if Sw is not None:
-            ali = la.add(ali, la.scale(a[i], Sw), la.scale(v[i], la.cross(wi, Sw)))
-            wi = P.vec(la.add(wi, la.scale(qd[i], Sw)))
-            ri = P.vec(la.add(ri, la.scale(v[i], Sw)))
-        ali, ci = P.vec(ali), P.vec(ci)
-        w[i], rho[i], al[i], c[i] = wi, ri, ali, ci
+    for i in range(n):
+        passivity_step(P, model, kin, frames, i, w, rho, al, c, qd, v, a)
+        wi, ri, ali, ci = w[i], rho[i], al[i], c[i]
         m, h, Io = inertials[i]
         f[i] = P.vec(la.add(la.scale(m, ci), la.cross(ali, h), la.cross(ri, P.vec(la.cross(wi, h)))))
         wr = P.vec(la.cross(wi, ri))
