@@ -168,8 +168,10 @@ def perturbed_model(model: RobotModel, model_error: float) -> RobotModel:
     if model_error == 0:
         return model
     s = sp.Float(1 + model_error, 15)
+    # scaling m and I_c with c fixed scales all of the linear form (m, h = m c, I_o = I_c + m(|c|² 1 − c cᵀ))
     bodies = tuple(replace(b, inertial=replace(b.inertial, mass=sp.sympify(b.inertial.mass) * s,
-                                               inertia=sp.ImmutableMatrix(b.inertial.inertia * s)))
+                                               first_moment=sp.ImmutableMatrix(b.inertial.first_moment * s),
+                                               inertia_origin=sp.ImmutableMatrix(b.inertial.inertia_origin * s)))
                    for b in model.bodies)
     return replace(model, bodies=bodies)
 
@@ -388,7 +390,7 @@ def csv_columns(run: ControlRun):
 
 def write_run_csvs(path, runs: list[ControlRun]) -> list[str]:
     """One CSV per run: ``path`` itself for a single run, ``<stem>-<k><suffix>`` (k = 1, 2, ...) for several."""
-    from .simulate import write_csv
+    from .csvio import write_csv
 
     path = Path(path)
     names = [str(path)] if len(runs) == 1 else [str(path.with_name(f"{path.stem}-{k + 1}{path.suffix}"))

@@ -21,6 +21,7 @@ from eomgen.checks.reference import ReferenceDynamics
 from eomgen import generate
 from eomgen.targets.c import build as c_build
 from eomgen.robot import load_robot
+from eomgen.checks.suite import controller_inputs
 from eomgen.quantities import DEFAULT_QUANTITIES as QUANTITIES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -134,7 +135,8 @@ def test_libm_option_and_poly_agree_with_reference(tmp_path):
         fns = c_build.CFunctions(lib, "ur5", routines)
         for s in range(3):
             expected = reference_values(ref, q[s], qd[s], qdd[s], tau[s])
-            args = {"q": q[s], "qd": qd[s], "qdd": qdd[s], "tau": tau[s]}
+            v, a = controller_inputs(qd[s], qdd[s], tau[s])
+            args = {"q": q[s], "qd": qd[s], "qdd": qdd[s], "tau": tau[s], "v": v, "a": a}
             for name in QUANTITIES:
                 r = next(r for r in routines if r.name == name)
                 got = fns(name, *(args[a.name] for a in r.inputs))

@@ -15,6 +15,7 @@ from conftest import ROOT, require_tool
 from eomgen import EomgenError, compiled_module, load_robot, numpy_module
 from eomgen.checks.reference import ReferenceDynamics
 from eomgen.checks.suite import reference_values
+from eomgen.checks.suite import controller_inputs
 from eomgen.quantities import DEFAULT_QUANTITIES, QUANTITIES
 
 TOL = 1e-12
@@ -41,7 +42,8 @@ def built(cache):
 
 
 def _inputs(name, q, qd, qdd, tau):
-    values = {"q": q, "qd": qd, "qdd": qdd, "tau": tau}
+    v, a = controller_inputs(qd, qdd, tau)
+    values = {"q": q, "qd": qd, "qdd": qdd, "tau": tau, "v": v, "a": a}
     return [values[k] for k in QUANTITIES[name].inputs]
 
 

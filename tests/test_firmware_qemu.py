@@ -75,7 +75,7 @@ def fixed_states(dof: int, real: str) -> dict[str, np.ndarray]:
     """``STATES`` seeded states: q in [-pi, pi], qd, qdd, tau in [-1, 1]; exact floats for the float build."""
     rng = np.random.default_rng(SEED)
     states = {"q": rng.uniform(-np.pi, np.pi, (STATES, dof))}
-    for name in ("qd", "qdd", "tau"):
+    for name in ("qd", "qdd", "tau", "v", "a"):  # v, a: passivity_torque's reference velocity and acceleration
         states[name] = rng.uniform(-1, 1, (STATES, dof))
     if real == "float":
         states = {k: v.astype(np.float32).astype(np.float64) for k, v in states.items()}

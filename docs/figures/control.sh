@@ -1,7 +1,7 @@
 #!/bin/sh
 # Regenerates every figure of docs/control.md (Kurdila & Ben-Tzvi, Dynamics and Control of Robotic Systems,
 # ch. 6, Examples 6.6-6.10, on robots/kurdila_spherical_rrp.yaml). Run from the repository root:
-#   sh docs/figures/control.sh      (needs: pip install -e .[plot]; a few minutes)
+#   sh docs/figures/control.sh      (needs: pip install -e ".[plot]"; a few minutes)
 set -e
 R=robots/kurdila_spherical_rrp.yaml
 F=docs/figures
