@@ -8,6 +8,7 @@ without -ffast-math; beyond its range, and for inf/NaN, it must hand over to <ma
 from __future__ import annotations
 
 import ctypes
+import subprocess
 import shutil
 from pathlib import Path
 
@@ -42,7 +43,15 @@ def _helper_library(tmp_path, real, extra=()):
     )
     folder = tmp_path / f"{real}{len(extra)}"
     c_build.write(files, folder)
-    lib = c_build.build_shared([folder / "probe.c"], folder / "probe.so", folder, opt="-O3", extra=extra)
+    if extra:
+        # compile with the extra flags but link without them: gcc links crtfastmath.o into a -ffast-math shared
+        # object, whose load would switch on flush-to-zero for the whole test process (and break other tests)
+        obj = folder / "probe.o"
+        subprocess.run(["gcc", *c_build.C_FLAGS, "-O3", "-fPIC", *extra, "-c", str(folder / "probe.c"), "-o", str(obj)],
+                       cwd=folder, check=True, capture_output=True)
+        lib = c_build.build_shared([obj], folder / "probe.so", folder, opt="-O3")
+    else:
+        lib = c_build.build_shared([folder / "probe.c"], folder / "probe.so", folder, opt="-O3")
     fn = ctypes.CDLL(str(lib)).eval_sincos
     ctype = ctypes.c_float if real == "float" else ctypes.c_double
     fn.argtypes = [ctypes.POINTER(ctype)] * 3 + [ctypes.c_int]
