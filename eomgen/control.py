@@ -13,7 +13,8 @@ as in Kurdila & Ben-Tzvi, *Dynamics and Control of Robotic Systems*, Example 6.9
   x = (e, ė), AᵀP + PA = −I (Theorems 6.5/6.6, eq. 6.30).
 * ``passivity``: τ = M a + C v + g + τ_f(q̇) − K r (the generated ``passivity_torque``), v = q̇_ref − Λ e,
   a = q̈_ref − Λ ė, r = ė + Λ e (§6.8, eqs. 6.36–6.39, Theorem 6.7).
-* ``adaptive``: Slotine–Li: τ = Y(q, q̇, v, a) θ̂ + τ_0 − K r, θ̂' = −γ Yᵀ r, over the robot parameters in which
+* ``adaptive``: Slotine–Li: τ = Y(q, q̇, v, a) θ̂ + τ_0 − K r, θ̂' = −γ Yᵀ r (for a robot file without symbolic
+  parameters, θ = the base parameters β and Y the generated ``passivity_base_regressor``), else over the robot parameters in which
   ``passivity_torque`` is affine (masses; found numerically), Y and τ_0 from the generated ``passivity_torque``
   evaluated at unit parameter vectors; θ̂(0) = (1 + ``model_error``) θ.
 
@@ -184,6 +185,24 @@ def lyapunov_matrix(kp: float, kd: float, n: int) -> np.ndarray:
     return solve_continuous_lyapunov(A.T, -np.eye(2 * n))
 
 
+class BaseAdaptiveModel:
+    """passivity_torque(q, q̇, v, a) = Y_b(q, q̇, v, a) β over the robot's base parameters β (the generated
+    ``passivity_base_regressor``): the adaptive controller of a robot file without symbolic parameters."""
+
+    def __init__(self, model: RobotModel):
+        from .simulate import generated_module
+
+        self.module = generated_module(model, ("passivity_base_regressor", "standard_parameters", "base_parameters"),
+                                       numeric=False)
+        self.theta = np.asarray(self.module.base_parameters(self.module.standard_parameters()), dtype=float)
+        self.names = [f"beta{k}" for k in range(len(self.theta))]
+        self.n = model.dof
+
+    def regressor(self, q, qd, v, a):
+        """(Y_b n x b, 0) with passivity_torque = Y_b β."""
+        return self.module.passivity_base_regressor(q, qd, v, a), np.zeros(self.n)
+
+
 class AdaptiveModel:
     """passivity_torque(q, q̇, v, a) = Y θ + τ_0 over the parameters θ it is affine in (found numerically)."""
 
@@ -266,7 +285,9 @@ class Controller:
             if limit.size not in (1, model.dof) or not np.all(limit > 0):
                 raise EomgenError(f"--torque-limit: expected positive limits, one value or {model.dof} (one per joint)")
             self.limit = np.broadcast_to(limit, (model.dof,))
-        self.adaptive = AdaptiveModel(model) if name == "adaptive" else None
+        self.adaptive = None
+        if name == "adaptive":  # the robot's symbolic parameters (e.g. masses) if it has any, else its base parameters
+            self.adaptive = AdaptiveModel(model) if model.parameters else BaseAdaptiveModel(model)
         if self.adaptive:
             self.theta0 = (1 + model_error) * self.adaptive.theta
         else:

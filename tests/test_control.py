@@ -287,10 +287,28 @@ def test_cli_errors_are_one_line(args, message, capsys):
     assert message in err and err.count("\n") == 1, err
 
 
-def test_adaptive_needs_parameters(capsys):
-    assert cli.main(["control", str(ROOT / "robots" / "ur5.urdf"), "--controller", "adaptive", "--reference",
-                     "setpoint:0", "--T", "0.01", "--quiet"]) == 2
-    assert "declares none" in capsys.readouterr().err
+def test_adaptive_on_base_parameters_for_a_robot_without_symbolic_parameters():
+    """The UR5 (no symbolic parameters) adapts its base parameters β with the generated passivity_base_regressor:
+    started 20% off, V = ½ rᵀ M r + eᵀ Λ K e + ½ β̃ᵀ β̃ / γ is non-increasing (sampled; M from the reference) and
+    the tracking error shrinks."""
+    from eomgen import load_robot, numpy_module
+    from eomgen.checks.reference import ReferenceDynamics
+
+    ur5 = load_robot(ROOT / "robots" / "ur5.urdf")
+    ref5 = ReferenceDynamics(ur5)
+    mod = numpy_module(ur5, names=["standard_parameters", "base_parameters"])
+    beta = mod.base_parameters(mod.standard_parameters())
+    lam, k, gamma = 2.0, 10.0, 2.0
+    q0 = np.array([0.3, -0.4, 0.5, 0.1, -0.2, 0.3])
+    run, = control(ur5, "adaptive", Gains(lam=lam, k=k, gamma=gamma), "setpoint:0,-0.5,0.8,0,0.3,0", T=1.0, dt=0.004,
+                   q0=q0, model_error=0.2)
+    assert len(run.theta_names) == len(beta)
+    np.testing.assert_allclose(run.theta[0], 1.2 * beta, rtol=1e-12, atol=1e-12)
+    r = run.qd - run.qdref + lam * run.e
+    V = (np.array([0.5 * ri @ ref5.mass_matrix(q) @ ri for q, ri in zip(run.q, r)]) + lam * k * np.sum(run.e ** 2, 1)
+         + 0.5 * np.sum((run.theta - beta) ** 2, 1) / gamma)
+    assert np.all(np.diff(V) <= 1e-6 * V[0])
+    assert np.max(np.abs(run.e[-1])) < 0.5 * np.max(np.abs(run.e[0]))
 
 
 def test_reference_file_and_zero_order_hold(tmp_path, robot):
