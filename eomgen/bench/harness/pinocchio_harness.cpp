@@ -11,7 +11,7 @@
  * Prints one JSON object {"function": [ns per call of each repeat], ...} with eomgen's function names:
  * inverse_dynamics = rnea, mass_matrix = crba, coriolis_matrix = computeCoriolisMatrix,
  * gravity = computeGeneralizedGravity, forward_dynamics = aba, inverse_dynamics_regressor =
- * computeJointTorqueRegressor.
+ * computeJointTorqueRegressor, passivity_torque = crba + computeCoriolisMatrix + computeGeneralizedGravity.
  */
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
@@ -122,7 +122,7 @@ int main(int argc, char **argv) {
     std::printf("{");
     const char *names[] = {"inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics",
                            "inverse_dynamics_regressor", "passivity_torque"};
-    for (int e = 0; e < 6; ++e) {
+    for (int e = 0; e < 7; ++e) {
         std::printf("%s\"%s\": [", e ? ", " : "", names[e]);
         for (int r = -1; r < repeats; ++r) {
             long n = r < 0 ? calls / 10 + 1 : calls;  // r = -1: warm-up
@@ -134,7 +134,7 @@ int main(int argc, char **argv) {
             case 3: ns = time_calls(grav_f, n); break;
             case 4: ns = time_calls(aba_f, n); break;
             case 5: ns = time_calls(reg_f, n); break;
-            case 5: ns = time_calls(pass_f, n); break;
+            case 6: ns = time_calls(pass_f, n); break;
             }
             if (r >= 0) std::printf("%s%.4f", r ? ", " : "", ns);
         }
