@@ -19,7 +19,7 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from ..robot.model import RobotModel
+from ..robot.model import Inertial, RobotModel
 from ..robot.transforms import Transform
 
 INERTIAL = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -50,16 +50,9 @@ def unpack(x) -> tuple:
     return x[0], list(x[1:4]), I
 
 
-def shift(R, p, m, h, I):
-    """(m, h, I_o) given in a frame F expressed in a frame G where x_G = R x_F + p (linear in (m, h, I_o))."""
-    R, p = [list(r) for r in R], list(p)
-    Rh = [sum(R[r][k] * h[k] for k in range(3)) for r in range(3)]
-    RIRt = [[sum(R[r][a] * I[a][b] * R[c][b] for a in range(3) for b in range(3)) for c in range(3)] for r in range(3)]
-    pp, ph = sum(x * x for x in p), sum(p[k] * Rh[k] for k in range(3))
-    # I_G = R I Rᵀ − m [p]×[p]× − [p]×[Rh]× − [Rh]×[p]×, with [a]×[b]× = b aᵀ − (a·b) 1
-    I_G = [[RIRt[r][c] + m * ((pp if r == c else 0) - p[r] * p[c]) + ((2 * ph if r == c else 0) - p[r] * Rh[c] - Rh[r] * p[c])
-            for c in range(3)] for r in range(3)]
-    return m, [Rh[k] + m * p[k] for k in range(3)], I_G
+def _packed(inertial: Inertial) -> list:
+    """The ten parameters of an :class:`Inertial` (its m, h, I_o in its frame)."""
+    return pack(inertial.mass, list(inertial.first_moment), inertial.inertia_origin.tolist())
 
 
 @lru_cache(maxsize=256)
@@ -67,23 +60,19 @@ def body_map(frame: Transform) -> sp.ImmutableMatrix:
     """The 10 x 10 matrix A with π_body = A π_link for a body whose ``frame`` is its link frame's pose in the body
     frame (x_body = R x_link + p, :attr:`eomgen.robot.model.Body.frame`), so a regressor in body-frame parameters
     times A is the regressor in link-frame ones."""
-    if frame.R == sp.eye(3) and frame.p == sp.zeros(3, 1):
+    if frame.is_identity():
         return sp.ImmutableMatrix(sp.eye(10))
     x = sp.symbols("x0:10")
-    image = pack(*shift(frame.R.tolist(), list(frame.p), *unpack(list(x))))
+    m, h, I = unpack(list(x))
+    image = _packed(Inertial(m, sp.ImmutableMatrix(h), sp.ImmutableMatrix(I)).transformed(frame))
     return sp.ImmutableMatrix([[sp.expand(e).coeff(x[k]) for k in range(10)] for e in image])
 
 
 def link_parameters(model: RobotModel, i: int) -> list:
     """The ten standard parameters of link i (0-based) as expressions in the robot's parameters."""
     b = model.bodies[i]
-    m = sp.sympify(b.inertial.mass)
-    h = list(b.inertial.first_moment)
-    Io = b.inertial.inertia_origin.tolist()
-    # body frame → link frame: x_link = Rᵀ (x_body − p) for the link frame's pose (R, p) in the body frame
-    R = b.frame.R.T
-    p = -(R * b.frame.p)
-    return [sp.expand(e) for e in pack(*shift(R.tolist(), list(p), m, h, Io))]
+    # body frame → link frame, the inverse of the link frame's pose in the body frame
+    return [sp.expand(e) for e in _packed(b.inertial.transformed(b.frame.inverse()))]
 
 
 def standard_parameter_expressions(model: RobotModel) -> list:

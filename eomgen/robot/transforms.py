@@ -42,6 +42,10 @@ class Transform:
     def is_identity(self) -> bool:
         return self.R == sp.eye(3) and self.p == sp.zeros(3, 1)
 
+    def inverse(self) -> "Transform":
+        """The transform back: x = Rᵀ (x' − p)."""
+        return Transform(sp.ImmutableMatrix(self.R.T), sp.ImmutableMatrix(-(self.R.T * self.p)))
+
 
 def _snapped(v: float):
     """A float cos/sin value; within rounding of 0 or ±1 it becomes exact, so axis-aligned frames stay sparse."""
