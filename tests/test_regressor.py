@@ -3,7 +3,8 @@
 Oracles, all independent of the symbolic regressor:
 - the plain-NumPy reference inverse dynamics (recursive Newton–Euler on the numeric model): Y π = τ, and each
   column of Y as the difference τ(π0 + e_k) − τ(π0) of two reference evaluations whose link inertials are set
-  from π by a NumPy frame change written here (τ is linear in π, so the difference is exact to round-off);
+  from π by a NumPy frame change (``tests/identification_oracle.py``; τ is linear in π, so the difference is exact
+  to round-off);
 - Pinocchio's ``computeJointTorqueRegressor`` (its parameters are in the same order, about the same frame
   origin, for URDF robots whose link frames are Pinocchio's joint frames) and the rank of its stacked regressor;
 - operation counts: ``inverse_dynamics_base`` against the product Y_b β.
@@ -23,6 +24,7 @@ from eomgen.quantities import IDENTIFICATION
 from eomgen.robot.random_robot import random_dh_data
 
 from conftest import ROOT, require_tool
+from identification_oracle import Oracle
 
 ROBOTS = sorted(p.name for p in (ROOT / "robots").iterdir() if p.suffix in (".yaml", ".urdf"))
 TOL = 1e-10
@@ -108,45 +110,15 @@ def test_random_dh_robots_with_drives(convention, seed, tmp_path_factory):
 
 
 # ---------------------------------------------------------------------------------- columns, independently
-def _set_link_parameters(ref: ReferenceDynamics, model, pi):
-    """Put the standard parameters pi (link-frame origin form) into the reference's bodies (body frames)."""
-    n = model.dof
-    for i, (b, rb) in enumerate(zip(model.bodies, ref.bodies)):
-        m, hx, hy, hz, ixx, ixy, iyy, ixz, iyz, izz = pi[10 * i:10 * i + 10]
-        h_link = np.array([hx, hy, hz])
-        I_link = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        F = rb.frame  # the link frame's pose in the body frame: x_body = R x_link + p
-        Rb, pb = F[:3, :3], F[:3, 3]
-        h = Rb @ h_link + m * pb
-        Ib = Rb @ I_link @ Rb.T + m * (pb @ pb * np.eye(3) - np.outer(pb, pb)) \
-            + 2 * (pb @ (Rb @ h_link)) * np.eye(3) - np.outer(Rb @ h_link, pb) - np.outer(pb, Rb @ h_link)
-        rb.mass, rb.first_moment, rb.inertia_origin = m, h, Ib
-        rb.armature, rb.viscous, rb.coulomb = pi[10 * n + 3 * i:10 * n + 3 * i + 3]
-
-
-def _reference_regressor(model, q, qd, qdd):
-    n = model.dof
-    base = np.zeros(13 * n)  # the reference takes (m, h, I_o) as they are: any π is a valid input
-    ref = ReferenceDynamics(model)
-    _set_link_parameters(ref, model, base)
-    tau0 = ref.rnea(q, qd, qdd)
-    cols = []
-    for k in range(13 * n):
-        pi = base.copy()
-        pi[k] += 1.0
-        _set_link_parameters(ref, model, pi)
-        cols.append(ref.rnea(q, qd, qdd) - tau0)
-    return np.array(cols).T
-
-
 @pytest.mark.parametrize("robot", ["saha_stanford.yaml", "saha_puma.yaml", "kurdila_spherical_rrp.yaml", "ur5.urdf"])
 def test_columns_equal_reference_differences(robot):
     """Every column of Y (standard DH frames differ from body frames: the link-frame map is exercised) equals
     τ(π0 + e_k) − τ(π0) from the reference."""
     model, mod = _module(str(ROOT / "robots" / robot), robot in BASE_ROBOTS)
+    oracle = Oracle(model)
     for q, qd, qdd in _states(model.dof, 2, seed=5):
         Y = mod.inverse_dynamics_regressor(q, qd, qdd, *_params(model))
-        ref = _reference_regressor(model, q, qd, qdd)
+        ref = oracle.standard(q, qd, qdd)[0]
         assert np.max(np.abs(Y - ref)) < 1e-9 * max(1.0, np.max(np.abs(ref)))
 
 
