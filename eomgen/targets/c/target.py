@@ -44,18 +44,19 @@ def argument_bound(a, prefix: str) -> str:
     ``<PREFIX>_NB``)."""
     if a.per_joint:
         return f"{prefix}_DOF"
-    if not a.dims:
-        return f"{prefix}_NP"
-    if a.dims == (Dim(13),):
-        return f"{prefix}_NPI"
-    return shape_text(a.dims, f"{prefix}_DOF", b_name=f"{prefix}_NB")
+    return _bound(a.dims, prefix) if a.dims else f"{prefix}_NP"
 
 
 def output_bound(out, prefix: str) -> str:
     """Array bound of an output from its shape rule (``N``, ``N*N``, ``6*N``, ``16``, ``(2*N+1)*N``, ``N*NB``)."""
-    if tuple(out.dims) == (Dim(13),):
+    return _bound(out.dims, prefix)
+
+
+def _bound(dims, prefix: str) -> str:
+    """A shape rule in the header's macros (13 n, the standard parameters, is ``<PREFIX>_NPI``)."""
+    if tuple(dims) == (Dim(13),):
         return f"{prefix}_NPI"
-    return shape_text(out.dims, f"{prefix}_DOF", b_name=f"{prefix}_NB")
+    return shape_text(dims, f"{prefix}_DOF", b_name=f"{prefix}_NB")
 
 
 def trig_arguments(r: Routine) -> list:
