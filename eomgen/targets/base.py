@@ -183,8 +183,12 @@ def table_text(text: str) -> str:
     return out
 
 
-TABLE_NAMES = frozenset({"STANDARD_PARAMETERS", "BASE_PARAMETERS"})
-"""Module-level name tables generated code may export (:attr:`eomgen.ir.module.Module.tables`)."""
+TABLE_DOCS = {
+    "STANDARD_PARAMETERS": "Names of the standard parameters pi, in order",
+    "BASE_PARAMETERS": "The base parameters beta, in order, each a combination of the standard parameters",
+}
+"""Module-level name tables generated code may export (:attr:`eomgen.ir.module.Module.tables`), with their doc."""
+TABLE_NAMES = frozenset(TABLE_DOCS)
 
 
 def common_context(module: Module) -> dict:
@@ -198,7 +202,7 @@ def common_context(module: Module) -> dict:
         "dof": module.dof,
         "parameters": [(p.name, repr(float(p.default))) for p in module.parameters],
         "routines": list(module.routines),
-        "tables": [(name, [table_text(e) for e in entries]) for name, entries in module.tables],
+        "tables": [(name, TABLE_DOCS[name], [table_text(e) for e in entries]) for name, entries in module.tables],
         "base_count": module.base_count,
     }
 

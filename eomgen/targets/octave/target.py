@@ -18,7 +18,7 @@ import sympy as sp
 from ...errors import EomgenError
 from ...ir.module import Module
 from ...ir.routine import Routine
-from ..base import Target, TargetOptions
+from ..base import TABLE_DOCS, Target, TargetOptions
 from .printer import NAME_LENGTH_MAX, OctavePrinter, is_identifier, string, text
 
 BUILTINS = frozenset("sin cos tan tanh sqrt abs sign zeros size numel ndims isvector isempty nargin error max".split())
@@ -172,7 +172,7 @@ def context(module: Module) -> dict:
     parameters_function = function_name(module, "parameters")
     params = parameter_locals(module)
     functions = [routine_context(r, module, params, parameters_function) for r in module.routines]
-    tables = [{"fname": function_name(module, name.lower()[:-1] + "_names"), "name": name,
+    tables = [{"fname": function_name(module, name.lower()[:-1] + "_names"), "doc": TABLE_DOCS[name],
                "strings": [string(e) for e in entries]} for name, entries in module.tables]
     names = [f["fname"] for f in functions] + [parameters_function] + [t["fname"] for t in tables]
     if len(set(names)) != len(names):
