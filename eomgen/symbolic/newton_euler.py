@@ -33,9 +33,10 @@ def origin_inertials(P: Program, model: RobotModel, regroup: bool = True):
     return [(P.let(m), P.vec(h), P.mat(Io)) for m, h, Io in raw]
 
 
-def motion_step(P: Program, model: RobotModel, kin: Kinematics, frames, i, w, wd, a, qd, qdd, gravity=True):
+def motion_step(P: Program, model: RobotModel, kin: Kinematics, frames, i, w, wd, a, qd, qdd, gravity=True, U=None):
     """Body i's velocity ω_i, acceleration ω̇_i and origin acceleration a_i (body coordinates) from its parent's
-    in ``w``, ``wd``, ``a`` (gravity as a base acceleration −g when ``gravity``), carried with ``frames[i]``."""
+    in ``w``, ``wd``, ``a`` (gravity as a base acceleration −g when ``gravity``), carried with ``frames[i]``.
+    With ``U`` (each body's :func:`khalil_u`), the parent's ω̇ × p + ω × (ω × p) is taken as U p."""
     zero = [sp.S.Zero] * 3
     b = model.bodies[i]
     R, p = frames[i]
@@ -46,7 +47,10 @@ def motion_step(P: Program, model: RobotModel, kin: Kinematics, frames, i, w, wd
     Sw, Sv = kin.subspace(i)
     wi = P.vec(la.matTvec(R, wp))
     wdi = la.matTvec(R, wdp)
-    acc = P.vec(la.add(ap, la.cross(wdp, p), la.cross(wp, P.vec(la.cross(wp, p)))))
+    if U is not None and b.parent >= 0:
+        acc = P.vec(la.add(ap, la.matvec(U[b.parent], p)))
+    else:
+        acc = P.vec(la.add(ap, la.cross(wdp, p), la.cross(wp, P.vec(la.cross(wp, p)))))
     ai = la.matTvec(R, acc)
     if Sv is not None:
         ai = la.add(ai, la.scale(2, la.cross(wi, la.scale(qd[i], Sv))), la.scale(qdd[i], Sv))
@@ -81,20 +85,38 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
     n = model.dof
     inertials = inertials or origin_inertials(P, model)
     frames = [tip_frame(kin, i, inertials[i], axisymmetric) for i in range(n)]
-    w, wd, a, f, t = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
+    w, wd, a, f, t, U = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
     for i in range(n):
-        motion_step(P, model, kin, frames, i, w, wd, a, qd, qdd, gravity)
+        motion_step(P, model, kin, frames, i, w, wd, a, qd, qdd, gravity, U if khalil else None)
         wi, wdi, ai = w[i], wd[i], a[i]
         m, h, Io = inertials[i]
         if khalil:
-            ww = [[P.let(wi[min(r, k)] * wi[max(r, k)]) for k in range(3)] for r in range(3)]
-            w2, S = ww[0][0] + ww[1][1] + ww[2][2], la.skew(wdi)
-            U = [[S[r][k] + ww[r][k] - (w2 if r == k else 0) for k in range(3)] for r in range(3)]
-            f[i] = P.vec(la.add(la.scale(m, ai), la.matvec(U, h)))
+            ww, U[i] = khalil_u(P, wi, wdi)
+            f[i] = P.vec(la.add(la.scale(m, ai), la.matvec(U[i], h)))
+            t[i] = P.vec(la.add(euler_khalil(Io, wdi, ww, U[i]), la.cross(h, ai)))
         else:
             f[i] = P.vec(la.add(la.scale(m, ai), la.cross(wdi, h), la.cross(wi, P.vec(la.cross(wi, h)))))
-        t[i] = P.vec(la.add(la.matvec(Io, wdi), la.cross(wi, P.vec(la.matvec(Io, wi))), la.cross(h, ai)))
+            t[i] = P.vec(la.add(la.matvec(Io, wdi), la.cross(wi, P.vec(la.matvec(Io, wi))), la.cross(h, ai)))
     return wrench_sum(P, model, kin, frames, f, t)
+
+
+def khalil_u(P: Program, w, wd):
+    """(ω ωᵀ, U) with U = [ω̇]× + [ω]×[ω]× = [ω̇]× + ω ωᵀ − |ω|² 1 (Khalil & Kleinfinger), entries as temporaries:
+    U h = ω̇ × h + ω × (ω × h)."""
+    ww = [[P.let(w[min(r, k)] * w[max(r, k)]) for k in range(3)] for r in range(3)]
+    w2, S = ww[0][0] + ww[1][1] + ww[2][2], la.skew(wd)
+    return ww, [[P.let(S[r][k] + ww[r][k] - (w2 if r == k else 0)) for k in range(3)] for r in range(3)]
+
+
+def euler_khalil(I, wd, ww, U):
+    """I ω̇ + ω × (I ω) grouped by inertia entry (Khalil & Dombre, *Modeling, Identification and Control of
+    Robots*, §9.5): each entry multiplies one kinematic factor, an entry of U or of ω ωᵀ, so a sparse I (base
+    parameters) costs one multiplication per non-zero entry and component."""
+    (xx, xy, xz), (_, yy, yz), (_, _, zz) = I
+    sq = [ww[k][k] for k in range(3)]
+    return [xx * wd[0] - xy * U[2][0] + xz * U[1][0] + yz * (sq[1] - sq[2]) + (zz - yy) * ww[1][2],
+            xy * U[2][1] + yy * wd[1] - yz * U[0][1] + (xx - zz) * ww[0][2] + xz * (sq[2] - sq[0]),
+            -xz * U[1][2] + yz * U[0][2] + zz * wd[2] + (yy - xx) * ww[0][1] + xy * (sq[0] - sq[1])]
 
 
 def wrench_sum(P: Program, model: RobotModel, kin: Kinematics, frames, f, t):

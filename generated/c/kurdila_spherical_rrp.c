@@ -185,7 +185,7 @@ void kurdila_spherical_rrp_gravity(const double q[KURDILA_SPHERICAL_RRP_DOF], co
     g[2] = t4;
 }
 
-/* Joint torques tau = M qdd + C qd + g, n. Cost: 50 mul, 26 add, 0 div, 2 trig, 0 sqrt. */
+/* Joint torques tau = M qdd + C qd + g, n. Cost: 42 mul, 25 add, 0 div, 2 trig, 0 sqrt. */
 void kurdila_spherical_rrp_inverse_dynamics(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double qdd[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double tau[KURDILA_SPHERICAL_RRP_DOF])
 {
     const double q2 = q[1];
@@ -210,32 +210,38 @@ void kurdila_spherical_rrp_inverse_dynamics(const double q[KURDILA_SPHERICAL_RRP
     const double t4 = p_m2*(t2*t2);
     const double t5 = qd1*t1;
     const double t6 = qd1*t0;
-    const double t7 = qd2*t6 + qdd1*t1;
-    const double t8 = -qd2*t5 + qdd1*t0;
-    const double t9 = t4*t5;
-    const double t10 = t4*t6;
-    const double t11 = -qd2*t10 - 9.81*t0*t3 + t4*t7;
-    const double t12 = qd2*t9 + 9.81*t1*t3 + t4*t8;
-    const double t13 = t10*t5 - t6*t9;
-    const double t14 = p_d_pq*t6 + q3*qd2;
-    const double t15 = -p_d_pq*t5;
-    const double t16 = -q3*t5;
-    const double t17 = p_d_pq*t8 + q3*qdd2 - qd2*t15 + 9.81*t1 + t16*t6;
-    const double t18 = -p_d_pq*t7 + qd2*t14 + 9.81*t0 - t16*t5;
-    const double t19 = -q3*t7 - t14*t6 + t15*t5;
-    const double t20 = 2.0*qd2*qd3 + t17;
-    const double t21 = -2.0*qd3*t5 + t19;
-    const double t22 = qdd3 - t18;
-    const double t23 = p_m3*t20;
-    const double t24 = p_m3*t21;
-    const double t25 = p_m3*t22;
-    const double t26 = p_d_pq*t25 - q3*t24 + t11;
-    const double t27 = p_d_pq*t23 + t12;
-    const double t28 = q3*t23 + t13;
-    const double t29 = t0*t27 + t1*t26;
-    tau[0] = t29;
-    tau[1] = t28;
-    tau[2] = t25;
+    const double t7 = qd2*t6;
+    const double t8 = qdd1*t1 + t7;
+    const double t9 = qd2*t5;
+    const double t10 = qdd1*t0 - t9;
+    const double t11 = (t5*t5);
+    const double t12 = t5*t6;
+    const double t13 = (t6*t6);
+    const double t14 = (qd2*qd2);
+    const double t15 = -qdd2 + t12;
+    const double t16 = t10 + t9;
+    const double t17 = -t11 - t14;
+    const double t18 = t7 - t8;
+    const double t19 = t7 + t8;
+    const double t20 = -t11 - t13;
+    const double t21 = -9.81*t0*t3 - t4*t7 + t4*t8;
+    const double t22 = 9.81*t1*t3 + t10*t4 + t4*t9;
+    const double t23 = p_d_pq*t16 - q3*t15 + 9.81*t1;
+    const double t24 = p_d_pq*t18 - q3*t17 + 9.81*t0;
+    const double t25 = p_d_pq*t20 - q3*t19;
+    const double t26 = 2.0*qd2*qd3 + t23;
+    const double t27 = -2.0*qd3*t5 + t25;
+    const double t28 = qdd3 - t24;
+    const double t29 = p_m3*t26;
+    const double t30 = p_m3*t27;
+    const double t31 = p_m3*t28;
+    const double t32 = p_d_pq*t31 - q3*t30 + t21;
+    const double t33 = p_d_pq*t29 + t22;
+    const double t34 = q3*t29;
+    const double t35 = t0*t33 + t1*t32;
+    tau[0] = t35;
+    tau[1] = t34;
+    tau[2] = t31;
 }
 
 /* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 59 mul, 36 add, 0 div, 2 trig, 0 sqrt. */

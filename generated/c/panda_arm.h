@@ -53,7 +53,7 @@ void panda_arm_gravity(const double q[PANDA_ARM_DOF], double g[PANDA_ARM_DOF]);
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 365 mul, 291 add, 0 div, 12 trig, 0 sqrt (216 temporaries)
+ *   cost: 315 mul, 291 add, 0 div, 12 trig, 0 sqrt (237 temporaries)
  *   eomgen 0.1.0, panda_arm.urdf sha256 dea4c4a30ccb97d522b11d9794113e6f24d4d9389c4975a9d4de2d5f792681c5
  */
 void panda_arm_inverse_dynamics(const double q[PANDA_ARM_DOF], const double qd[PANDA_ARM_DOF], const double qdd[PANDA_ARM_DOF], double tau[PANDA_ARM_DOF]);

@@ -53,7 +53,7 @@ void saha_kuka_kr5_gravity(const double q[SAHA_KUKA_KR5_DOF], double g[SAHA_KUKA
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 239 mul, 187 add, 0 div, 8 trig, 0 sqrt (144 temporaries)
+ *   cost: 210 mul, 182 add, 0 div, 8 trig, 0 sqrt (154 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 9d26f958358ecb88037473a6105d36b3b0262c0904858163c90635cb7e5de35f
  */
 void saha_kuka_kr5_inverse_dynamics(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], const double qdd[SAHA_KUKA_KR5_DOF], double tau[SAHA_KUKA_KR5_DOF]);

@@ -218,7 +218,7 @@ void saha_planar3r_gravity(const double q[SAHA_PLANAR3R_DOF], const double p[SAH
     g[2] = t19;
 }
 
-/* Joint torques tau = M qdd + C qd + g, n. Cost: 56 mul, 28 add, 0 div, 6 trig, 0 sqrt. */
+/* Joint torques tau = M qdd + C qd + g, n. Cost: 55 mul, 28 add, 0 div, 6 trig, 0 sqrt. */
 void saha_planar3r_inverse_dynamics(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double qdd[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double tau[SAHA_PLANAR3R_DOF])
 {
     const double q1 = q[0];
@@ -251,39 +251,38 @@ void saha_planar3r_inverse_dynamics(const double q[SAHA_PLANAR3R_DOF], const dou
     const double t9 = 0.3333333333333333*(p_a2*p_a2)*p_m2;
     const double t10 = 0.5*p_a3*p_m3;
     const double t11 = 0.3333333333333333*(p_a3*p_a3)*p_m3;
-    const double t12 = qdd1*t7 + 9.81*t0*t6;
-    const double t13 = p_a1*qd1;
-    const double t14 = -qd1*t13 + 9.81*t1;
+    const double t12 = (qd1*qd1);
+    const double t13 = qdd1*t7 + 9.81*t0*t6;
+    const double t14 = -p_a1*t12 + 9.81*t1;
     const double t15 = p_a1*qdd1 + 9.81*t0;
     const double t16 = qd1 + qd2;
     const double t17 = qdd1 + qdd2;
     const double t18 = t14*t2 + t15*t3;
     const double t19 = -t14*t3 + t15*t2;
-    const double t20 = t16*t8;
-    const double t21 = p_m2*t18 - t16*t20;
+    const double t20 = (t16*t16);
+    const double t21 = p_m2*t18 - t20*t8;
     const double t22 = p_m2*t19 + t17*t8;
     const double t23 = t17*t9 + t19*t8;
-    const double t24 = p_a2*t16;
-    const double t25 = -t16*t24 + t18;
-    const double t26 = p_a2*t17 + t19;
-    const double t27 = qd3 + t16;
-    const double t28 = qdd3 + t17;
-    const double t29 = t25*t4 + t26*t5;
-    const double t30 = -t25*t5 + t26*t4;
-    const double t31 = t10*t27;
-    const double t32 = p_m3*t29 - t27*t31;
-    const double t33 = p_m3*t30 + t10*t28;
-    const double t34 = t10*t30 + t11*t28;
-    const double t35 = t32*t4 - t33*t5;
-    const double t36 = t32*t5 + t33*t4;
-    const double t37 = t21 + t35;
-    const double t38 = t22 + t36;
-    const double t39 = p_a2*t36 + t23 + t34;
-    const double t40 = t2*t38 + t3*t37;
-    const double t41 = p_a1*t40 + t12 + t39;
-    tau[0] = t41;
-    tau[1] = t39;
-    tau[2] = t34;
+    const double t24 = -p_a2*t20 + t18;
+    const double t25 = p_a2*t17 + t19;
+    const double t26 = qd3 + t16;
+    const double t27 = qdd3 + t17;
+    const double t28 = t24*t4 + t25*t5;
+    const double t29 = -t24*t5 + t25*t4;
+    const double t30 = (t26*t26);
+    const double t31 = p_m3*t28 - t10*t30;
+    const double t32 = p_m3*t29 + t10*t27;
+    const double t33 = t10*t29 + t11*t27;
+    const double t34 = t31*t4 - t32*t5;
+    const double t35 = t31*t5 + t32*t4;
+    const double t36 = t21 + t34;
+    const double t37 = t22 + t35;
+    const double t38 = p_a2*t35 + t23 + t33;
+    const double t39 = t2*t37 + t3*t36;
+    const double t40 = p_a1*t39 + t13 + t38;
+    tau[0] = t40;
+    tau[1] = t38;
+    tau[2] = t33;
 }
 
 /* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 56 mul, 30 add, 0 div, 6 trig, 0 sqrt. */

@@ -76,7 +76,7 @@ void saha_planar3r_gravity(const double q[SAHA_PLANAR3R_DOF], const double p[SAH
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 56 mul, 28 add, 0 div, 6 trig, 0 sqrt (42 temporaries)
+ *   cost: 55 mul, 28 add, 0 div, 6 trig, 0 sqrt (41 temporaries)
  *   eomgen 0.1.0, saha_planar3r.yaml sha256 c4b2e4bc8c549ba1e3f283e5a7a325064e8e236309df4ff620b7a07d3c29fe93
  */
 void saha_planar3r_inverse_dynamics(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double qdd[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double tau[SAHA_PLANAR3R_DOF]);

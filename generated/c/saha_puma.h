@@ -53,7 +53,7 @@ void saha_puma_gravity(const double q[SAHA_PUMA_DOF], double g[SAHA_PUMA_DOF]);
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 175 mul, 126 add, 0 div, 8 trig, 0 sqrt (116 temporaries)
+ *   cost: 166 mul, 125 add, 0 div, 8 trig, 0 sqrt (125 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 502ffc35aefdac8dd77b742c6438e83c3afe94eaec851dc0777755a3aab786e8
  */
 void saha_puma_inverse_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double qdd[SAHA_PUMA_DOF], double tau[SAHA_PUMA_DOF]);

@@ -53,7 +53,7 @@ void saha_stanford_gravity(const double q[SAHA_STANFORD_DOF], double g[SAHA_STAN
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 137 mul, 95 add, 0 div, 8 trig, 0 sqrt (95 temporaries)
+ *   cost: 132 mul, 93 add, 0 div, 8 trig, 0 sqrt (101 temporaries)
  *   eomgen 0.1.0, saha_stanford.yaml sha256 460bcacf10cdc1d33f0c6fb2a6530ba5536480c9347bf24a0b616011e9a0e4f3
  */
 void saha_stanford_inverse_dynamics(const double q[SAHA_STANFORD_DOF], const double qd[SAHA_STANFORD_DOF], const double qdd[SAHA_STANFORD_DOF], double tau[SAHA_STANFORD_DOF]);

@@ -250,7 +250,7 @@ void symbolic_planar3r_gravity(const double q[SYMBOLIC_PLANAR3R_DOF], const doub
     g[2] = t23;
 }
 
-/* Joint torques tau = M qdd + C qd + g, n. Cost: 64 mul, 44 add, 0 div, 6 trig, 0 sqrt. */
+/* Joint torques tau = M qdd + C qd + g, n. Cost: 63 mul, 44 add, 0 div, 6 trig, 0 sqrt. */
 void symbolic_planar3r_inverse_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double qdd[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double tau[SYMBOLIC_PLANAR3R_DOF])
 {
     const double q1 = q[0];
@@ -298,9 +298,9 @@ void symbolic_planar3r_inverse_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], c
     const double t15 = p_m3*t14;
     const double t16 = p_cy3*p_m3;
     const double t17 = p_Izz3 + p_m3*((p_cy3*p_cy3) + (t14*t14));
-    const double t18 = qdd1*t9 + 9.81*t0*t7 - 9.81*t1*t8;
-    const double t19 = p_l1*qd1;
-    const double t20 = -qd1*t19 + 9.81*t1;
+    const double t18 = (qd1*qd1);
+    const double t19 = qdd1*t9 + 9.81*t0*t7 - 9.81*t1*t8;
+    const double t20 = -p_l1*t18 + 9.81*t1;
     const double t21 = p_l1*qdd1 + 9.81*t0;
     const double t22 = qd1 + qd2;
     const double t23 = qdd1 + qdd2;
@@ -310,27 +310,26 @@ void symbolic_planar3r_inverse_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], c
     const double t27 = p_m2*t24 - t11*t26 - t12*t23;
     const double t28 = p_m2*t25 + t11*t23 - t12*t26;
     const double t29 = t11*t25 - t12*t24 + t13*t23;
-    const double t30 = p_l2*t22;
-    const double t31 = -t22*t30 + t24;
-    const double t32 = p_l2*t23 + t25;
-    const double t33 = qd3 + t22;
-    const double t34 = qdd3 + t23;
-    const double t35 = t31*t4 + t32*t5;
-    const double t36 = -t31*t5 + t32*t4;
-    const double t37 = (t33*t33);
-    const double t38 = p_m3*t35 - t15*t37 - t16*t34;
-    const double t39 = p_m3*t36 + t15*t34 - t16*t37;
-    const double t40 = t15*t36 - t16*t35 + t17*t34;
-    const double t41 = t38*t4 - t39*t5;
-    const double t42 = t38*t5 + t39*t4;
-    const double t43 = t27 + t41;
-    const double t44 = t28 + t42;
-    const double t45 = p_l2*t42 + t29 + t40;
-    const double t46 = t2*t44 + t3*t43;
-    const double t47 = p_l1*t46 + t18 + t45;
-    tau[0] = t47;
-    tau[1] = t45;
-    tau[2] = t40;
+    const double t30 = -p_l2*t26 + t24;
+    const double t31 = p_l2*t23 + t25;
+    const double t32 = qd3 + t22;
+    const double t33 = qdd3 + t23;
+    const double t34 = t30*t4 + t31*t5;
+    const double t35 = -t30*t5 + t31*t4;
+    const double t36 = (t32*t32);
+    const double t37 = p_m3*t34 - t15*t36 - t16*t33;
+    const double t38 = p_m3*t35 + t15*t33 - t16*t36;
+    const double t39 = t15*t35 - t16*t34 + t17*t33;
+    const double t40 = t37*t4 - t38*t5;
+    const double t41 = t37*t5 + t38*t4;
+    const double t42 = t27 + t40;
+    const double t43 = t28 + t41;
+    const double t44 = p_l2*t41 + t29 + t39;
+    const double t45 = t2*t43 + t3*t42;
+    const double t46 = p_l1*t45 + t19 + t44;
+    tau[0] = t46;
+    tau[1] = t44;
+    tau[2] = t39;
 }
 
 /* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 66 mul, 46 add, 0 div, 6 trig, 0 sqrt. */

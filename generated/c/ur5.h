@@ -53,7 +53,7 @@ void ur5_gravity(const double q[UR5_DOF], double g[UR5_DOF]);
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 183 mul, 130 add, 0 div, 10 trig, 0 sqrt (118 temporaries)
+ *   cost: 173 mul, 127 add, 0 div, 10 trig, 0 sqrt (128 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_inverse_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], const double qdd[UR5_DOF], double tau[UR5_DOF]);
