@@ -58,11 +58,18 @@ def identification_ops(saha_puma_path, progress=None) -> dict:
             c = d.routine(fn).op_count()
             ops[fn] = {"mul": c.mul, "add": c.add, "div": c.div}
         ops["base_parameters"] = d.equations.base.count
+        # β_k q̈_j, β_k q̇_j, β_k sign(q̇_j): one multiplication and one addition per drive base parameter.
+        drives = sum(1 for c in d.equations.base.columns if c.drive)
+        ops["inverse_dynamics_base_drive_terms"] = {"mul": drives, "add": drives}
         out["robots"][name] = ops
         for fn, key, goal in (("inverse_dynamics_base", "tau", TAU_GOAL), ("inverse_dynamics_regressor", "regressor", REGRESSOR_GOAL)):
             ref = SYMPYBOTICS[name][key]
             for k, what in enumerate(("mul", "add")):
                 ratio = ops[fn][what] / ref[k]
-                out["rows"].append({"what": f"{name}: {fn} {what} vs SymPyBotics {key} ({ref[k]})", "value": ops[fn][what],
+                note = ""
+                if fn == "inverse_dynamics_base":
+                    rigid = ops[fn][what] - drives
+                    note = f"; {drives} of them drive terms, which SymPyBotics' τ has not: rigid-body part {rigid}, {rigid / ref[k]:.2f}"
+                out["rows"].append({"what": f"{name}: {fn} {what} vs SymPyBotics {key} ({ref[k]}{note})", "value": ops[fn][what],
                                     "ratio": ratio, "goal": goal, "met": ratio <= goal})
     return out
