@@ -93,30 +93,40 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
         if khalil:
             ww, U[i] = khalil_u(P, wi, wdi)
             f[i] = P.vec(la.add(la.scale(m, ai), la.matvec(U[i], h)))
-            t[i] = P.vec(la.add(euler_khalil(Io, wdi, ww, U[i]), la.cross(h, ai)))
+            t[i] = P.vec(la.add(euler_grouped(P, Io, wdi, ww), la.cross(h, ai)))
         else:
             f[i] = P.vec(la.add(la.scale(m, ai), la.cross(wdi, h), la.cross(wi, P.vec(la.cross(wi, h)))))
             t[i] = P.vec(la.add(la.matvec(Io, wdi), la.cross(wi, P.vec(la.matvec(Io, wi))), la.cross(h, ai)))
     return wrench_sum(P, model, kin, frames, f, t)
 
 
-def khalil_u(P: Program, w, wd):
-    """(ω ωᵀ, U) with U = [ω̇]× + [ω]×[ω]× = [ω̇]× + ω ωᵀ − |ω|² 1 (Khalil & Kleinfinger), entries as temporaries:
-    U h = ω̇ × h + ω × (ω × h)."""
-    ww = [[P.let(w[min(r, k)] * w[max(r, k)]) for k in range(3)] for r in range(3)]
-    w2, S = ww[0][0] + ww[1][1] + ww[2][2], la.skew(wd)
-    return ww, [[P.let(S[r][k] + ww[r][k] - (w2 if r == k else 0)) for k in range(3)] for r in range(3)]
+def khalil_u(P: Program, w, wd, rho=None):
+    """(ω ρᵀ, U) with U = [ω̇]× + [ρ]×[ω]× = [ω̇]× + ω ρᵀ − (ω·ρ) 1, entries as temporaries, so that
+    U h = ω̇ × h + ρ × (ω × h). ``rho`` defaults to ω: Khalil & Kleinfinger's U, U h = ω̇ × h + ω × (ω × h)
+    (the passivity pass, :mod:`.passivity`, passes its reference velocity)."""
+    rho = w if rho is None else rho
+    wr = [[P.let(w[r] * rho[k]) for k in range(3)] for r in range(3)]
+    dot, S = wr[0][0] + wr[1][1] + wr[2][2], la.skew(wd)
+    return wr, [[P.let(S[r][k] + wr[r][k] - (dot if r == k else 0)) for k in range(3)] for r in range(3)]
 
 
-def euler_khalil(I, wd, ww, U):
-    """I ω̇ + ω × (I ω) grouped by inertia entry (Khalil & Dombre, *Modeling, Identification and Control of
-    Robots*, §9.5): each entry multiplies one kinematic factor, an entry of U or of ω ωᵀ, so a sparse I (base
-    parameters) costs one multiplication per non-zero entry and component."""
+def euler_grouped(P: Program, I, wd, q):
+    """I (ω̇ − ω × ρ) + ½ tr(I) ω × ρ + ρ × (I ω) grouped by inertia entry, with q[a][b] = ω_a ρ_b of
+    :func:`khalil_u`; with ρ = ω Euler's I ω̇ + ω × (I ω) (Khalil & Dombre, *Modeling, Identification and
+    Control of Robots*, §9.5). Each entry multiplies one kinematic factor per component (the off-diagonal ones
+    are ± entries of U), so a sparse I (base parameters) costs one multiplication per non-zero entry and
+    component."""
     (xx, xy, xz), (_, yy, yz), (_, _, zz) = I
-    sq = [ww[k][k] for k in range(3)]
-    return [xx * wd[0] - xy * U[2][0] + xz * U[1][0] + yz * (sq[1] - sq[2]) + (zz - yy) * ww[1][2],
-            xy * U[2][1] + yy * wd[1] - yz * U[0][1] + (xx - zz) * ww[0][2] + xz * (sq[2] - sq[0]),
-            -xz * U[1][2] + yz * U[0][2] + zz * wd[2] + (yy - xx) * ww[0][1] + xy * (sq[0] - sq[1])]
+    L = P.let
+    half = sp.Rational(1, 2)
+    sym = [half * (q[1][2] + q[2][1]), half * (q[0][2] + q[2][0]), half * (q[0][1] + q[1][0])]
+    skew = [half * (q[2][1] - q[1][2]), half * (q[0][2] - q[2][0]), half * (q[1][0] - q[0][1])]  # −½ ω × ρ
+    return [xx * (wd[0] + skew[0]) + xy * L(wd[1] - q[2][0]) + xz * L(wd[2] + q[1][0]) + yz * L(q[1][1] - q[2][2])
+            + (zz - yy) * sym[0],
+            xy * L(wd[0] + q[2][1]) + yy * (wd[1] + skew[1]) + yz * L(wd[2] - q[0][1]) + xz * L(q[2][2] - q[0][0])
+            + (xx - zz) * sym[1],
+            xz * L(wd[0] - q[1][2]) + yz * L(wd[1] + q[0][2]) + zz * (wd[2] + skew[2]) + xy * L(q[0][0] - q[1][1])
+            + (yy - xx) * sym[2]]
 
 
 def wrench_sum(P: Program, model: RobotModel, kin: Kinematics, frames, f, t):

@@ -26,7 +26,9 @@ classical RNEA), the linear parts of ν cancel (Jacobi identity) and the force i
     c_i = Rᵀ(c_p + α_p × p + ρ_p × (ω_p × p)) + s_v a_i + (v_i ω_i + q̇_i Rᵀρ_p) × s_v,   c_base = −g,
 
 and summed tip to base as the RNEA's wrenches, τ_i = s_ω·n_i + s_v·f_i. With v = q̇, a = q̈ (ρ = ω) every
-line is the RNEA's. Extra cost over the RNEA per body: the rotation of ρ, ω × ρ and one scaled vector.
+line is the RNEA's. As in the RNEA's Khalil variant, α × h + ρ × (ω × h) = U h with U = [α]× + ω ρᵀ − (ω·ρ) 1
+(also for the origin's U p), and n is grouped by inertia entry (:func:`.newton_euler.euler_grouped`). Extra
+cost over the RNEA per body: the rotation of ρ and nine products ω_a ρ_b instead of six.
 """
 
 from __future__ import annotations
@@ -37,21 +39,24 @@ from ..robot.model import RobotModel
 from . import linalg as la
 from .inertia_rotation import tip_frame
 from .kinematics import Kinematics
-from .newton_euler import wrench_sum
+from .newton_euler import euler_grouped, khalil_u, wrench_sum
 from .program import Program
 
-HALF = sp.Rational(1, 2)
 
 
-def passivity_step(P: Program, model: RobotModel, kin: Kinematics, frames, i, w, rho, al, c, qd, v, a):
+def passivity_step(P: Program, model: RobotModel, kin: Kinematics, frames, i, w, rho, al, c, qd, v, a, U=None):
     """Body i's ω_i (velocity), ρ_i (the same with v for q̇), α_i and c_i (the accelerations the pass carries,
-    gravity in c as a base acceleration) from its parent's, into the lists ``w``, ``rho``, ``al``, ``c``."""
+    gravity in c as a base acceleration) from its parent's, into the lists ``w``, ``rho``, ``al``, ``c``. With
+    ``U`` (each body's :func:`.newton_euler.khalil_u` with ρ), the parent's α × p + ρ × (ω × p) is taken as U p."""
     zero = [sp.S.Zero] * 3
     b = model.bodies[i]
     R, p = frames[i]
     if b.parent >= 0:
         wp, rp, alp, cp = w[b.parent], rho[b.parent], al[b.parent], c[b.parent]
-        ci = la.matTvec(R, la.add(cp, la.cross(alp, p), la.cross(rp, P.vec(la.cross(wp, p)))))
+        if U is not None:
+            ci = la.matTvec(R, la.add(cp, la.matvec(U[b.parent], p)))
+        else:
+            ci = la.matTvec(R, la.add(cp, la.cross(alp, p), la.cross(rp, P.vec(la.cross(wp, p)))))
         wi, ri, ali = P.vec(la.matTvec(R, wp)), P.vec(la.matTvec(R, rp)), la.matTvec(R, alp)
     else:
         ci = la.matTvec(R, [-x for x in model.gravity])
@@ -73,14 +78,11 @@ def passivity_rnea(P: Program, model: RobotModel, kin: Kinematics, qd, v, a, ine
     :func:`.newton_euler.rnea` (tip bodies symmetric about their axis carried in the frame before the joint)."""
     n = model.dof
     frames = [tip_frame(kin, i, inertials[i], axisymmetric) for i in range(n)]
-    w, rho, al, c, f, t = [None] * n, [None] * n, [None] * n, [None] * n, [None] * n, [None] * n
+    w, rho, al, c, f, t, U = ([None] * n for _ in range(7))
     for i in range(n):
-        passivity_step(P, model, kin, frames, i, w, rho, al, c, qd, v, a)
-        wi, ri, ali, ci = w[i], rho[i], al[i], c[i]
+        passivity_step(P, model, kin, frames, i, w, rho, al, c, qd, v, a, U)
         m, h, Io = inertials[i]
-        f[i] = P.vec(la.add(la.scale(m, ci), la.cross(ali, h), la.cross(ri, P.vec(la.cross(wi, h)))))
-        wr = P.vec(la.cross(wi, ri))
-        half_trace = P.let(HALF * (Io[0][0] + Io[1][1] + Io[2][2]))
-        t[i] = P.vec(la.add(la.matvec(Io, la.sub(ali, wr)), la.scale(half_trace, wr),
-                            la.cross(ri, P.vec(la.matvec(Io, wi))), la.cross(h, ci)))
+        wr, U[i] = khalil_u(P, w[i], al[i], rho[i])
+        f[i] = P.vec(la.add(la.scale(m, c[i]), la.matvec(U[i], h)))
+        t[i] = P.vec(la.add(euler_grouped(P, Io, al[i], wr), la.cross(h, c[i])))
     return wrench_sum(P, model, kin, frames, f, t)

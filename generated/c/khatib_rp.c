@@ -171,14 +171,14 @@ void khatib_rp_passivity_torque(const double q[KHATIB_RP_DOF], const double qd[K
     const double t1 = -trig_cos[0];
     const double t2 = p_l1*p_m1;
     const double t3 = p_Izz1 + (p_l1*p_l1)*p_m1;
-    const double t4 = qddr1*t3 - 9.81*t1*t2;
-    const double t5 = -q2*qd1;
+    const double t4 = qd1*qdr1;
+    const double t5 = qddr1*t3 - 9.81*t1*t2;
     const double t6 = -q2*qddr1 - qd1*qdr2 - qd2*qdr1 + 9.81*t1;
-    const double t7 = qddr2 + qdr1*t5 + 9.81*t0;
+    const double t7 = -q2*t4 + qddr2 + 9.81*t0;
     const double t8 = p_m2*t6;
     const double t9 = p_m2*t7;
     const double t10 = -p_Izz2*qddr1;
-    const double t11 = -q2*t8 - t10 + t4;
+    const double t11 = -q2*t8 - t10 + t5;
     tau[0] = t11;
     tau[1] = t9;
 }

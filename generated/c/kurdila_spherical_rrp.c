@@ -244,7 +244,7 @@ void kurdila_spherical_rrp_inverse_dynamics(const double q[KURDILA_SPHERICAL_RRP
     tau[2] = t31;
 }
 
-/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 59 mul, 36 add, 0 div, 2 trig, 0 sqrt. */
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 54 mul, 33 add, 0 div, 2 trig, 0 sqrt. */
 void kurdila_spherical_rrp_passivity_torque(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double v[KURDILA_SPHERICAL_RRP_DOF], const double a[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double tau[KURDILA_SPHERICAL_RRP_DOF])
 {
     const double q2 = q[1];
@@ -276,32 +276,35 @@ void kurdila_spherical_rrp_passivity_torque(const double q[KURDILA_SPHERICAL_RRP
     const double t8 = qdr1*t0;
     const double t9 = qdr2*t6;
     const double t10 = qddr1*t1 + t9;
-    const double t11 = -qdr2*t5;
-    const double t12 = qddr1*t0 + t11;
-    const double t13 = -qd2*t8 + t9;
-    const double t14 = qd2*t7 + t11;
-    const double t15 = t5*t8 - t6*t7;
-    const double t16 = t4*t5;
-    const double t17 = t4*t6;
-    const double t18 = -qdr2*t17 - 9.81*t0*t3 + t13*t4 + t4*(t10 - t13);
-    const double t19 = qdr2*t16 + 9.81*t1*t3 + t14*t4 + t4*(t12 - t14);
-    const double t20 = t15*t4 - t16*t8 + t17*t7;
-    const double t21 = p_d_pq*t6 + q3*qd2;
-    const double t22 = -p_d_pq*t5;
-    const double t23 = -q3*t5;
-    const double t24 = p_d_pq*t12 + q3*qddr2 + qd2*qdr3 + qd3*qdr2 - qdr2*t22 + 9.81*t1 + t23*t8;
-    const double t25 = -q3*t10 - qd3*t7 - qdr3*t5 - t21*t8 + t22*t7;
-    const double t26 = p_d_pq*t10 + qddr3 - qdr2*t21 - 9.81*t0 + t23*t7;
-    const double t27 = p_m3*t24;
-    const double t28 = p_m3*t25;
-    const double t29 = p_m3*t26;
-    const double t30 = p_d_pq*t29 - q3*t28 + t18;
-    const double t31 = p_d_pq*t27 + t19;
-    const double t32 = q3*t27 + t20;
-    const double t33 = t0*t31 + t1*t30;
-    tau[0] = t33;
-    tau[1] = t32;
-    tau[2] = t29;
+    const double t11 = qdr2*t5;
+    const double t12 = qddr1*t0 - t11;
+    const double t13 = t5*t7;
+    const double t14 = t5*t8;
+    const double t15 = t6*t8;
+    const double t16 = qd2*t7;
+    const double t17 = qd2*t8;
+    const double t18 = qd2*qdr2;
+    const double t19 = -qddr2 + t14;
+    const double t20 = t11 + t12;
+    const double t21 = -t13 - t18;
+    const double t22 = -t10 + t9;
+    const double t23 = t10 + t17;
+    const double t24 = -t13 - t15;
+    const double t25 = -9.81*t0*t3 - t4*(0.5*t17 + 0.5*t9) + t4*(t10 + 0.5*t17 - 0.5*t9);
+    const double t26 = 9.81*t1*t3 + t4*(0.5*t11 + 0.5*t16) + t4*(0.5*t11 + t12 - 0.5*t16);
+    const double t27 = p_d_pq*t20 - q3*t19 + qd2*qdr3 + qd3*qdr2 + 9.81*t1;
+    const double t28 = p_d_pq*t24 - q3*t23 - qd3*t7 - qdr3*t5;
+    const double t29 = -p_d_pq*t22 + q3*t21 + qddr3 - 9.81*t0;
+    const double t30 = p_m3*t27;
+    const double t31 = p_m3*t28;
+    const double t32 = p_m3*t29;
+    const double t33 = p_d_pq*t32 - q3*t31 + t25;
+    const double t34 = p_d_pq*t30 + t26;
+    const double t35 = q3*t30;
+    const double t36 = t0*t34 + t1*t33;
+    tau[0] = t36;
+    tau[1] = t35;
+    tau[2] = t32;
 }
 
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 75 mul, 41 add, 3 div, 2 trig, 0 sqrt. */

@@ -87,7 +87,7 @@ void kurdila_spherical_rrp_inverse_dynamics(const double q[KURDILA_SPHERICAL_RRP
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 59 mul, 36 add, 0 div, 2 trig, 0 sqrt (34 temporaries)
+ *   cost: 54 mul, 33 add, 0 div, 2 trig, 0 sqrt (37 temporaries)
  *   eomgen 0.1.0, kurdila_spherical_rrp.yaml sha256 6c6b5bf087017fa03add91779bf1be6e810d69b03b6ee82bc008882af7042cec
  */
 void kurdila_spherical_rrp_passivity_torque(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double v[KURDILA_SPHERICAL_RRP_DOF], const double a[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double tau[KURDILA_SPHERICAL_RRP_DOF]);

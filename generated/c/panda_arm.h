@@ -65,7 +65,7 @@ void panda_arm_inverse_dynamics(const double q[PANDA_ARM_DOF], const double qd[P
  *   in  v[i] joint i+1 reference velocity [rad/s | m/s]
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 436 mul, 359 add, 0 div, 12 trig, 0 sqrt (249 temporaries)
+ *   cost: 367 mul, 324 add, 0 div, 12 trig, 0 sqrt (278 temporaries)
  *   eomgen 0.1.0, panda_arm.urdf sha256 dea4c4a30ccb97d522b11d9794113e6f24d4d9389c4975a9d4de2d5f792681c5
  */
 void panda_arm_passivity_torque(const double q[PANDA_ARM_DOF], const double qd[PANDA_ARM_DOF], const double v[PANDA_ARM_DOF], const double a[PANDA_ARM_DOF], double tau[PANDA_ARM_DOF]);

@@ -65,7 +65,7 @@ void saha_kuka_kr5_inverse_dynamics(const double q[SAHA_KUKA_KR5_DOF], const dou
  *   in  v[i] joint i+1 reference velocity [rad/s | m/s]
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 286 mul, 238 add, 0 div, 8 trig, 0 sqrt (181 temporaries)
+ *   cost: 246 mul, 208 add, 0 div, 8 trig, 0 sqrt (186 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 9d26f958358ecb88037473a6105d36b3b0262c0904858163c90635cb7e5de35f
  */
 void saha_kuka_kr5_passivity_torque(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], const double v[SAHA_KUKA_KR5_DOF], const double a[SAHA_KUKA_KR5_DOF], double tau[SAHA_KUKA_KR5_DOF]);

@@ -211,21 +211,21 @@ void saha_planar2r_passivity_torque(const double q[SAHA_PLANAR2R_DOF], const dou
     const double t5 = 0.3333333333333333*(p_a1*p_a1)*p_m1;
     const double t6 = 0.5*p_a2*p_m2;
     const double t7 = 0.3333333333333333*(p_a2*p_a2)*p_m2;
-    const double t8 = qddr1*t5 + 9.81*t0*t4;
-    const double t9 = p_a1*qd1;
+    const double t8 = qd1*qdr1;
+    const double t9 = qddr1*t5 + 9.81*t0*t4;
     const double t10 = qd1 + qd2;
     const double t11 = qdr1 + qdr2;
     const double t12 = qddr1 + qddr2;
     const double t13 = p_a1*qddr1 + 9.81*t0;
-    const double t14 = -qdr1*t9 + 9.81*t1;
+    const double t14 = -p_a1*t8 + 9.81*t1;
     const double t15 = t13*t3 + t14*t2;
     const double t16 = t13*t2 - t14*t3;
-    const double t17 = t10*t6;
-    const double t18 = p_m2*t15 - t11*t17;
+    const double t17 = t10*t11;
+    const double t18 = p_m2*t15 - t17*t6;
     const double t19 = p_m2*t16 + t12*t6;
     const double t20 = t12*t7 + t16*t6;
     const double t21 = t18*t3 + t19*t2;
-    const double t22 = p_a1*t21 + t20 + t8;
+    const double t22 = p_a1*t21 + t20 + t9;
     tau[0] = t22;
     tau[1] = t20;
 }

@@ -285,7 +285,7 @@ void saha_planar3r_inverse_dynamics(const double q[SAHA_PLANAR3R_DOF], const dou
     tau[2] = t33;
 }
 
-/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 56 mul, 30 add, 0 div, 6 trig, 0 sqrt. */
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 55 mul, 30 add, 0 div, 6 trig, 0 sqrt. */
 void saha_planar3r_passivity_torque(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double v[SAHA_PLANAR3R_DOF], const double a[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double tau[SAHA_PLANAR3R_DOF])
 {
     const double q1 = q[0];
@@ -321,41 +321,40 @@ void saha_planar3r_passivity_torque(const double q[SAHA_PLANAR3R_DOF], const dou
     const double t9 = 0.3333333333333333*(p_a2*p_a2)*p_m2;
     const double t10 = 0.5*p_a3*p_m3;
     const double t11 = 0.3333333333333333*(p_a3*p_a3)*p_m3;
-    const double t12 = qddr1*t7 + 9.81*t0*t6;
-    const double t13 = p_a1*qd1;
+    const double t12 = qd1*qdr1;
+    const double t13 = qddr1*t7 + 9.81*t0*t6;
     const double t14 = qd1 + qd2;
     const double t15 = qdr1 + qdr2;
     const double t16 = qddr1 + qddr2;
     const double t17 = p_a1*qddr1 + 9.81*t0;
-    const double t18 = -qdr1*t13 + 9.81*t1;
+    const double t18 = -p_a1*t12 + 9.81*t1;
     const double t19 = t17*t3 + t18*t2;
     const double t20 = t17*t2 - t18*t3;
-    const double t21 = t14*t8;
-    const double t22 = p_m2*t19 - t15*t21;
+    const double t21 = t14*t15;
+    const double t22 = p_m2*t19 - t21*t8;
     const double t23 = p_m2*t20 + t16*t8;
     const double t24 = t16*t9 + t20*t8;
-    const double t25 = p_a2*t14;
-    const double t26 = qd3 + t14;
-    const double t27 = qdr3 + t15;
-    const double t28 = qddr3 + t16;
-    const double t29 = p_a2*t16 + t20;
-    const double t30 = -t15*t25 + t19;
-    const double t31 = t29*t5 + t30*t4;
-    const double t32 = t29*t4 - t30*t5;
-    const double t33 = t10*t26;
-    const double t34 = p_m3*t31 - t27*t33;
-    const double t35 = p_m3*t32 + t10*t28;
-    const double t36 = t10*t32 + t11*t28;
-    const double t37 = t34*t4 - t35*t5;
-    const double t38 = t34*t5 + t35*t4;
-    const double t39 = t22 + t37;
-    const double t40 = t23 + t38;
-    const double t41 = p_a2*t38 + t24 + t36;
-    const double t42 = t2*t40 + t3*t39;
-    const double t43 = p_a1*t42 + t12 + t41;
-    tau[0] = t43;
-    tau[1] = t41;
-    tau[2] = t36;
+    const double t25 = qd3 + t14;
+    const double t26 = qdr3 + t15;
+    const double t27 = qddr3 + t16;
+    const double t28 = p_a2*t16 + t20;
+    const double t29 = -p_a2*t21 + t19;
+    const double t30 = t28*t5 + t29*t4;
+    const double t31 = t28*t4 - t29*t5;
+    const double t32 = t25*t26;
+    const double t33 = p_m3*t30 - t10*t32;
+    const double t34 = p_m3*t31 + t10*t27;
+    const double t35 = t10*t31 + t11*t27;
+    const double t36 = t33*t4 - t34*t5;
+    const double t37 = t33*t5 + t34*t4;
+    const double t38 = t22 + t36;
+    const double t39 = t23 + t37;
+    const double t40 = p_a2*t37 + t24 + t35;
+    const double t41 = t2*t39 + t3*t38;
+    const double t42 = p_a1*t41 + t13 + t40;
+    tau[0] = t42;
+    tau[1] = t40;
+    tau[2] = t35;
 }
 
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 83 mul, 46 add, 3 div, 6 trig, 0 sqrt. */

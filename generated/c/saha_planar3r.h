@@ -89,7 +89,7 @@ void saha_planar3r_inverse_dynamics(const double q[SAHA_PLANAR3R_DOF], const dou
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 56 mul, 30 add, 0 div, 6 trig, 0 sqrt (44 temporaries)
+ *   cost: 55 mul, 30 add, 0 div, 6 trig, 0 sqrt (43 temporaries)
  *   eomgen 0.1.0, saha_planar3r.yaml sha256 c4b2e4bc8c549ba1e3f283e5a7a325064e8e236309df4ff620b7a07d3c29fe93
  */
 void saha_planar3r_passivity_torque(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double v[SAHA_PLANAR3R_DOF], const double a[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double tau[SAHA_PLANAR3R_DOF]);

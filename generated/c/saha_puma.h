@@ -65,7 +65,7 @@ void saha_puma_inverse_dynamics(const double q[SAHA_PUMA_DOF], const double qd[S
  *   in  v[i] joint i+1 reference velocity [rad/s | m/s]
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 225 mul, 173 add, 0 div, 8 trig, 0 sqrt (149 temporaries)
+ *   cost: 202 mul, 151 add, 0 div, 8 trig, 0 sqrt (157 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 502ffc35aefdac8dd77b742c6438e83c3afe94eaec851dc0777755a3aab786e8
  */
 void saha_puma_passivity_torque(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double v[SAHA_PUMA_DOF], const double a[SAHA_PUMA_DOF], double tau[SAHA_PUMA_DOF]);

@@ -65,7 +65,7 @@ void saha_stanford_inverse_dynamics(const double q[SAHA_STANFORD_DOF], const dou
  *   in  v[i] joint i+1 reference velocity [rad/s | m/s]
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 181 mul, 132 add, 0 div, 8 trig, 0 sqrt (118 temporaries)
+ *   cost: 159 mul, 111 add, 0 div, 8 trig, 0 sqrt (117 temporaries)
  *   eomgen 0.1.0, saha_stanford.yaml sha256 460bcacf10cdc1d33f0c6fb2a6530ba5536480c9347bf24a0b616011e9a0e4f3
  */
 void saha_stanford_passivity_torque(const double q[SAHA_STANFORD_DOF], const double qd[SAHA_STANFORD_DOF], const double v[SAHA_STANFORD_DOF], const double a[SAHA_STANFORD_DOF], double tau[SAHA_STANFORD_DOF]);

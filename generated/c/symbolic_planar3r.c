@@ -332,7 +332,7 @@ void symbolic_planar3r_inverse_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], c
     tau[2] = t39;
 }
 
-/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 66 mul, 46 add, 0 div, 6 trig, 0 sqrt. */
+/* Passivity-based control torque tau = M(q) a + C(q, qd) v + g(q) (Christoffel C; joint drives: armature times a, friction of qd), n; with v = qd, a = qdd it is the inverse dynamics. Cost: 63 mul, 46 add, 0 div, 6 trig, 0 sqrt. */
 void symbolic_planar3r_passivity_torque(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double v[SYMBOLIC_PLANAR3R_DOF], const double a[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double tau[SYMBOLIC_PLANAR3R_DOF])
 {
     const double q1 = q[0];
@@ -383,43 +383,40 @@ void symbolic_planar3r_passivity_torque(const double q[SYMBOLIC_PLANAR3R_DOF], c
     const double t15 = p_m3*t14;
     const double t16 = p_cy3*p_m3;
     const double t17 = p_Izz3 + p_m3*((p_cy3*p_cy3) + (t14*t14));
-    const double t18 = qddr1*t9 + 9.81*t0*t7 - 9.81*t1*t8;
-    const double t19 = p_l1*qd1;
+    const double t18 = qd1*qdr1;
+    const double t19 = qddr1*t9 + 9.81*t0*t7 - 9.81*t1*t8;
     const double t20 = qd1 + qd2;
     const double t21 = qdr1 + qdr2;
     const double t22 = qddr1 + qddr2;
     const double t23 = p_l1*qddr1 + 9.81*t0;
-    const double t24 = -qdr1*t19 + 9.81*t1;
+    const double t24 = -p_l1*t18 + 9.81*t1;
     const double t25 = t2*t24 + t23*t3;
     const double t26 = t2*t23 - t24*t3;
-    const double t27 = -t12*t20;
-    const double t28 = t11*t20;
-    const double t29 = p_m2*t25 - t12*t22 - t21*t28;
-    const double t30 = p_m2*t26 + t11*t22 + t21*t27;
-    const double t31 = t11*t26 - t12*t25 + t13*t22;
-    const double t32 = p_l2*t20;
-    const double t33 = qd3 + t20;
-    const double t34 = qdr3 + t21;
-    const double t35 = qddr3 + t22;
-    const double t36 = p_l2*t22 + t26;
-    const double t37 = -t21*t32 + t25;
-    const double t38 = t36*t5 + t37*t4;
-    const double t39 = t36*t4 - t37*t5;
-    const double t40 = -t16*t33;
-    const double t41 = t15*t33;
-    const double t42 = p_m3*t38 - t16*t35 - t34*t41;
-    const double t43 = p_m3*t39 + t15*t35 + t34*t40;
-    const double t44 = t15*t39 - t16*t38 + t17*t35;
-    const double t45 = t4*t42 - t43*t5;
-    const double t46 = t4*t43 + t42*t5;
-    const double t47 = t29 + t45;
-    const double t48 = t30 + t46;
-    const double t49 = p_l2*t46 + t31 + t44;
-    const double t50 = t2*t48 + t3*t47;
-    const double t51 = p_l1*t50 + t18 + t49;
-    tau[0] = t51;
-    tau[1] = t49;
-    tau[2] = t44;
+    const double t27 = t20*t21;
+    const double t28 = p_m2*t25 - t11*t27 - t12*t22;
+    const double t29 = p_m2*t26 + t11*t22 - t12*t27;
+    const double t30 = t11*t26 - t12*t25 + t13*t22;
+    const double t31 = qd3 + t20;
+    const double t32 = qdr3 + t21;
+    const double t33 = qddr3 + t22;
+    const double t34 = p_l2*t22 + t26;
+    const double t35 = -p_l2*t27 + t25;
+    const double t36 = t34*t5 + t35*t4;
+    const double t37 = t34*t4 - t35*t5;
+    const double t38 = t31*t32;
+    const double t39 = p_m3*t36 - t15*t38 - t16*t33;
+    const double t40 = p_m3*t37 + t15*t33 - t16*t38;
+    const double t41 = t15*t37 - t16*t36 + t17*t33;
+    const double t42 = t39*t4 - t40*t5;
+    const double t43 = t39*t5 + t4*t40;
+    const double t44 = t28 + t42;
+    const double t45 = t29 + t43;
+    const double t46 = p_l2*t43 + t30 + t41;
+    const double t47 = t2*t45 + t3*t44;
+    const double t48 = p_l1*t47 + t19 + t46;
+    tau[0] = t48;
+    tau[1] = t46;
+    tau[2] = t41;
 }
 
 /* Joint accelerations qdd = M^-1 (tau - C qd - g), n. Cost: 96 mul, 63 add, 3 div, 6 trig, 0 sqrt. */

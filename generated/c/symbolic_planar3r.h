@@ -143,7 +143,7 @@ void symbolic_planar3r_inverse_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], c
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 66 mul, 46 add, 0 div, 6 trig, 0 sqrt (52 temporaries)
+ *   cost: 63 mul, 46 add, 0 div, 6 trig, 0 sqrt (49 temporaries)
  *   eomgen 0.1.0, symbolic_planar3r.yaml sha256 c7c8e0820a2be79ad01c65a21169ff83982b17de582ac5e2f9a89f38a3acce20
  */
 void symbolic_planar3r_passivity_torque(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double v[SYMBOLIC_PLANAR3R_DOF], const double a[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double tau[SYMBOLIC_PLANAR3R_DOF]);

@@ -65,7 +65,7 @@ void ur5_inverse_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], con
  *   in  v[i] joint i+1 reference velocity [rad/s | m/s]
  *   in  a[i] joint i+1 reference acceleration [rad/s^2 | m/s^2]
  *   out tau[i] joint i+1 torque/force [N m | N]
- *   cost: 235 mul, 183 add, 0 div, 10 trig, 0 sqrt (160 temporaries)
+ *   cost: 216 mul, 154 add, 0 div, 10 trig, 0 sqrt (160 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_passivity_torque(const double q[UR5_DOF], const double qd[UR5_DOF], const double v[UR5_DOF], const double a[UR5_DOF], double tau[UR5_DOF]);
