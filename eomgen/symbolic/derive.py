@@ -193,7 +193,7 @@ class Equations:
         if variant == "aba":
             return [[x] for x in aba(P, model, kin, self.qd, self.tau, inertials, arm, [P.let(f) for f in fric])]
         zeros = [sp.S.Zero] * model.dof
-        bias = rnea(P, model, kin, self.qd, zeros, True, inertials, axisymmetric=self.options.axisymmetric)
+        bias = rnea(P, model, kin, self.qd, zeros, True, inertials, khalil=True, axisymmetric=self.options.axisymmetric)
         h = [P.let(t + fric[i]) for i, t in enumerate(bias)]
         M = self._mass(P, kin, inertials)
         return [[x] for x in ldlt_solve(P, M, la.sub(self.tau, h))]

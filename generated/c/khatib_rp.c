@@ -204,13 +204,13 @@ void khatib_rp_forward_dynamics(const double q[KHATIB_RP_DOF], const double qd[K
     const double t1 = -trig_cos[0];
     const double t2 = p_l1*p_m1;
     const double t3 = p_Izz1 + (p_l1*p_l1)*p_m1;
-    const double t4 = -9.81*t1*t2;
-    const double t5 = -q2*qd1;
-    const double t6 = qd1*t5 + 9.81*t0;
+    const double t4 = (qd1*qd1);
+    const double t5 = -9.81*t1*t2;
+    const double t6 = -q2*t4 + 9.81*t0;
     const double t7 = -2.0*qd1*qd2 + 9.81*t1;
     const double t8 = p_m2*t7;
     const double t9 = p_m2*t6;
-    const double t10 = -q2*t8 + t4;
+    const double t10 = -q2*t8 + t5;
     const double t11 = p_Izz2 + p_m2*(q2*q2) + t3;
     const double t12 = (1.0/t11);
     const double t13 = (1.0/p_m2);

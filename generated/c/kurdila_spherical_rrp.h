@@ -99,7 +99,7 @@ void kurdila_spherical_rrp_passivity_torque(const double q[KURDILA_SPHERICAL_RRP
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 75 mul, 41 add, 3 div, 2 trig, 0 sqrt (71 temporaries)
+ *   cost: 67 mul, 28 add, 3 div, 2 trig, 0 sqrt (54 temporaries)
  *   eomgen 0.1.0, kurdila_spherical_rrp.yaml sha256 6c6b5bf087017fa03add91779bf1be6e810d69b03b6ee82bc008882af7042cec
  */
 void kurdila_spherical_rrp_forward_dynamics(const double q[KURDILA_SPHERICAL_RRP_DOF], const double qd[KURDILA_SPHERICAL_RRP_DOF], const double tau[KURDILA_SPHERICAL_RRP_DOF], const double p[KURDILA_SPHERICAL_RRP_NP], double qdd[KURDILA_SPHERICAL_RRP_DOF]);

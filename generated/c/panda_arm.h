@@ -76,7 +76,7 @@ void panda_arm_passivity_torque(const double q[PANDA_ARM_DOF], const double qd[P
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 765 mul, 558 add, 7 div, 12 trig, 0 sqrt (383 temporaries)
+ *   cost: 701 mul, 554 add, 7 div, 12 trig, 0 sqrt (434 temporaries)
  *   eomgen 0.1.0, panda_arm.urdf sha256 dea4c4a30ccb97d522b11d9794113e6f24d4d9389c4975a9d4de2d5f792681c5
  */
 void panda_arm_forward_dynamics(const double q[PANDA_ARM_DOF], const double qd[PANDA_ARM_DOF], const double tau[PANDA_ARM_DOF], double qdd[PANDA_ARM_DOF]);

@@ -76,7 +76,7 @@ void saha_kuka_kr5_passivity_torque(const double q[SAHA_KUKA_KR5_DOF], const dou
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 484 mul, 333 add, 6 div, 8 trig, 0 sqrt (244 temporaries)
+ *   cost: 453 mul, 327 add, 6 div, 8 trig, 0 sqrt (260 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 9d26f958358ecb88037473a6105d36b3b0262c0904858163c90635cb7e5de35f
  */
 void saha_kuka_kr5_forward_dynamics(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], const double tau[SAHA_KUKA_KR5_DOF], double qdd[SAHA_KUKA_KR5_DOF]);

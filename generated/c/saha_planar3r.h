@@ -101,7 +101,7 @@ void saha_planar3r_passivity_torque(const double q[SAHA_PLANAR3R_DOF], const dou
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 83 mul, 46 add, 3 div, 6 trig, 0 sqrt (68 temporaries)
+ *   cost: 82 mul, 46 add, 3 div, 6 trig, 0 sqrt (67 temporaries)
  *   eomgen 0.1.0, saha_planar3r.yaml sha256 c4b2e4bc8c549ba1e3f283e5a7a325064e8e236309df4ff620b7a07d3c29fe93
  */
 void saha_planar3r_forward_dynamics(const double q[SAHA_PLANAR3R_DOF], const double qd[SAHA_PLANAR3R_DOF], const double tau[SAHA_PLANAR3R_DOF], const double p[SAHA_PLANAR3R_NP], double qdd[SAHA_PLANAR3R_DOF]);

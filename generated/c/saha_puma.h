@@ -76,7 +76,7 @@ void saha_puma_passivity_torque(const double q[SAHA_PUMA_DOF], const double qd[S
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 412 mul, 250 add, 6 div, 8 trig, 0 sqrt (207 temporaries)
+ *   cost: 390 mul, 244 add, 6 div, 8 trig, 0 sqrt (224 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 502ffc35aefdac8dd77b742c6438e83c3afe94eaec851dc0777755a3aab786e8
  */
 void saha_puma_forward_dynamics(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], const double tau[SAHA_PUMA_DOF], double qdd[SAHA_PUMA_DOF]);

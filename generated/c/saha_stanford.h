@@ -76,7 +76,7 @@ void saha_stanford_passivity_torque(const double q[SAHA_STANFORD_DOF], const dou
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 326 mul, 198 add, 6 div, 8 trig, 0 sqrt (180 temporaries)
+ *   cost: 322 mul, 195 add, 6 div, 8 trig, 0 sqrt (188 temporaries)
  *   eomgen 0.1.0, saha_stanford.yaml sha256 460bcacf10cdc1d33f0c6fb2a6530ba5536480c9347bf24a0b616011e9a0e4f3
  */
 void saha_stanford_forward_dynamics(const double q[SAHA_STANFORD_DOF], const double qd[SAHA_STANFORD_DOF], const double tau[SAHA_STANFORD_DOF], double qdd[SAHA_STANFORD_DOF]);

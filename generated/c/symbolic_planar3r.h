@@ -155,7 +155,7 @@ void symbolic_planar3r_passivity_torque(const double q[SYMBOLIC_PLANAR3R_DOF], c
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   in  p[k] robot parameter k, order and defaults as listed at the top of this header
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 96 mul, 63 add, 3 div, 6 trig, 0 sqrt (74 temporaries)
+ *   cost: 93 mul, 63 add, 3 div, 6 trig, 0 sqrt (71 temporaries)
  *   eomgen 0.1.0, symbolic_planar3r.yaml sha256 c7c8e0820a2be79ad01c65a21169ff83982b17de582ac5e2f9a89f38a3acce20
  */
 void symbolic_planar3r_forward_dynamics(const double q[SYMBOLIC_PLANAR3R_DOF], const double qd[SYMBOLIC_PLANAR3R_DOF], const double tau[SYMBOLIC_PLANAR3R_DOF], const double p[SYMBOLIC_PLANAR3R_NP], double qdd[SYMBOLIC_PLANAR3R_DOF]);

@@ -76,7 +76,7 @@ void ur5_passivity_torque(const double q[UR5_DOF], const double qd[UR5_DOF], con
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   in  tau[i] joint i+1 torque/force [N m | N]
  *   out qdd[i] joint i+1 acceleration [rad/s^2 | m/s^2]
- *   cost: 395 mul, 249 add, 6 div, 10 trig, 0 sqrt (218 temporaries)
+ *   cost: 386 mul, 245 add, 6 div, 10 trig, 0 sqrt (227 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_forward_dynamics(const double q[UR5_DOF], const double qd[UR5_DOF], const double tau[UR5_DOF], double qdd[UR5_DOF]);
