@@ -3,6 +3,7 @@ back as node tables are the serial ones, and the code printed from them is byte-
 
 from __future__ import annotations
 
+import pytest
 import sympy as sp
 
 from conftest import ROOT
@@ -11,8 +12,11 @@ from eomgen.ir import parallel
 from eomgen.pipeline import clear_cache
 
 
-def test_parallel_generation_is_byte_identical(monkeypatch):
-    model = load_robot(ROOT / "robots" / "symbolic_planar3r.yaml")
+@pytest.mark.parametrize("robot", ["symbolic_planar3r.yaml", "ur5.urdf"])
+def test_parallel_generation_is_byte_identical(monkeypatch, robot):
+    """Also with the algorithm variants lowered as separate tasks and the Christoffel C taken from
+    all_dynamics' program in the same worker (the UR5: every variant is compared)."""
+    model = load_robot(ROOT / "robots" / robot)
     out = {}
     for jobs in ("1", "2"):
         monkeypatch.setenv("EOMGEN_JOBS", jobs)

@@ -167,11 +167,7 @@ def lower(equations: Equations, name: str, variant: str | None = None, options: 
     variants = equations.variants(name)
     variant = variant or (options.variant(name) if equations.method == "newton_euler" else None)
     if variant is None and len(variants) > 1:
-        candidates = [lower(equations, name, v, options) for v in variants]
-        counts = {r.meta["variant"]: r.op_count() for r in candidates}
-        best = min(candidates, key=lambda r: counts[r.meta["variant"]].total)
-        best.meta["variant_ops"] = counts
-        return best
+        return cheapest([lower(equations, name, v, options) for v in variants])
     q = quantity(name)
     assignments, out = equations.program(name, variant)
     flat = list(out)
@@ -203,6 +199,24 @@ def lower(equations: Equations, name: str, variant: str | None = None, options: 
         routine.meta["variant"] = variant or variants[0]
     routine.validate()
     return routine
+
+
+def open_variants(equations: Equations, name: str, options: DeriveOptions | None = None) -> tuple[str, ...]:
+    """The variants :func:`lower` compares for ``name`` when no variant is asked for (empty: nothing to compare,
+    one algorithm or one fixed by the options)."""
+    options = options or equations.options
+    variants = equations.variants(name)
+    fixed = options.variant(name) if equations.method == "newton_euler" else None
+    return variants if fixed is None and len(variants) > 1 else ()
+
+
+def cheapest(candidates: list[Routine]) -> Routine:
+    """The routine with the fewest operations among one quantity's lowered variants (ties: the first), with
+    ``meta["variant_ops"]``: the op count of each."""
+    counts = {r.meta["variant"]: r.op_count() for r in candidates}
+    best = min(candidates, key=lambda r: counts[r.meta["variant"]].total)
+    best.meta["variant_ops"] = counts
+    return best
 
 
 def _argument(name: str, symbols) -> Argument:

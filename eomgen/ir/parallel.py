@@ -73,13 +73,35 @@ def routine_size(routine) -> int:
 
 def lower_all(derivation, names) -> None:
     """Lower every routine of ``names`` the derivation does not have yet, in worker processes where it pays
-    (otherwise :meth:`~eomgen.pipeline.Derivation.routine` lowers them one by one when asked)."""
+    (otherwise :meth:`~eomgen.pipeline.Derivation.routine` lowers them one by one when asked). Each algorithm
+    variant is a task of its own (the parent keeps the cheapest, as :func:`.lower.lower` does); a quantity whose
+    program is a block of another's (:data:`~eomgen.symbolic.derive.SLICED`) is lowered in the same worker."""
+    from ..symbolic.derive import SLICED
+    from .lower import cheapest, open_variants
+
     todo = [n for n in names if (n, None) not in derivation._routines]
     if len(todo) < 2 or jobs() < 2 or derivation.model.dof < MIN_DOF:
         return
+    eq = derivation.equations
+    groups: dict[tuple, list[tuple]] = {}
+    for n in todo:
+        whole = SLICED.get(n, (None,))[0] if eq.method == "newton_euler" else None
+        if whole in todo:
+            groups.setdefault((whole, None), []).append((n, None))
+            continue
+        for v in open_variants(eq, n) or (None,):
+            groups.setdefault((n, v), []).append((n, v))
     rank = {n: len(COSTLIEST_FIRST) - COSTLIEST_FIRST.index(n) if n in COSTLIEST_FIRST else 0 for n in todo}
-    for name, blob in zip(todo, ordered_map(lambda n: dumps(derivation.routine(n)), todo, cost=rank.get)):
-        derivation._routines[(name, None)] = loads(blob)
+    leads = list(groups)
+    blobs = ordered_map(lambda lead: [dumps(derivation.routine(*task)) for task in groups[lead]], leads,
+                        cost=lambda lead: sum(rank[n] for n, _ in groups[lead]))
+    lowered = {}
+    for lead, group_blobs in zip(leads, blobs):
+        for task, blob in zip(groups[lead], group_blobs):
+            lowered[task] = loads(blob)
+    for n in todo:
+        variants = open_variants(eq, n)
+        derivation._routines[(n, None)] = cheapest([lowered[(n, v)] for v in variants]) if variants else lowered[(n, None)]
 
 
 def _mark_worker():

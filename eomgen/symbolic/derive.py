@@ -40,6 +40,10 @@ from .simplify import closed_form
 METHODS = ("newton_euler", "lagrange", "denoc")
 
 
+SLICED = {"coriolis_matrix": ("all_dynamics", (1, 2))}
+"""Quantities whose Newton–Euler program is a block of another's: name → (whole, (first, last) block of n rows)."""
+
+
 class Equations:
     """Symbolic equations of motion of one robot, derived by one method with one set of options."""
 
@@ -107,6 +111,14 @@ class Equations:
             raise ValueError(f"{name} ({self.method}) has no variant {variant!r}; expected one of {', '.join(options) or 'none'}")
         variant = variant or (options[0] if options else None)
         key = name if variant is None or variant == options[0] else f"{name}:{variant}"
+        if key not in self._programs and self.method == "newton_euler" and name in SLICED:
+            # The Christoffel C is the middle block of all_dynamics' shared M, C, g pass: one derivation serves
+            # both (``ir.parallel.lower_all`` lowers the two in one worker), and the code is the same either way.
+            whole, rows = SLICED[name]
+            assignments, out = self.program(whole)
+            n = self.model.dof
+            self._programs[key] = (assignments, out[rows[0] * n:rows[1] * n, :])
+            self._labels[key] = []
         if key not in self._programs:
             self.progress(f"derive {name} ({self.method}{', ' + variant if variant else ''})")
             P = Program(share_products=self.options.share_products)

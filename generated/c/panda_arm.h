@@ -33,7 +33,7 @@ void panda_arm_mass_matrix(const double q[PANDA_ARM_DOF], double M[PANDA_ARM_DOF
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 949 mul, 737 add, 0 div, 12 trig, 0 sqrt (529 temporaries)
+ *   cost: 947 mul, 737 add, 0 div, 12 trig, 0 sqrt (531 temporaries)
  *   eomgen 0.1.0, panda_arm.urdf sha256 dea4c4a30ccb97d522b11d9794113e6f24d4d9389c4975a9d4de2d5f792681c5
  */
 void panda_arm_coriolis_matrix(const double q[PANDA_ARM_DOF], const double qd[PANDA_ARM_DOF], double C[PANDA_ARM_DOF*PANDA_ARM_DOF]);

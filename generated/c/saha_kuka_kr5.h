@@ -33,7 +33,7 @@ void saha_kuka_kr5_mass_matrix(const double q[SAHA_KUKA_KR5_DOF], double M[SAHA_
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 565 mul, 414 add, 0 div, 10 trig, 0 sqrt (303 temporaries)
+ *   cost: 565 mul, 414 add, 0 div, 10 trig, 0 sqrt (302 temporaries)
  *   eomgen 0.1.0, saha_kuka_kr5.yaml sha256 9d26f958358ecb88037473a6105d36b3b0262c0904858163c90635cb7e5de35f
  */
 void saha_kuka_kr5_coriolis_matrix(const double q[SAHA_KUKA_KR5_DOF], const double qd[SAHA_KUKA_KR5_DOF], double C[SAHA_KUKA_KR5_DOF*SAHA_KUKA_KR5_DOF]);

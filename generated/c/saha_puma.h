@@ -33,7 +33,7 @@ void saha_puma_mass_matrix(const double q[SAHA_PUMA_DOF], double M[SAHA_PUMA_DOF
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 476 mul, 309 add, 0 div, 10 trig, 0 sqrt (264 temporaries)
+ *   cost: 475 mul, 309 add, 0 div, 10 trig, 0 sqrt (265 temporaries)
  *   eomgen 0.1.0, saha_puma.yaml sha256 502ffc35aefdac8dd77b742c6438e83c3afe94eaec851dc0777755a3aab786e8
  */
 void saha_puma_coriolis_matrix(const double q[SAHA_PUMA_DOF], const double qd[SAHA_PUMA_DOF], double C[SAHA_PUMA_DOF*SAHA_PUMA_DOF]);

@@ -33,7 +33,7 @@ void saha_stanford_mass_matrix(const double q[SAHA_STANFORD_DOF], double M[SAHA_
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 341 mul, 214 add, 0 div, 8 trig, 0 sqrt (217 temporaries)
+ *   cost: 342 mul, 214 add, 0 div, 8 trig, 0 sqrt (216 temporaries)
  *   eomgen 0.1.0, saha_stanford.yaml sha256 460bcacf10cdc1d33f0c6fb2a6530ba5536480c9347bf24a0b616011e9a0e4f3
  */
 void saha_stanford_coriolis_matrix(const double q[SAHA_STANFORD_DOF], const double qd[SAHA_STANFORD_DOF], double C[SAHA_STANFORD_DOF*SAHA_STANFORD_DOF]);

@@ -33,7 +33,7 @@ void ur5_mass_matrix(const double q[UR5_DOF], double M[UR5_DOF*UR5_DOF]);
  *   in  q[i] joint i+1 position [rad | m]
  *   in  qd[i] joint i+1 velocity [rad/s | m/s]
  *   out C[N*i + j] = C_ij, row-major N x N (Christoffel; C qd = Coriolis/centrifugal torques) [N m s]
- *   cost: 457 mul, 301 add, 0 div, 10 trig, 0 sqrt (269 temporaries)
+ *   cost: 456 mul, 301 add, 0 div, 10 trig, 0 sqrt (270 temporaries)
  *   eomgen 0.1.0, ur5.urdf sha256 c6fbe3e48d973dc10c707945a001ca0c03185bf88ed1100590f51db0c43fc332
  */
 void ur5_coriolis_matrix(const double q[UR5_DOF], const double qd[UR5_DOF], double C[UR5_DOF*UR5_DOF]);
