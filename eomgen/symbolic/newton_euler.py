@@ -77,8 +77,9 @@ def rnea(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, 
     With joint i's subspace S_i = (s_ω, s_v) (body frame): ω_i = Rᵀω_p + s_ω q̇_i, ω̇_i = Rᵀω̇_p + s_ω q̈_i +
     Rᵀω_p × s_ω q̇_i, a_i = Rᵀ(a_p + ω̇_p × p + ω_p × (ω_p × p)) + s_v q̈_i + 2 Rᵀω_p × s_v q̇_i, and
     τ_i = s_ω·n_i + s_v·f_i.
-    ``khalil``: form ω̇ × h + ω × (ω × h) as U h with U = [ω̇]× + ω ωᵀ − |ω|² 1 (Khalil & Kleinfinger);
-    fewer multiplications when h is dense (symbolic parameters), more for some numeric robots.
+    ``khalil``: form ω̇ × h + ω × (ω × h) as U h with U = [ω̇]× + ω ωᵀ − |ω|² 1 (Khalil & Kleinfinger, also for
+    the origin's acceleration, a_p + U_p p) and Euler's equation grouped by inertia entry (:func:`euler_grouped`);
+    lowering keeps whichever variant costs fewer operations.
     ``axisymmetric``: carry tip bodies symmetric about their rotation axis in the frame before the joint
     rotation (:func:`.inertia_rotation.tip_frame`).
     """
