@@ -30,7 +30,7 @@ from .gravity import gravity_torques
 from .kinematics import Kinematics
 from .lagrange import lagrange_kinematics, lagrange_terms
 from .ldlt import ldlt_solve
-from .newton_euler import crba, origin_inertials, rnea, rnea_khalil
+from .newton_euler import crba, origin_inertials, rnea
 from .options import VARIANTS, DeriveOptions
 from .passivity import passivity_rnea
 from .program import Program
@@ -189,9 +189,8 @@ class Equations:
 
     def _ne_inverse_dynamics(self, P, kin, variant):
         arm, fric = self._armature(), self._friction()
-        algorithm = rnea_khalil if variant == "rnea_khalil" else rnea
-        tau = algorithm(P, self.model, kin, self.qd, self.qdd, True, self._inertials(P),
-                        axisymmetric=self.options.axisymmetric)
+        tau = rnea(P, self.model, kin, self.qd, self.qdd, True, self._inertials(P), khalil=variant == "rnea_khalil",
+                   axisymmetric=self.options.axisymmetric)
         return [[P.let(t + arm[i] * self.qdd[i] + fric[i])] for i, t in enumerate(tau)]
 
     def _ne_passivity_torque(self, P, kin, variant):
@@ -257,8 +256,8 @@ class Equations:
             else:
                 entries[col.body][col.entry] = beta
         inertials = [(m, P.vec(h), P.mat(I)) for m, h, I in (unpack(e) for e in entries)]
-        algorithm = rnea_khalil if variant == "rnea_khalil" else rnea
-        tau = algorithm(P, self.model, kin, self.qd, self.qdd, True, inertials, axisymmetric=self.options.axisymmetric)
+        tau = rnea(P, self.model, kin, self.qd, self.qdd, True, inertials, khalil=variant == "rnea_khalil",
+                   axisymmetric=self.options.axisymmetric)
         return [[P.let(t + tau_drive[i])] for i, t in enumerate(tau)]
 
     # ------------------------------------------------------------------ DeNOC path (Saha ch. 9)

@@ -147,11 +147,6 @@ def wrench_sum(P: Program, model: RobotModel, kin: Kinematics, frames, f, t):
     return tau
 
 
-def rnea_khalil(P: Program, model: RobotModel, kin: Kinematics, qd, qdd, gravity=True, inertials=None, axisymmetric=True):
-    """:func:`rnea` with Khalil's U matrix (the ``rnea_khalil`` variant of inverse dynamics)."""
-    return rnea(P, model, kin, qd, qdd, gravity, inertials, khalil=True, axisymmetric=axisymmetric)
-
-
 def crba(P: Program, model: RobotModel, kin: Kinematics, inertials=None, axisymmetric=True):
     """M(q) (complete and symmetric, n x n nested lists) by the composite-rigid-body algorithm.
 

@@ -43,7 +43,6 @@ from .newton_euler import euler_grouped, khalil_u, wrench_sum
 from .program import Program
 
 
-
 def passivity_step(P: Program, model: RobotModel, kin: Kinematics, frames, i, w, rho, al, c, qd, v, a, U=None):
     """Body i's ω_i (velocity), ρ_i (the same with v for q̇), α_i and c_i (the accelerations the pass carries,
     gravity in c as a base acceleration) from its parent's, into the lists ``w``, ``rho``, ``al``, ``c``. With
