@@ -25,7 +25,6 @@ its torque held in between (zero-order hold), like firmware; then θ̂ is update
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -63,8 +62,8 @@ class Gains:
 class Reference:
     """A reference trajectory: ``at(t)`` gives (q_ref, q̇_ref, q̈_ref) at a scalar time."""
 
-    def __init__(self, function, text):
-        self.function, self.text = function, text
+    def __init__(self, function):
+        self.function = function
 
     def at(self, t: float):
         return self.function(t)
@@ -93,7 +92,7 @@ def parse_reference(text: str, n: int, T: float) -> Reference:
     zero = np.zeros(n)
     if kind == "setpoint" and len(parts) == 1:
         q = _vector(parts[0], n, "setpoint Q")
-        return Reference(lambda t: (q, zero, zero), text)
+        return Reference(lambda t: (q, zero, zero))
     if kind == "cycloidal" and len(parts) == 2:
         from .trajectory import cycloidal
 
@@ -105,14 +104,12 @@ def parse_reference(text: str, n: int, T: float) -> Reference:
             q, qd, qdd = cycloidal(q0, qT, T, [t])
             return q[0], qd[0], qdd[0]
 
-        return Reference(f, text)
+        return Reference(f)
     if kind == "sine" and len(parts) in (2, 3):
         A, W = _vector(parts[0], n, "sine A"), _vector(parts[1], n, "sine OMEGA")
         off = _vector(parts[2], n, "sine OFFSET") if len(parts) == 3 else zero
-        return Reference(lambda t: (off + A * np.sin(W * t), A * W * np.cos(W * t), -A * W ** 2 * np.sin(W * t)), text)
-    if kind in ("setpoint", "cycloidal", "sine") or text.lower().endswith(".csv"):
-        if not text.lower().endswith(".csv"):
-            raise EomgenError(f"--reference: expected one of {', '.join(REFERENCES)}, got {text!r}")
+        return Reference(lambda t: (off + A * np.sin(W * t), A * W * np.cos(W * t), -A * W ** 2 * np.sin(W * t)))
+    if text.lower().endswith(".csv"):
         return load_reference_file(text, n)
     raise EomgenError(f"--reference: expected one of {', '.join(REFERENCES)}, got {text!r}")
 
@@ -123,41 +120,22 @@ def load_reference_file(path, n: int) -> Reference:
     derivatives; outside the time range the end position is held at rest."""
     from scipy.interpolate import CubicSpline
 
-    path = Path(path)
-    try:
-        with open(path, newline="") as fh:
-            rows = [r for r in csv.reader(fh) if r]
-    except OSError as exc:
-        raise EomgenError(f"{path}: cannot read the reference file ({exc.strerror})") from None
-    header = [c.strip() for c in rows[0]] if rows else []
-    need = ["t"] + [f"q{i + 1}" for i in range(n)]
-    missing = [c for c in need if c not in header]
-    if missing:
-        raise EomgenError(f"{path}: line 1: expected a header with the columns {','.join(need)}; missing {','.join(missing)}")
-    try:
-        data = np.array([[float(v) for v in r] for r in rows[1:]])
-    except ValueError:
-        raise EomgenError(f"{path}: expected numbers in every data row") from None
-    if data.ndim != 2 or data.shape[0] < 2 or data.shape[1] != len(header):
-        raise EomgenError(f"{path}: expected at least two data rows of {len(header)} numbers each")
-    col = {c: data[:, k] for k, c in enumerate(header)}
-    ts = col["t"]
-    if not np.all(np.isfinite(data)) or np.any(np.diff(ts) <= 0):
-        raise EomgenError(f"{path}: column t: expected finite values with strictly increasing times")
-    spline = CubicSpline(ts, np.column_stack([col[f"q{i + 1}"] for i in range(n)]))
-    given = {k: np.column_stack([col[f"{k}{i + 1}"] for i in range(n)])
-             for k in ("qd", "qdd") if all(f"{k}{i + 1}" in col for i in range(n))}
+    from .csvio import interpolator, read_csv
+
+    s = read_csv(path, n, required=("q",), optional=("qd", "qdd"), what="reference file")
+    ts = s.t
+    if len(ts) < 2:
+        raise EomgenError(f"{path}: expected at least two data rows (the spline through the samples needs two)")
+    spline = CubicSpline(ts, s.q)
+    given = {k: interpolator(ts, getattr(s, k)) for k in ("qd", "qdd") if getattr(s, k) is not None}
     zero = np.zeros(n)
 
     def f(t):
         if t < ts[0] or t > ts[-1]:
             return spline(min(max(t, ts[0]), ts[-1])), zero, zero
-        out = [spline(t)]
-        for order, k in ((1, "qd"), (2, "qdd")):
-            out.append(np.array([np.interp(t, ts, given[k][:, i]) for i in range(n)]) if k in given else spline(t, order))
-        return tuple(out)
+        return (spline(t), *(given[k](t) if k in given else spline(t, order) for order, k in ((1, "qd"), (2, "qdd"))))
 
-    return Reference(f, str(path))
+    return Reference(f)
 
 
 # ------------------------------------------------------------------ the controller's model
@@ -325,17 +303,9 @@ class Controller:
         return tau, rate
 
 
-def _rk4_step(f, t, x, h):
-    k1 = f(t, x)
-    k2 = f(t + h / 2, x + h / 2 * k1)
-    k3 = f(t + h / 2, x + h / 2 * k2)
-    k4 = f(t + h, x + h * k3)
-    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
 def run_control(model: RobotModel, controller: Controller, q0, qd0, T: float, dt: float, control_dt=None) -> ControlRun:
     """Integrate the closed loop from (q0, q̇0) over [0, T] by RK4 at ``dt`` (see the module docstring)."""
-    from .simulate import forward_dynamics_function
+    from .simulate import forward_dynamics_function, rk4_step
     from .trajectory import state_vector, time_grid
 
     n = model.dof
@@ -352,9 +322,18 @@ def run_control(model: RobotModel, controller: Controller, q0, qd0, T: float, dt
     tau = np.empty((len(t), n))
     X[0] = x = np.concatenate([q0, qd0, controller.theta0])
     held = None
+
+    def closed_loop(tt, xx):  # continuous control: τ(t, x) inside every RK4 stage
+        u, th = controller(tt, xx[:n], xx[n:2 * n], xx[2 * n:])
+        return np.concatenate([xx[n:2 * n], fd(xx[:n], xx[n:2 * n], u), th]), u
+
+    def sampled(tt, xx):  # zero-order hold: the last sample's τ, θ̂ updated at the samples
+        return np.concatenate([xx[n:2 * n], fd(xx[:n], xx[n:2 * n], held), np.zeros(K)])
+
     for k in range(len(t)):
+        k1 = None
         if control_dt is None:
-            tau[k] = controller(t[k], x[:n], x[n:2 * n], x[2 * n:])[0]
+            k1, tau[k] = closed_loop(t[k], x)  # the first RK4 stage is the recorded control
         elif k % ratio == 0:
             held, rate = controller(t[k], x[:n], x[n:2 * n], x[2 * n:])
             tau[k] = held
@@ -363,13 +342,9 @@ def run_control(model: RobotModel, controller: Controller, q0, qd0, T: float, dt
         if k == len(t) - 1:
             break
         if control_dt is None:
-            def f(tt, xx):
-                u, th = controller(tt, xx[:n], xx[n:2 * n], xx[2 * n:])
-                return np.concatenate([xx[n:2 * n], fd(xx[:n], xx[n:2 * n], u), th])
+            x = rk4_step(lambda tt, xx: closed_loop(tt, xx)[0], t[k], x, t[k + 1] - t[k], k1)
         else:
-            def f(tt, xx):
-                return np.concatenate([xx[n:2 * n], fd(xx[:n], xx[n:2 * n], held), np.zeros(K)])
-        x = _rk4_step(f, t[k], x, t[k + 1] - t[k])
+            x = rk4_step(sampled, t[k], x, t[k + 1] - t[k])
         if control_dt is not None and K and (k + 1) % ratio == 0:
             x[2 * n:] = x[2 * n:] + ratio * dt * rate
         if not np.all(np.isfinite(x)):
@@ -400,12 +375,11 @@ def control(model: RobotModel, controller: str, gains, reference: str, T: float 
 # ------------------------------------------------------------------ output
 def csv_columns(run: ControlRun):
     """(header, columns): t, q1..qn, qd1..qdn, qref1..qrefn, e1..en, tau1..taun (+ theta_<parameter>)."""
-    n = run.q.shape[1]
-    header = ["t"] + [f"{k}{i + 1}" for k in ("q", "qd", "qref", "e", "tau") for i in range(n)]
-    columns = [run.t, run.q, run.qd, run.qref, run.e, run.tau]
-    if run.theta is not None:
-        header += [f"theta_{name}" for name in run.theta_names]
-        columns.append(run.theta)
+    from .csvio import column_names
+
+    thetas = [f"theta_{name}" for name in run.theta_names] if run.theta is not None else []
+    header = column_names(run.q.shape[1], ("q", "qd", "qref", "e", "tau"), thetas)
+    columns = [run.t, run.q, run.qd, run.qref, run.e, run.tau] + ([run.theta] if thetas else [])
     return header, columns
 
 

@@ -57,17 +57,21 @@ class Simulation:
         return drift, drift / max(float(np.max(Tk)), 1e-300)
 
 
+def rk4_step(f, t, x, h, k1=None):
+    """One classical RK4 step of size ``h`` from (t, x); ``k1``: f(t, x) when the caller has it already."""
+    k1 = f(t, x) if k1 is None else k1
+    k2 = f(t + h / 2, x + h / 2 * k1)
+    k3 = f(t + h / 2, x + h / 2 * k2)
+    k4 = f(t + h, x + h * k3)
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
 def rk4(f, t, x0):
     """Classical RK4 on the grid ``t`` (steps t[k+1] − t[k]); returns (states (N, m), evaluations)."""
     x = np.empty((len(t), len(x0)))
     x[0] = x0
     for k in range(len(t) - 1):
-        h, tk, xk = t[k + 1] - t[k], t[k], x[k]
-        k1 = f(tk, xk)
-        k2 = f(tk + h / 2, xk + h / 2 * k1)
-        k3 = f(tk + h / 2, xk + h / 2 * k2)
-        k4 = f(tk + h, xk + h * k3)
-        x[k + 1] = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        x[k + 1] = rk4_step(f, t[k], x[k], t[k + 1] - t[k])
         if not np.all(np.isfinite(x[k + 1])):
             raise EomgenError(f"the simulation diverged at t = {t[k + 1]:.6g} s (non-finite state); try a smaller --dt")
     return x, 4 * (len(t) - 1)
