@@ -75,7 +75,7 @@ def batch_source(module, header: str) -> str:
 
 def build(files: dict[str, str], name: str, progress=None) -> tuple[Path, bool]:
     """``(library path, built now)`` of the C sources ``files``, from the cache or compiled into it."""
-    from .targets.c.build import run
+    from .targets.c.build import run, write
 
     compiler = find_compiler()
     key = hashlib.sha256()
@@ -88,11 +88,9 @@ def build(files: dict[str, str], name: str, progress=None) -> tuple[Path, bool]:
     folder.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=".build-", dir=folder))
     try:
-        for file, text in files.items():
-            (tmp / file).write_text(text, encoding="utf-8", newline="\n")
+        sources = [p.name for p in write(files, tmp)]
         if progress:
             progress(f"compile {name} with {Path(compiler).name} {' '.join(FLAGS)}")
-        sources = sorted(f for f in files if f.endswith(".c"))
         run([compiler, *FLAGS, "-o", "lib.so", *sources, "-lm"], tmp)
         os.replace(tmp / "lib.so", library)
     finally:

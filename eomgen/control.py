@@ -58,6 +58,11 @@ class Gains:
         return f"g0={self.kp:g}, g1={self.kd:g}{extra}"
 
 
+CONTROLLER_FUNCTIONS = {"pd": (), "pd-gravity": ("gravity",), "computed-torque": ("inverse_dynamics",),
+                        "sliding": ("inverse_dynamics",), "passivity": ("passivity_torque",)}
+"""The generated functions of the controller's model each non-adaptive law evaluates."""
+
+
 # ------------------------------------------------------------------ references q_ref(t), q̇_ref(t), q̈_ref(t)
 class Reference:
     """A reference trajectory: ``at(t)`` gives (q_ref, q̇_ref, q̈_ref) at a scalar time."""
@@ -270,7 +275,8 @@ class Controller:
             self.theta0 = (1 + model_error) * self.adaptive.theta
         else:
             self.theta0 = np.zeros(0)
-            self.model = generated_module(perturbed_model(model, model_error), ("inverse_dynamics", "gravity", "passivity_torque"))
+            needs, controller_model = CONTROLLER_FUNCTIONS[name], perturbed_model(model, model_error)  # (checks the error)
+            self.model = generated_module(controller_model, needs) if needs else None
         if name == "sliding":
             self.BP = lyapunov_matrix(gains.kp, gains.kd, self.n)[self.n:, :]  # Bᵀ P
 

@@ -69,10 +69,6 @@ def torque_profile(model, q0, qT, T: float = 10.0, dt: float = 0.01, module=None
     """Inverse dynamics along the cycloidal trajectory: (t, q, q̇, q̈, τ), τ from the generated NumPy code."""
     n = model.dof
     q0, qT = state_vector(q0, n, "--q0"), state_vector(qT, n, "--qT")
-    if module is None:
-        from .simulate import generated_module
-
-        module = generated_module(model, ("inverse_dynamics",))
     t = time_grid(T, dt)
     q, qd, qdd = cycloidal(q0, qT, T, t)
     return (t, q, qd, qdd, torques_along(model, q, qd, qdd, module))
