@@ -401,8 +401,8 @@ def _khatib_section(b: dict, n: int, P: Printer) -> Section:
 def _denoc_section(d, P: Printer) -> Section:
     from .symbolic import denoc
     from .symbolic.kinematics import Kinematics
-    from .symbolic.program import Program, substitute_all
-    from .symbolic.simplify import simplify_entry
+    from .symbolic.program import Program
+    from .symbolic.simplify import closed_form
 
     model = d.model
     prog = Program()
@@ -411,8 +411,7 @@ def _denoc_section(d, P: Printer) -> Section:
     Mt = denoc.composite_mass_matrices(prog, model, L)
 
     def closed(rows):
-        m = sp.Matrix(rows)
-        return m.applyfunc(lambda e: simplify_entry(substitute_all(prog.assignments, [e])[0]))
+        return closed_form(prog.assignments, sp.Matrix(rows))
 
     s = Section("DeNOC factorisation (Saha, Introduction to Robotics, ch. 9)")
     s.items.append([Math("t = N qd, N = N_l N_d; M = N^T Mbar N = N_d^T Mtilde N_d",
@@ -437,6 +436,8 @@ def _denoc_section(d, P: Printer) -> Section:
 
 
 def _recursive_sections(d, parts, P: Printer) -> list[Section]:
+    from .symbolic.program import eliminate_dead
+
     out = []
     for part in parts:
         name = RECURSIVE_QUANTITIES.get(part)
@@ -444,17 +445,8 @@ def _recursive_sections(d, parts, P: Printer) -> list[Section]:
             continue
         assignments, outputs = d.program(name)
         labels = d.equations.labels(name)
-        used = set()  # the outputs and the named quantities need these temporaries
-        for e in list(outputs) + [v for *_, values in labels for v in values]:
-            used |= sp.sympify(e).free_symbols
-        keep = []
-        for sym, rhs in reversed(assignments):
-            if sym in used:
-                keep.append(True)
-                used |= rhs.free_symbols
-            else:
-                keep.append(False)
-        keep.reverse()
+        # the temporaries the outputs and the named quantities need
+        kept = {sym for sym, _ in eliminate_dead(assignments, list(outputs) + [v for *_, vals in labels for v in vals])}
         rename = {sym: P.temporary(sym) for sym, _ in assignments}
         s = Section(f"{name}: recursive form ({METHOD_TITLES[d.method]})")
         kinds = sorted({lab for _, lab, _, _ in labels}, key=list(LABEL_NAMES).index)
@@ -471,7 +463,7 @@ def _recursive_sections(d, parts, P: Printer) -> list[Section]:
         for k, (sym, rhs) in enumerate(assignments):
             for lab, body, values in at.get(k, []):
                 s.items.append(_label_eq(lab, body, values, rename))
-            if keep[k]:
+            if sym in kept:
                 s.items.append(Eq(Math(rename[sym].name, P.latex_names[rename[sym]]), rhs.xreplace(rename)))
         for lab, body, values in at.get(len(assignments), []):
             s.items.append(_label_eq(lab, body, values, rename))

@@ -16,20 +16,8 @@ from ..quantities import INPUTS, quantity
 from ..symbolic.derive import Equations
 from ..symbolic.options import DeriveOptions
 from ..symbolic.program import cse as cse_backend
-from ..symbolic.program import is_trivial, signed_keys
+from ..symbolic.program import eliminate_dead, is_trivial, signed_keys
 from .routine import Argument, Output, Routine
-
-def eliminate_dead(assignments, outputs):
-    needed = set()
-    for e in outputs:
-        needed |= sp.sympify(e).free_symbols
-    kept = []
-    for sym, rhs in reversed(assignments):
-        if sym in needed:
-            kept.append((sym, rhs))
-            needed |= rhs.free_symbols
-    return kept[::-1]
-
 
 def final_cse(assignments, outputs, backend="symengine"):
     """One more CSE pass over the (already small) right-hand sides (``backend``: ``symengine`` or ``sympy``)."""

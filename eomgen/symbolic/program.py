@@ -129,6 +129,19 @@ class Program:
         return [[self.let(x) for x in row] for row in m]
 
 
+def eliminate_dead(assignments, outputs):
+    """The assignments the ``outputs`` need, in order (a backward sweep over the straight-line program)."""
+    needed = set()
+    for e in outputs:
+        needed |= sp.sympify(e).free_symbols
+    kept = []
+    for sym, rhs in reversed(assignments):
+        if sym in needed:
+            kept.append((sym, rhs))
+            needed |= rhs.free_symbols
+    return kept[::-1]
+
+
 def substitute_all(assignments, exprs):
     """Back-substitute every temporary (used for closed forms and for independent checks)."""
     full: dict[sp.Symbol, sp.Expr] = {}
