@@ -105,7 +105,7 @@ class SceneBuilder:
         self._tool = _matrix(numeric.tool.matrix())
         self._com = [np.append(_matrix(b.inertial.com).reshape(3), 1.0) for b in numeric.bodies]
         self.gravity = np.array([float(g) for g in numeric.gravity])
-        self.dh = Path(model.source).suffix.lower() in (".yaml", ".yml")
+        self.dh = bool(model.dh)
 
     def body_poses(self, q) -> list[np.ndarray]:
         """World 4x4 pose of every body frame at q."""

@@ -267,10 +267,7 @@ def _symbols_section(d, P: Printer) -> Section:
                     Math("theta", r"\theta_i")]
         rows = []
         for i, (row, b) in enumerate(zip(model.dh, model.bodies)):
-            q = d.q[i]
-            theta = row.theta + q if row.variable == "theta" else row.theta
-            dd = row.d + q if row.variable == "d" else row.d
-            rows.append([str(i + 1), b.name, row.a, row.alpha, dd, theta])
+            rows.append([str(i + 1), b.name, *row.values(d.q[i]).values()])
         s.items.append(f"DH table ({conv} convention):")
         s.items.append(Table(head, rows))
     else:

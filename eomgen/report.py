@@ -64,14 +64,13 @@ def description_table(model: RobotModel, base=None, tip=None) -> dict:
     the chain for a URDF file, ``{"kind": "model", ...}`` with the model's joints otherwise."""
     source = Path(model.source)
     suffix = source.suffix.lower()
-    if suffix in (".yaml", ".yml") and source.is_file():
-        from .robot.dh import dh_table
-
-        convention, rows = dh_table(source)
+    if model.dh:
+        convention = model.dh[0].convention
         previous = "ᵢ₋₁" if convention == "modified" else ""  # Craig's a_{i-1}, alpha_{i-1}
         return {"kind": "dh", "convention": convention,
                 "columns": ["link", "joint", f"a{previous}", f"α{previous}", "d", "θ"],
-                "rows": [[r["name"], r["joint"]] + [inline_mathml(r[k]) for k in ("a", "alpha", "d", "theta")] for r in rows]}
+                "rows": [[b.name, b.joint.type] + [inline_mathml(v) for v in row.values(sp.Symbol(f"q{i + 1}")).values()]
+                         for i, (row, b) in enumerate(zip(model.dh, model.bodies))]}
     if suffix == ".urdf" and source.is_file():
         from .robot.urdf import parse_urdf, select_chain
 

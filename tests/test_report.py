@@ -179,7 +179,6 @@ def test_description_tables_follow_the_files():
 
     from eomgen import load_robot
     from eomgen.report import description_table
-    from eomgen.robot.dh import dh_table
 
     urdf = ROOT / "robots" / "ur5.urdf"
     table = description_table(load_robot(urdf))
@@ -191,7 +190,9 @@ def test_description_tables_follow_the_files():
         origin = el.find("origin")
         want = [float(v) for v in (origin.get("xyz") if origin is not None else "0 0 0").split()]
         np.testing.assert_allclose([float(v) for v in xyz.split()], want, rtol=1e-5, atol=1e-12)
-    convention, rows = dh_table(ROOT / "robots" / "khatib_rp.yaml")
+    rp = load_robot(ROOT / "robots" / "khatib_rp.yaml")
+    convention = rp.dh[0].convention
+    rows = [{"joint": b.joint.type, **row.values(sp.Symbol(f"q{i + 1}"))} for i, (row, b) in enumerate(zip(rp.dh, rp.bodies))]
     q1, q2 = sp.symbols("q1 q2")
     assert convention == "modified"
     assert [r["joint"] for r in rows] == ["revolute", "prismatic"]

@@ -182,21 +182,6 @@ def load_dh_yaml(path) -> RobotModel:
     return build_dh_model(data, ctx, digest)
 
 
-def dh_table(path) -> tuple[str, list[dict]]:
-    """(convention, rows) of a DH robot file as its table, for display: per link its ``name``, ``joint`` type and
-    ``a``, ``alpha``, ``d``, ``theta`` as SymPy expressions of the parameters, the joint variable q_i added to
-    theta (revolute) or d (prismatic). The file is validated as :func:`load_dh_yaml` does."""
-    data, ctx, digest = _read(path)
-    model = build_dh_model(data, ctx, digest)
-    fields = _Fields(ctx, {p.name: p.symbol for p in model.parameters}, model.defaults())
-    rows = []
-    for i, (row, body) in enumerate(zip(data["links"], model.bodies)):
-        values = {k: fields.expr(row.get(k, 0), k) for k in ("a", "alpha", "d", "theta")}
-        values[VARIABLE[body.joint.type]] += sp.Symbol(f"q{i + 1}")
-        rows.append({"name": body.name, "joint": body.joint.type, **values})
-    return data.get("convention", "standard"), rows
-
-
 def _read(path):
     """(YAML data, context, SHA-256) of a DH robot file."""
     path = Path(path)

@@ -278,6 +278,12 @@ class DHRow:
     d: sp.Expr
     theta: sp.Expr
 
+    def values(self, q) -> dict:
+        """``{"a", "alpha", "d", "theta"}`` of the row with the joint variable ``q`` added to ``variable``."""
+        v = {k: getattr(self, k) for k in ("a", "alpha", "d", "theta")}
+        v[self.variable] = v[self.variable] + q
+        return v
+
     def xreplace(self, mapping) -> "DHRow":
         return replace(self, **{k: sp.sympify(getattr(self, k)).xreplace(mapping) for k in ("a", "alpha", "d", "theta")})
 
