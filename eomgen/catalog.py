@@ -10,7 +10,6 @@ from pathlib import Path
 
 from .errors import EomgenError, install_extra
 
-ROBOT_SUFFIXES = (".yaml", ".urdf")
 ERD_ROBOTS = "cmeel.prefix/share/example-robot-data/robots"
 """Where the example-robot-data wheel (``pip install example-robot-data``) puts its ``robots/`` tree, relative to
 the distribution's install location (``site-packages``)."""
@@ -25,6 +24,9 @@ def robot_files(sources=None) -> list[Path]:
     """The robot descriptions (DH YAML and URDF) named by ``sources``: a file, a directory (its robot files) or a
     list of them; None: the shipped robots. Sorted by name within a directory; a missing path or a directory
     without robot files is an :class:`EomgenError`."""
+    from .robot.loader import robot_suffixes
+
+    suffixes = robot_suffixes()
     if sources is None:
         sources = [shipped_dir()]
     elif isinstance(sources, (str, Path)):
@@ -33,13 +35,13 @@ def robot_files(sources=None) -> list[Path]:
     for source in sources:
         path = Path(source)
         if path.is_dir():
-            found = sorted(p for p in path.iterdir() if p.suffix in ROBOT_SUFFIXES and p.is_file())
+            found = sorted(p for p in path.iterdir() if p.suffix.lower() in suffixes and p.is_file())
             if not found:
-                raise EomgenError(f"{path}: no robot files ({' or '.join('*' + s for s in ROBOT_SUFFIXES)}) in this directory")
+                raise EomgenError(f"{path}: no robot files ({' or '.join('*' + s for s in suffixes)}) in this directory")
             out += found
         elif path.is_file():
-            if path.suffix not in ROBOT_SUFFIXES:
-                raise EomgenError(f"{path}: expected a robot file ({' or '.join(ROBOT_SUFFIXES)}) or a directory of them")
+            if path.suffix.lower() not in suffixes:
+                raise EomgenError(f"{path}: expected a robot file ({' or '.join(suffixes)}) or a directory of them")
             out.append(path)
         else:
             raise EomgenError(f"{path}: no such file or directory; expected a robot file or a directory of robot files")

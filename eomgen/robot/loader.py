@@ -10,6 +10,11 @@ from .model import RobotModel
 _READERS = {}  # file suffix -> reader function; the readers at the end of this module register with @reader
 
 
+def robot_suffixes() -> tuple[str, ...]:
+    """The file suffixes :func:`load_robot` reads (lower case), sorted."""
+    return tuple(sorted(_READERS))
+
+
 def reader(*suffixes):
     """Register a reader function for the given file suffixes."""
 
@@ -39,7 +44,7 @@ def load_robot(path, **options) -> RobotModel:
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in _READERS:
-        known = ", ".join(sorted(_READERS))
+        known = ", ".join(robot_suffixes())
         raise RobotFileError(path, f"unknown file type {suffix!r}; expected one of {known}")
     if not path.is_file():
         raise RobotFileError(path, "no such file")
