@@ -11,11 +11,12 @@ import time
 
 import numpy as np
 
+from ..checks.suite import random_states, rel_error
+from .native import PINOCCHIO_NAMES
 from .peers import _pin
 
-PEERS = {"inverse_dynamics": "rnea", "mass_matrix": "crba", "gravity": "computeGeneralizedGravity",
-         "forward_dynamics": "aba", "coriolis_matrix": "computeCoriolisMatrix"}
-"""Our quantity → the Pinocchio function it is timed against."""
+PEERS = {k: PINOCCHIO_NAMES[k] for k in ("inverse_dynamics", "mass_matrix", "gravity", "forward_dynamics", "coriolis_matrix")}
+"""Our quantity → the Pinocchio function it is timed against (the ones with a Python binding of that name)."""
 
 
 def _per_second(fn, calls: int) -> float:
@@ -30,10 +31,8 @@ def calls_per_second(compiled, numpy_mod, pm, n: int, calls: int, batch: int, re
     largest relative difference of our compiled functions from Pinocchio's (rnea, aba, gravity)."""
     pin = _pin()
     data = pm.createData()
-    rng = np.random.default_rng(seed)
     S = 16
-    q = rng.uniform(-np.pi, np.pi, (batch, n))
-    qd, qdd, tau = (rng.normal(size=(batch, n)) for _ in range(3))
+    q, qd, qdd, tau = random_states(n, batch, seed)
     args = {"inverse_dynamics": (q, qd, qdd), "mass_matrix": (q,), "gravity": (q,), "forward_dynamics": (q, qd, tau),
             "coriolis_matrix": (q, qd)}
     out, agreement = {}, 0.0
@@ -46,8 +45,7 @@ def calls_per_second(compiled, numpy_mod, pm, n: int, calls: int, batch: int, re
         ours_fn, numpy_fn = getattr(compiled, name), getattr(numpy_mod, name)
         if name in ("inverse_dynamics", "forward_dynamics", "gravity"):
             for s in range(4):
-                mine, theirs = ours_fn(*rows[s]), np.array(peer(pm, data, *rows[s]))
-                agreement = max(agreement, float(np.max(np.abs(mine - theirs)) / max(1.0, np.max(np.abs(theirs)))))
+                agreement = max(agreement, rel_error(ours_fn(*rows[s]), np.array(peer(pm, data, *rows[s]))))
         single = {"compiled": [], "pinocchio": [], "numpy": []}
         batched = {"compiled": [], "pinocchio": [], "numpy": []}
         for _ in range(repeats):

@@ -12,6 +12,7 @@ module). Then ``end_to_end`` (wall time of whole ``eomgen generate`` commands pe
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 import tempfile
@@ -34,9 +35,6 @@ from .native import Unavailable
 DEFAULT_ROBOTS = ("robots/ur5.urdf", "robots/panda_arm.urdf", "robots/saha_puma.yaml")
 SYMBOLIC_ROBOTS = ("robots/saha_puma.yaml", "robots/panda_arm.urdf")
 LEVER_ROBOTS = ("robots/saha_puma.yaml",)
-TIMED = ("inverse_dynamics", "mass_matrix", "coriolis_matrix", "gravity", "forward_dynamics", "passivity_torque")
-
-
 @dataclass
 class Config:
     robots: list = field(default_factory=lambda: list(DEFAULT_ROBOTS))
@@ -172,9 +170,10 @@ def run_robot(path, cfg: Config, log) -> dict:
     entry["c"].pop("pinocchio_cpp_ns", None)
 
     log(f"{model.name}: NumPy batched throughput")
-    entry["numpy"] = _status(_numpy_section, module, pm, cfg)
+    numpy_module = functools.cache(lambda: _numpy_of(module))  # rendered once, for both sections
+    entry["numpy"] = _status(_numpy_section, numpy_module, module.dof, pm, cfg)
     log(f"{model.name}: calls per second from Python (compiled_module, Pinocchio bindings, NumPy module)")
-    entry["python_calls"] = _status(_python_calls_section, numeric, module, pm, cfg, log)
+    entry["python_calls"] = _status(_python_calls_section, numeric, numpy_module, module.dof, pm, cfg, log)
     log(f"{model.name}: CasADi graphs")
     entry["casadi"] = _status(_casadi_section, path, model, cfg)
     entry["ratios"] = report.robot_ratios(entry)
@@ -195,27 +194,29 @@ def _pinocchio_harness(cfg: Config, log) -> Path:
     return exe
 
 
-def _python_calls_section(numeric, module, pm, cfg, log):
+def _numpy_of(module):
+    """The generated NumPy module of the IR ``module``, rendered and loaded."""
+    (name, text), = [(k, v) for k, v in targets()["numpy"].files(module).items() if k.endswith(".py")]
+    return load_module(text, Path(name).stem)
+
+
+def _python_calls_section(numeric, numpy_module, dof, pm, cfg, log):
     from ..compiled import compiled_module
 
     if pm is None:
         raise Unavailable("pinocchio not importable")
     t0 = time.perf_counter()
-    compiled = compiled_module(numeric, numeric=True, progress=log)
+    compiled = compiled_module(numeric, numeric=True, progress=log, names=list(python_calls.PEERS))
     build_s = time.perf_counter() - t0
-    (name, text), = [(k, v) for k, v in targets()["numpy"].files(module).items() if k.endswith(".py")]
-    generated = load_module(text, Path(name).stem)
-    out = python_calls.calls_per_second(compiled, generated, pm, module.dof, cfg.py_calls, 1000, cfg.outer, cfg.seed)
+    out = python_calls.calls_per_second(compiled, numpy_module(), pm, dof, cfg.py_calls, 1000, cfg.outer, cfg.seed)
     out.update(library=str(compiled.library), built=compiled.built, compiled_module_s=build_s)
     return out
 
 
-def _numpy_section(module, pm, cfg):
+def _numpy_section(numpy_module, dof, pm, cfg):
     if pm is None:
         raise Unavailable("pinocchio not importable")
-    (name, text), = [(k, v) for k, v in targets()["numpy"].files(module).items() if k.endswith(".py")]
-    generated = load_module(text, Path(name).stem)
-    return peers.numpy_throughput(generated, pm, module.dof, cfg.batch, cfg.outer, cfg.seed)
+    return peers.numpy_throughput(numpy_module(), pm, dof, cfg.batch, cfg.outer, cfg.seed)
 
 
 def _casadi_section(path, model, cfg):

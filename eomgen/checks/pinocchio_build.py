@@ -54,17 +54,9 @@ def build_pinocchio_model(pin, model: RobotModel):
         parent = ids[b.parent] if b.parent >= 0 else 0
         jid = pm.addJoint(parent, jm, pin.SE3(R, p), f"j{i + 1}")
         ine = b.inertial
-        pm.appendBodyToJoint(jid, _pin_inertia(pin, ine), pin.SE3.Identity())
+        pm.appendBodyToJoint(jid, pin.Inertia(float(ine.mass), _f(ine.com).reshape(3), _f(ine.inertia)), pin.SE3.Identity())
         ids.append(jid)
     tool = pin.SE3(_f(model.tool.R), _f(model.tool.p).reshape(3))
     frame = pm.addFrame(pin.Frame(TOOL_FRAME, ids[-1], tool, pin.FrameType.OP_FRAME))
     return pm, frame
 
-
-def _pin_inertia(pin, ine):
-    """Pinocchio's inertia of a numeric :class:`~eomgen.robot.model.Inertial` (a massless body: zero mass
-    and COM, its inertia about the origin)."""
-    m = float(ine.mass)
-    if m == 0:
-        return pin.Inertia(0.0, np.zeros(3), _f(ine.inertia_origin))
-    return pin.Inertia(m, _f(ine.com).reshape(3), _f(ine.inertia))

@@ -104,16 +104,18 @@ def reference_values(ref: ReferenceDynamics, q, qd, qdd, tau, v=None, a=None):
     """Every quantity at one state, from the numeric reference; ``v``, ``a`` default to :func:`controller_inputs`."""
     if v is None or a is None:
         v, a = controller_inputs(qd, qdd, tau)
+    M, C, g = ref.mass_matrix(q), ref.coriolis_matrix(q, qd), ref.gravity_torque(q)  # each once (C costs n CRBAs)
     return {
-        "mass_matrix": ref.mass_matrix(q),
-        "coriolis_matrix": ref.coriolis_matrix(q, qd),
-        "gravity": ref.gravity_torque(q),
+        "mass_matrix": M,
+        "coriolis_matrix": C,
+        "gravity": g,
         "inverse_dynamics": ref.rnea(q, qd, qdd),
-        "passivity_torque": ref.passivity_torque(q, qd, v, a),
+        # ReferenceDynamics.passivity_torque from the matrices already at hand
+        "passivity_torque": M @ np.asarray(a, float) + C @ np.asarray(v, float) + g + ref.friction_torque(qd),
         "forward_dynamics": ref.forward_dynamics(q, qd, tau),
         "ee_pose": ref.ee_pose(q),
         "ee_jacobian": ref.ee_jacobian(q),
-        "all_dynamics": np.vstack([ref.mass_matrix(q), ref.coriolis_matrix(q, qd), ref.gravity_torque(q)[None, :]]),
+        "all_dynamics": np.vstack([M, C, g[None, :]]),
     }
 
 
@@ -180,18 +182,18 @@ def run_checks(model: RobotModel, samples=5, seed=0, lagrange_max_dof=4, progres
     )
     results.append(CheckResult("batched calls equal single calls", err, 1e-12))
     results += _property_checks(gen, ref, scales, q, qd, qdd, p)
-    results += _identification_checks(model, ref, scales, q, qd, qdd, p, progress)
+    results += _identification_checks(model, refs, scales, q, qd, qdd, p, progress)
     return results
 
 
-def _identification_checks(model, ref, scales, q, qd, qdd, p, progress=None) -> list[CheckResult]:
+def _identification_checks(model, refs, scales, q, qd, qdd, p, progress=None) -> list[CheckResult]:
     """The generated identification functions: Y π, Y_b β and inverse_dynamics_base(β) against the reference τ
     (π of the robot's own values), and the base count against the rank of the regressor at these states."""
     mod = numpy_module(model, names=list(IDENTIFICATION), progress=progress)
     extra = (p,) if len(p) else ()
     pi = mod.standard_parameters(*extra)
     beta = mod.base_parameters(pi, *extra)
-    tau = [ref.rnea(q[s], qd[s], qdd[s]) for s in range(len(q))]
+    tau = [r["inverse_dynamics"] for r in refs]  # the reference τ at these states (reference_values)
     Y = mod.inverse_dynamics_regressor(q, qd, qdd, *extra)
     Yb = mod.base_regressor(q, qd, qdd, *extra)
     tb = mod.inverse_dynamics_base(q, qd, qdd, beta, *extra)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import sympy as sp
 
 from ..robot.model import RobotModel
+from . import linalg as la
 
 
 def world_transforms(model: RobotModel, q):
@@ -40,7 +41,7 @@ def lagrange_terms(model: RobotModel, q, qd):
         Jw = _angular_jacobian(model, Ts, i)
         m = b.inertial.mass
         h = R * sp.Matrix(b.inertial.first_moment)
-        H = sp.Matrix([[0, -h[2], h[1]], [h[2], 0, -h[0]], [-h[1], h[0], 0]])
+        H = sp.Matrix(la.skew(h))
         M += m * Jv.T * Jv + Jw.T * (R * sp.Matrix(b.inertial.inertia_origin) * R.T) * Jw + Jw.T * H * Jv - Jv.T * H * Jw
         V += -(g_vec.T * (m * o + h))[0]
     g = sp.Matrix([sp.diff(V, qi) for qi in q])
