@@ -154,16 +154,16 @@ def _numeric_columns(model: RobotModel, columns, rng):
     kin = Kinematics(P, numeric, q)
     Yb = body_regressor(P, numeric, kin, qd, qdd)
     flat = [Yb[j][i][e] for j in range(n) for i in range(n) for e in range(10)]
+    flat += [x for row in drive_columns(numeric, qd, qdd) for x in row]  # q̈_j, q̇_j, sign(q̇_j) (or tanh)
     f = sp.lambdify([q, qd, qdd], flat, modules="numpy", cse=lambda exprs: (P.assignments, exprs))
     Q = rng.uniform(-np.pi, np.pi, (SAMPLES, n))
     V, A = rng.normal(size=(SAMPLES, n)), rng.normal(size=(SAMPLES, n))
     body = np.empty((SAMPLES, n, n, 10))
-    for k in range(SAMPLES):
-        body[k] = np.array(f(Q[k], V[k], A[k]), dtype=float).reshape(n, n, 10)
     drives = np.zeros((SAMPLES, n, n, 3))
-    smoothing = [float(sp.sympify(b.joint.drive.smoothing)) for b in numeric.bodies]
-    for j in range(n):
-        drives[:, j, j] = np.stack([A[:, j], V[:, j], np.tanh(V[:, j] / smoothing[j]) if smoothing[j] else np.sign(V[:, j])], -1)
+    for k in range(SAMPLES):
+        values = np.array(f(Q[k], V[k], A[k]), dtype=float)
+        body[k] = values[:10 * n * n].reshape(n, n, 10)
+        drives[k, np.arange(n), np.arange(n)] = values[10 * n * n:].reshape(n, 3)
     cand = np.stack([drives[:, :, c.body, c.entry] if c.drive else body[:, :, c.body, c.entry] for c in columns], -1)
     maps = [np.array(body_map(b.frame), dtype=float) for b in numeric.bodies]
     std = np.concatenate([body[:, :, i, :] @ maps[i] for i in range(n)] + [drives.reshape(SAMPLES, n, 3 * n)], -1)

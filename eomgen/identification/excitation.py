@@ -197,9 +197,10 @@ def random_trajectory(limits: Limits, period: float, harmonics: int, rng) -> Fou
     return fit_to_limits(FourierTrajectory(period, X), limits)
 
 
-def log_condition(regressor, X, bases):
+def log_condition(regressor, X, bases, gradient=True):
     """(log cond Y, its gradient with respect to the coefficients ``X`` (n, 1 + 2L)) for the base regressor
-    stacked over the times of ``bases`` = (B_q, B_q̇, B_q̈) of :func:`basis`."""
+    stacked over the times of ``bases`` = (B_q, B_q̇, B_q̈) of :func:`basis`; ``gradient=False``: the value
+    alone (the gradient costs 3n more regressor evaluations)."""
     Bq, Bqd, Bqdd = bases
     n, samples = X.shape[0], Bq.shape[0]
     q, qd, qdd = Bq @ X.T, Bqd @ X.T, Bqdd @ X.T
@@ -208,10 +209,12 @@ def log_condition(regressor, X, bases):
     # extreme singular triplets from the small b x b eigenproblem of AᵀA (cond² stays far from 1/eps here)
     lam, V = np.linalg.eigh(A.T @ A)
     if not lam[0] > 0:
-        return 1e3, np.zeros(X.size)
+        return (1e3, np.zeros(X.size)) if gradient else 1e3
     s_min, s_max = np.sqrt(lam[0]), np.sqrt(lam[-1])
     v_min, v_max = V[:, 0], V[:, -1]
     f = np.log(s_max / s_min)
+    if not gradient:
+        return float(f)
     grad = np.zeros(X.shape)
     # d log(s_max/s_min) = ds_max/s_max − ds_min/s_min with ds = uᵀ dA v, u = A v / s
     ends = [(A @ v_max / s_max, v_max, 1 / s_max), (A @ v_min / s_min, v_min, -1 / s_min)]
@@ -260,8 +263,8 @@ def optimise(regressor, limits: Limits, period: float = 10.0, harmonics: int = 5
     start = random_trajectory(limits, period, L, np.random.default_rng(seed))
     m = 1 + 2 * L
 
-    def objective(x):
-        return log_condition(regressor, x.reshape(n, m), (Bq, Bqd, Bqdd))
+    def objective(x, gradient=True):
+        return log_condition(regressor, x.reshape(n, m), (Bq, Bqd, Bqdd), gradient)
 
     # linear inequality constraints G x <= h on the grid, per joint (block diagonal)
     rows, rhs = [], []
@@ -281,7 +284,7 @@ def optimise(regressor, limits: Limits, period: float = 10.0, harmonics: int = 5
         {"type": "eq", "fun": lambda x: Eq @ x, "jac": lambda x: Eq},
     ]
     x0 = start.coefficients.reshape(-1)
-    f0, _ = objective(x0)
+    f0 = objective(x0, gradient=False)
     if not f0 < 1e3:
         raise EomgenError(f"the base regressor is rank-deficient on {samples} samples of {n} joints; raise --samples")
     state = {"k": 0, "best": (f0, x0)}
@@ -290,7 +293,7 @@ def optimise(regressor, limits: Limits, period: float = 10.0, harmonics: int = 5
 
     def callback(xk):
         state["k"] += 1
-        f = objective(xk)[0]
+        f = objective(xk, gradient=False)
         if f < state["best"][0]:
             state["best"] = (f, xk.copy())
         if progress and (state["k"] % 5 == 0 or state["k"] == 1):
@@ -306,7 +309,7 @@ def optimise(regressor, limits: Limits, period: float = 10.0, harmonics: int = 5
     traj, cond = start, start_cond
     for x in candidates:
         fitted = fit_to_limits(FourierTrajectory(period, x.reshape(n, m)), limits)
-        c = float(np.exp(objective(fitted.coefficients.reshape(-1))[0]))
+        c = float(np.exp(objective(fitted.coefficients.reshape(-1), gradient=False)))
         if c < cond:
             traj, cond = fitted, c
     if progress:
