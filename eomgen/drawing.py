@@ -23,6 +23,7 @@ import numpy as np
 import sympy as sp
 
 from .errors import EomgenError
+from .plotting import _pyplot, literal
 from .robot.model import RobotModel
 
 FORMATS = (".svg", ".png")
@@ -37,7 +38,7 @@ def label_text(name: str, limit: int = 40) -> str:
     text = "".join(c if c.isprintable() else "?" for c in str(name))
     if len(text) > limit:
         text = text[: limit - 1] + "…"
-    return text.replace("$", r"\$")  # every dollar escaped: matplotlib never switches to mathtext
+    return literal(text)  # every dollar escaped: matplotlib never switches to mathtext
 
 
 @dataclass(frozen=True)
@@ -172,12 +173,6 @@ def build_scene(model: RobotModel, q=None) -> Scene:
 
 
 # ---------------------------------------------------------------------------------------------------- rendering
-def _pyplot():
-    from .plotting import _pyplot as pyplot
-
-    return pyplot()
-
-
 def _deterministic(plt) -> None:
     """rcParams under which SVG output is byte-identical across runs: fixed id salt, text as glyph paths,
     one bundled font (DejaVu Sans)."""

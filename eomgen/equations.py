@@ -312,11 +312,12 @@ def christoffel(M: sp.Matrix, q) -> dict:
     from .symbolic.simplify import simplify_entry
 
     n = len(q)
+    dM = [M.diff(qk) for qk in q]  # each ∂M/∂q_k once, as lagrange_terms does
     out = {}
     for i in range(n):
         for j in range(n):
             for k in range(j, n):
-                b = simplify_entry(sp.Rational(1, 2) * (sp.diff(M[i, j], q[k]) + sp.diff(M[i, k], q[j]) - sp.diff(M[j, k], q[i])))
+                b = simplify_entry(sp.Rational(1, 2) * (dM[k][i, j] + dM[j][i, k] - dM[i][j, k]))
                 if b != 0:
                     out[i, j, k] = b
     return out

@@ -34,6 +34,7 @@ from ..errors import ConversionError, EomgenWarning
 from .dh import VARIABLE as DH_KINDS
 from .joints import Prismatic, Revolute
 from .model import INERTIA_ENTRIES, INERTIAL_FORMS, Inertial, RobotModel, Transform, rpy_from_matrix
+from .urdf import _names
 
 URDF_TYPE = {Revolute.name: "continuous", Prismatic.name: "prismatic"}
 """Joint kind name → the URDF joint type written for it (revolute as continuous: a model has no limits)."""
@@ -114,19 +115,15 @@ def _origin_xml(R, p, indent):
 def _bake(model: RobotModel, why: str) -> RobotModel:
     """``model`` with its parameters at their defaults, saying so (an :class:`EomgenWarning`) when it has any."""
     if model.parameters:
-        names = ", ".join(p.name for p in model.parameters[:8])
-        names += f", ... ({len(model.parameters)} in all)" if len(model.parameters) > 8 else ""
+        names = _names(p.name for p in model.parameters)
         warnings.warn(EomgenWarning(f"{model.name}: {why}: the symbolic parameters {names} are baked in at their "
                                     "defaults"), stacklevel=3)
     return model.numeric()
 
 
-def _check_form(inertial, allowed=INERTIAL_FORMS):
-    if inertial is not None and inertial not in allowed:
-        raise ConversionError(
-            f"inertial form {one_line(inertial)!r}: this format holds {' or '.join(allowed)} "
-            f"(the forms are {', '.join(INERTIAL_FORMS)})"
-        )
+def _check_form(inertial):
+    if inertial is not None and inertial not in INERTIAL_FORMS:
+        raise ConversionError(f"inertial form {one_line(inertial)!r}: this format holds {' or '.join(INERTIAL_FORMS)}")
 
 
 def model_to_urdf(model: RobotModel, inertial: str | None = None) -> str:
