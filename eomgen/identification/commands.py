@@ -129,12 +129,13 @@ def cmd_identify(args, progress) -> int:
         write_file(args.json, json.dumps(as_json(result), indent=2) + "\n")
         progress(f"wrote {args.json}")
     if args.physical:
+        from .estimation import rms_per_joint
         from .physical import physical_parameters, pseudo_inertia
 
         Y = reg.standard(q, qd, qdd)
         urdf = Path(args.robot).suffix.lower() == ".urdf"  # URDF has no rotor inertia: Ia = 0
         pi = physical_parameters(Y, tau, reg.standard_values, weights=1 / result.noise, armature=not urdf)
-        rms = np.sqrt(np.mean((tau - Y @ pi) ** 2, axis=0))
+        rms = rms_per_joint(Y, tau, pi)
         print("")
         print("physically consistent standard parameters (semidefinite program):")
         for i in range(n):

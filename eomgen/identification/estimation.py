@@ -51,14 +51,15 @@ class Identification:
     """β of the robot file, for comparison (optional)."""
 
 
-def _solve(A, b):
-    """(x, (AᵀA)⁻¹) by the SVD of A (full column rank checked by the caller)."""
-    U, s, Vt = np.linalg.svd(A, full_matrices=False)
+def _solve(A, b, svd=None):
+    """(x, (AᵀA)⁻¹) by the SVD of A (full column rank checked by the caller); ``svd``: A's thin SVD if at hand."""
+    U, s, Vt = np.linalg.svd(A, full_matrices=False) if svd is None else svd
     x = Vt.T @ ((U.T @ b) / s)
     return x, (Vt.T / s**2) @ Vt
 
 
-def _rms_per_joint(Y, tau, beta):
+def rms_per_joint(Y, tau, beta):
+    """The residual torque RMS per joint of the parameters ``beta`` (standard or base, as ``Y``'s columns)."""
     return np.sqrt(np.mean((tau - Y @ beta) ** 2, axis=0))
 
 
@@ -71,7 +72,8 @@ def estimate(Y, tau, names=None, reference=None) -> Identification:
         raise ValueError(f"torques of shape {tau.shape}, expected {(N, n)}")
     A, y = stacked(Y), tau.reshape(-1)
     names = tuple(names) if names is not None else tuple(f"beta{k + 1}" for k in range(b))
-    s = np.linalg.svd(A, compute_uv=False)
+    svd = np.linalg.svd(A, full_matrices=False)
+    s = svd[1]
     rank = int(np.sum(s > s[0] * max(A.shape) * np.finfo(float).eps)) if s.size and s[0] > 0 else 0
     if rank < b or N * n <= b:
         raise EomgenError(
@@ -80,13 +82,13 @@ def estimate(Y, tau, names=None, reference=None) -> Identification:
         )
     cond = float(s[0] / s[-1])
 
-    beta, inv = _solve(A, y)
+    beta, inv = _solve(A, y, svd)
     rho = y - A @ beta
     sigma2 = float(rho @ rho) / (N * n - b)
-    ordinary = Estimate("ordinary least squares", beta, sigma2 * inv, _rms_per_joint(Y, tau, beta))
+    resid = rho.reshape(N, n)  # the OLS residual per sample and joint
+    ordinary = Estimate("ordinary least squares", beta, sigma2 * inv, np.sqrt(np.mean(resid**2, axis=0)))
 
     # per-joint noise levels from the OLS residual
-    resid = tau - Y @ beta
     sig = np.empty(n)
     for j in range(n):
         bj = int(np.sum(np.any(Y[:, j, :] != 0, axis=0)))
@@ -95,7 +97,7 @@ def estimate(Y, tau, names=None, reference=None) -> Identification:
     sig = np.maximum(sig, floor)
     Aw, yw = stacked(Y / sig[None, :, None]), (tau / sig).reshape(-1)
     beta_w, inv_w = _solve(Aw, yw)
-    weighted = Estimate("weighted least squares", beta_w, inv_w, _rms_per_joint(Y, tau, beta_w))
+    weighted = Estimate("weighted least squares", beta_w, inv_w, rms_per_joint(Y, tau, beta_w))
     return Identification(names, ordinary, weighted, cond, N, sig, None if reference is None else np.asarray(reference, float))
 
 
